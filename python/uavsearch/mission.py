@@ -92,7 +92,7 @@ def run_mission(
     s = scenario if scenario is not None else Scenario.paper()
     if options:
         s = s.replace(**options)
-    m = _core.Mission(s.to_json(), method, int(seed), steps, record)
+    m = _core.Mission(s.to_json(), method, seed, steps, record)
     while m.step():
         if progress is not None:
             progress(m.steps_run, m.limit, m.found)

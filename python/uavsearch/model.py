@@ -45,8 +45,14 @@ def _scalar(a: np.ndarray):
     return a[()] if a.ndim == 0 else a
 
 
-def _points(a) -> np.ndarray:
-    return _f64(a).reshape(-1, 2)
+def _points(a, name: str = "uavs") -> np.ndarray:
+    """Points of shape (N, 2) (or one point of shape (2,)); anything else is refused, not reshaped."""
+    p = _f64(a)
+    if p.ndim == 1 and p.shape == (2,):
+        return p.reshape(1, 2)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise _core.ModelError(f"{name}: expected shape (N, 2), got {p.shape}")
+    return p
 
 
 def detection_probability(d, *, p_max=_S.p_max, p_min=_S.p_min, d_min=_S.d_min, d_max=_S.d_max):
@@ -67,7 +73,7 @@ def evasive_force(
     t = _f64(target)
     if t.shape[-1:] != (2,):
         raise _core.ModelError(f"target: expected shape (2,) or (..., 2), got {t.shape}")
-    return _core.evasive_force(t, _points(uavs), _points(headings), a_a, delta_a, a_b, delta_b1, delta_b2)
+    return _core.evasive_force(t, _points(uavs), _points(headings, "headings"), a_a, delta_a, a_b, delta_b1, delta_b2)
 
 
 def step_distribution(force, *, l_tmax=_M.l_tmax):
@@ -112,7 +118,7 @@ def predict(
     stencil is renormalised over the cells inside the map, so mass is conserved.
     """
     return _core.predict(
-        _f64(p), _points(uavs), _points(headings), cell, l_tmax, a_a, delta_a, a_b, delta_b1, delta_b2
+        _f64(p), _points(uavs), _points(headings, "headings"), cell, l_tmax, a_a, delta_a, a_b, delta_b1, delta_b2
     )
 
 
@@ -130,7 +136,7 @@ def certainty_visit(chi, p_d):
 
 def certainty_decay(chi, *, eta_h=_MAPS.eta_h):
     """Eq 15: certainty of a cell no UAV covers."""
-    return eta_h * _f64(chi)
+    return _scalar(_core.certainty_decay(_f64(chi), eta_h))
 
 
 def response_visit(psi, p_d, alarm, *, eta_r1=_MAPS.eta_r1):
@@ -141,12 +147,12 @@ def response_visit(psi, p_d, alarm, *, eta_r1=_MAPS.eta_r1):
 
 def response_decay(psi, *, eta_r2=_MAPS.eta_r2):
     """Eq 18: response of a cell no UAV covers."""
-    return eta_r2 * _f64(psi)
+    return _scalar(_core.response_decay(_f64(psi), eta_r2))
 
 
 def cell_existence(p, *, gamma_t=int(round(_A.l_u / _A.l_t))):
     """Eq 7 over a whole fine map: P(T_rc) on the mission grid."""
-    return _core.cell_existence(_f64(p), int(gamma_t))
+    return _core.cell_existence(_f64(p), gamma_t)
 
 
 def influence(q, n_k):
@@ -160,10 +166,10 @@ def gene_location(xi, t, n_it, n_l, *, a_it=_G.a_it, b_it=_G.b_it):
     ``t`` is the iteration counter of Table 1 (1..N_IT, as in the paper). The
     paper's 1-based r_t is the returned value plus one.
     """
-    return _scalar(_core.gene_location(_f64(xi), float(t), float(n_it), int(n_l), a_it, b_it))
+    return _scalar(_core.gene_location(_f64(xi), float(t), float(n_it), n_l, a_it, b_it))
 
 
 def shift_cell(a, b, n_x):
     """Eq 38 on 0-based cell indices: ``a`` moved one cell towards ``b``."""
     x, y = np.broadcast_arrays(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64))
-    return _scalar(_core.shift_cell(np.require(x, requirements="C"), np.require(y, requirements="C"), int(n_x)))
+    return _scalar(_core.shift_cell(np.require(x, requirements="C"), np.require(y, requirements="C"), n_x))

@@ -14,9 +14,10 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
 
 from . import _core
+from ._core import ScenarioError
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.default_scenario_json())
 PRESET_DIR = Path(__file__).parent / "scenarios"
@@ -26,105 +27,173 @@ def _default(section: str, key: str) -> Any:
     return _DEFAULTS[section][key]
 
 
+#: Numbers as a scenario takes them: an int or a float, finite, never a boolean
+#: or a string (TOML's `true` is not 1, `nan` is not a value).
+Num = Annotated[float, Strict(), AllowInfNan(False)]
+Int = Annotated[int, Strict()]
+Bool = StrictBool
+
+
+def _where(loc: tuple) -> str:
+    """A pydantic location as the dotted field name: targets[0].mean[1]."""
+    out = ""
+    for i, part in enumerate(loc):
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif i > 0 and isinstance(loc[i - 1], int) and part in ("normal", "uniform"):
+            continue  # the discriminator's branch, not a field
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "scenario"
+
+
+def _shown(v: Any) -> str:
+    try:
+        return json.dumps(v)
+    except (TypeError, ValueError):
+        return repr(v)
+
+
+def _scenario_error(e: ValidationError) -> ScenarioError:
+    """The first error of a pydantic ValidationError as one ScenarioError line."""
+    first = e.errors(include_url=False)[0]
+    where, kind, got = _where(tuple(first["loc"])), first["type"], first.get("input")
+    if kind == "float_type":
+        why = "a number, not a boolean" if isinstance(got, bool) else "a number"
+        return ScenarioError(f"{where} = {_shown(got)} is out of range: must be {why}")
+    if kind == "finite_number":
+        return ScenarioError(f"{where} = {_shown(got)} is out of range: must be a finite number")
+    if kind == "int_type":
+        why = "an integer, not a boolean" if isinstance(got, bool) else "an integer"
+        return ScenarioError(f"{where} = {_shown(got)} is out of range: must be {why}")
+    if kind == "bool_type":
+        return ScenarioError(f"{where} = {_shown(got)} is out of range: must be true or false")
+    if kind == "extra_forbidden":
+        return ScenarioError(f"{where}: unknown field (see `uavsearch scenario show` for every field)")
+    if kind == "missing":
+        return ScenarioError(f"{where}: missing (this field has no default)")
+    return ScenarioError(f"{where}: {first['msg']} (got {_shown(got)[:80]})")
+
+
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+    def __init__(self, **data: Any) -> None:
+        try:
+            super().__init__(**data)
+        except ValidationError as e:
+            raise _scenario_error(e) from None
+
+    @classmethod
+    def model_validate(cls, obj: Any, **kw: Any):  # type: ignore[override]
+        try:
+            return super().model_validate(obj, **kw)
+        except ValidationError as e:
+            raise _scenario_error(e) from None
+
+    @classmethod
+    def model_validate_json(cls, data: Any, **kw: Any):  # type: ignore[override]
+        try:
+            return super().model_validate_json(data, **kw)
+        except ValidationError as e:
+            raise _scenario_error(e) from None
 
 
 class AreaParams(_Frozen):
     """The mission area and its two grids (Section 2.1, 3.1), metres."""
 
-    width: float = _default("area", "width")
-    height: float = _default("area", "height")
-    l_u: float = Field(_default("area", "l_u"), description="L_U, side of a mission cell")
-    l_t: float = Field(_default("area", "l_t"), description="L_T, side of a probability cell")
+    width: Num = _default("area", "width")
+    height: Num = _default("area", "height")
+    l_u: Num = Field(_default("area", "l_u"), description="L_U, side of a mission cell")
+    l_t: Num = Field(_default("area", "l_t"), description="L_T, side of a probability cell")
 
 
 class MotionParams(_Frozen):
     """Target motion and evasion (Eq 1-5)."""
 
-    l_tmax: float = _default("motion", "l_tmax")
-    a_a: float = _default("motion", "a_a")
-    delta_a: float = _default("motion", "delta_a")
-    a_b: float = _default("motion", "a_b")
-    delta_b1: float = _default("motion", "delta_b1")
-    delta_b2: float = _default("motion", "delta_b2")
-    max_resample: int = _default("motion", "max_resample")
+    l_tmax: Num = _default("motion", "l_tmax")
+    a_a: Num = _default("motion", "a_a")
+    delta_a: Num = _default("motion", "delta_a")
+    a_b: Num = _default("motion", "a_b")
+    delta_b1: Num = _default("motion", "delta_b1")
+    delta_b2: Num = _default("motion", "delta_b2")
+    max_resample: Int = _default("motion", "max_resample")
 
 
 class SensingParams(_Frozen):
     """UAV sensing (Eq 6), the false-alarm rate and the lock threshold."""
 
-    gamma_d: int = _default("sensing", "gamma_d")
-    p_max: float = _default("sensing", "p_max")
-    p_min: float = _default("sensing", "p_min")
-    d_min: float = _default("sensing", "d_min")
-    d_max: float = _default("sensing", "d_max")
-    p_false: float = _default("sensing", "p_false")
-    p_thold: float = _default("sensing", "p_thold")
+    gamma_d: Int = _default("sensing", "gamma_d")
+    p_max: Num = _default("sensing", "p_max")
+    p_min: Num = _default("sensing", "p_min")
+    d_min: Num = _default("sensing", "d_min")
+    d_max: Num = _default("sensing", "d_max")
+    p_false: Num = _default("sensing", "p_false")
+    p_thold: Num = _default("sensing", "p_thold")
 
 
 class MapParams(_Frozen):
     """The certainty and response maps (Eq 14-18) and the use of Eq 10."""
 
-    eta_h: float = _default("maps", "eta_h")
-    eta_r1: float = _default("maps", "eta_r1")
-    eta_r2: float = _default("maps", "eta_r2")
-    predict: bool = _default("maps", "predict")
+    eta_h: Num = _default("maps", "eta_h")
+    eta_r1: Num = _default("maps", "eta_r1")
+    eta_r2: Num = _default("maps", "eta_r2")
+    predict: Bool = _default("maps", "predict")
 
 
 class PlannerParams(_Frozen):
     """The MPC objective (Eq 19-25) and how candidates are evaluated."""
 
-    horizon: int = Field(_default("planner", "horizon"), description="N_K")
-    lambda_e: float = _default("planner", "lambda_e")
-    lambda_h: float = _default("planner", "lambda_h")
-    lambda_r: float = _default("planner", "lambda_r")
-    lambda_c: float = _default("planner", "lambda_c")
+    horizon: Int = Field(_default("planner", "horizon"), description="N_K")
+    lambda_e: Num = _default("planner", "lambda_e")
+    lambda_h: Num = _default("planner", "lambda_h")
+    lambda_r: Num = _default("planner", "lambda_r")
+    lambda_c: Num = _default("planner", "lambda_c")
     mode: Literal["shared", "rollout"] = _default("planner", "mode")
-    motion_cost: tuple[tuple[float, ...], ...] = Field(
+    motion_cost: tuple[tuple[Num, ...], ...] = Field(
         tuple(_default("planner", "motion_cost")), description="9 x 9 C of Eq 24; empty = turn-angle default"
     )
-    stay_cost: float = _default("planner", "stay_cost")
-    threads: int = _default("planner", "threads")
+    stay_cost: Num = _default("planner", "stay_cost")
+    threads: Int = _default("planner", "threads")
 
 
 class IgafaParams(_Frozen):
     """IGAFA (Table 1)."""
 
-    n_p: int = _default("igafa", "n_p")
-    n_it: int = _default("igafa", "n_it")
-    n_l: int = _default("igafa", "n_l")
-    p_c1: float = _default("igafa", "p_c1")
-    p_c2: float = _default("igafa", "p_c2")
-    p_m: float = _default("igafa", "p_m")
-    a_it: float = _default("igafa", "a_it")
-    b_it: float = _default("igafa", "b_it")
-    eta_w: float = _default("igafa", "eta_w")
-    use_weights: bool = _default("igafa", "use_weights")
+    n_p: Int = _default("igafa", "n_p")
+    n_it: Int = _default("igafa", "n_it")
+    n_l: Int = _default("igafa", "n_l")
+    p_c1: Num = _default("igafa", "p_c1")
+    p_c2: Num = _default("igafa", "p_c2")
+    p_m: Num = _default("igafa", "p_m")
+    a_it: Num = _default("igafa", "a_it")
+    b_it: Num = _default("igafa", "b_it")
+    eta_w: Num = _default("igafa", "eta_w")
+    use_weights: Bool = _default("igafa", "use_weights")
 
 
 class BaselineParams(_Frozen):
     """The optimizers compared with IGAFA (Section 6.4); they share igafa.n_p and igafa.n_it."""
 
-    ga_pc: float = _default("baselines", "ga_pc")
-    ga_pm: float = _default("baselines", "ga_pm")
-    ga_parents: int = _default("baselines", "ga_parents")
-    pso_w: float = _default("baselines", "pso_w")
-    pso_w_damp: float = _default("baselines", "pso_w_damp")
-    pso_c1: float = _default("baselines", "pso_c1")
-    pso_c2: float = _default("baselines", "pso_c2")
-    pso_vmax: float = _default("baselines", "pso_vmax")
-    de_f: float = _default("baselines", "de_f")
-    de_cr: float = _default("baselines", "de_cr")
-    abc_limit: int = _default("baselines", "abc_limit")
+    ga_pc: Num = _default("baselines", "ga_pc")
+    ga_pm: Num = _default("baselines", "ga_pm")
+    ga_parents: Int = _default("baselines", "ga_parents")
+    pso_w: Num = _default("baselines", "pso_w")
+    pso_w_damp: Num = _default("baselines", "pso_w_damp")
+    pso_c1: Num = _default("baselines", "pso_c1")
+    pso_c2: Num = _default("baselines", "pso_c2")
+    pso_vmax: Num = _default("baselines", "pso_vmax")
+    de_f: Num = _default("baselines", "de_f")
+    de_cr: Num = _default("baselines", "de_cr")
+    abc_limit: Int = _default("baselines", "abc_limit")
 
 
 class NormalPrior(_Frozen):
     """A 2-D normal prior of a target's start, truncated to the area."""
 
     kind: Literal["normal"] = "normal"
-    mean: tuple[float, float]
-    cov: tuple[tuple[float, float], tuple[float, float]]
+    mean: tuple[Num, Num]
+    cov: tuple[tuple[Num, Num], tuple[Num, Num]]
 
 
 class UniformPrior(_Frozen):
@@ -148,9 +217,9 @@ class Scenario(_Frozen):
     motion: MotionParams = MotionParams()
     sensing: SensingParams = SensingParams()
     maps: MapParams = MapParams()
-    uavs: tuple[tuple[float, float], ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
+    uavs: tuple[tuple[Num, Num], ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
     targets: tuple[Prior, ...] = Field(default_factory=_default_targets)
-    steps: int = _DEFAULTS["steps"]
+    steps: Int = _DEFAULTS["steps"]
     planner: PlannerParams = PlannerParams()
     igafa: IgafaParams = IgafaParams()
     baselines: BaselineParams = BaselineParams()
@@ -173,21 +242,39 @@ class Scenario(_Frozen):
     @classmethod
     def from_toml(cls, path: str | Path) -> "Scenario":
         path = Path(path)
-        with path.open("rb") as f:
-            data = tomllib.load(f)
+        if path.is_dir():
+            raise ScenarioError(f"{path} is a directory: give a scenario .toml file or a preset name")
+        try:
+            with path.open("rb") as f:
+                data = tomllib.load(f)
+        except tomllib.TOMLDecodeError as e:
+            raise ScenarioError(f"{path}: not a valid TOML file: {e}") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{path}: not a valid TOML file: it is not UTF-8 text") from None
+        except OSError as e:
+            raise ScenarioError(f"{path}: cannot be read: {e.strerror or e}") from None
         data.setdefault("name", path.stem)
         return cls.from_dict(data)
 
     def replace(self, **changes: Any) -> "Scenario":
         """A copy with some top-level fields or dotted section fields changed,
-        e.g. ``s.replace(**{"sensing.p_false": 0.0, "steps": 50})``."""
+        e.g. ``s.replace(**{"sensing.p_false": 0.0, "steps": 50})``. An unknown
+        field, or a path through a value, is a ScenarioError naming it."""
         data = self.model_dump()
         for key, value in changes.items():
-            node = data
-            *parents, leaf = key.split(".")
-            for p in parents:
-                node = node[p]
-            node[leaf] = value
+            node: Any = data
+            parts = str(key).split(".")
+            for i, part in enumerate(parts):
+                here = ".".join(parts[: i + 1])
+                if not isinstance(node, dict):
+                    parent = ".".join(parts[:i])
+                    raise ScenarioError(f"{key}: {parent} is a value, not a section with fields")
+                if part not in node:
+                    known = ", ".join(sorted(node))
+                    raise ScenarioError(f"{here}: unknown scenario field; {'.'.join(parts[:i]) or 'the top level'} has {known}")
+                if i + 1 < len(parts):
+                    node = node[part]
+            node[parts[-1]] = value
         return Scenario.from_dict(data)
 
     # --- export -------------------------------------------------------------
@@ -216,6 +303,8 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
     if name_or_path is None:
         return Scenario.paper()
     candidate = Path(name_or_path)
+    if candidate.is_dir():
+        raise ScenarioError(f"{candidate} is a directory: give a scenario .toml file or a preset name")
     if candidate.suffix == ".toml" or candidate.exists():
         if not candidate.exists():
             raise FileNotFoundError(f"scenario file not found: {candidate}")

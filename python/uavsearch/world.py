@@ -7,7 +7,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
+from ._core import WorldError
 from .scenario import Scenario
+
+
+def _flat(values) -> list:
+    """A flat list of the values as given (numpy integers stay integers; no casting)."""
+    if isinstance(values, np.ndarray):
+        return values.reshape(-1).tolist()
+    return values
 
 #: The nine controls, 0-based: eight neighbours counter-clockwise from east, then stay.
 CONTROLS = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "stay")
@@ -26,17 +34,21 @@ class World:
 
     def __init__(self, scenario: Scenario | None = None, seed: int = 0):
         self.scenario = scenario if scenario is not None else Scenario.paper()
-        self._w = _core.World(self.scenario.to_json(), int(seed))
+        self._w = _core.World(self.scenario.to_json(), seed)
         self.seed = int(seed)
 
     def step(self, controls) -> "World":
-        """Apply one control (0..8) per UAV. Returns ``self``."""
-        self._w.step([int(u) for u in np.asarray(controls).reshape(-1)])
+        """Apply one control (0..8, an integer) per UAV. Returns ``self``."""
+        self._w.step(_flat(controls))
         return self
 
     def set_targets(self, positions) -> None:
         """Place the true targets by hand (shape (N_T, 2), metres)."""
-        self._w.set_targets(np.ascontiguousarray(positions, dtype=np.float64))
+        try:
+            p = np.ascontiguousarray(positions, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise WorldError(f"positions: expected numbers of shape (N_T, 2): {e}") from None
+        self._w.set_targets(p)
 
     @property
     def step_count(self) -> int:
@@ -101,7 +113,7 @@ class World:
         return list(self._w.last_controls)
 
     def _searching(self, searching) -> list[int]:
-        return list(range(len(self.scenario.uavs))) if searching is None else [int(i) for i in searching]
+        return list(range(len(self.scenario.uavs))) if searching is None else _flat(searching)
 
     def objective(self, controls, *, searching=None, mode: str | None = None, driving=None) -> float:
         """J of Eq 25 for a plan from the current state.
@@ -111,19 +123,23 @@ class World:
         "rollout" (default: the scenario's); ``driving`` (shared mode) is the
         plan that drives the shared prediction, same shape, default: hold.
         """
-        c = np.asarray(controls, dtype=np.uint8).reshape(-1)
-        d = None if driving is None else [int(v) for v in np.asarray(driving).reshape(-1)]
-        return self._w.objective([int(v) for v in c], self._searching(searching), mode or self.scenario.planner.mode, d)
+        c = np.asarray(controls).reshape(-1).tolist() if not isinstance(controls, (str, bytes)) else controls
+        d = None if driving is None else (np.asarray(driving).reshape(-1).tolist()
+                                          if not isinstance(driving, (str, bytes)) else driving)
+        return self._w.objective(c, self._searching(searching), mode or self.scenario.planner.mode, d)
 
     def decode_priority(self, genes, *, searching=None) -> np.ndarray:
         """The controls (N_S, N_K) a priority list of cells decodes to (Section 5.1.1)."""
         idx = self._searching(searching)
-        out = self._w.decode_priority([int(g) for g in np.asarray(genes).reshape(-1)], idx)
+        g = np.asarray(genes).reshape(-1).tolist() if not isinstance(genes, (str, bytes)) else genes
+        out = self._w.decode_priority(g, idx)
         return np.frombuffer(bytes(out), dtype=np.uint8).astype(np.int64).reshape(len(idx), -1)
 
     def legal_controls(self, uav: int) -> list[int]:
         """Controls that keep UAV ``uav`` inside the grid (ignoring other UAVs)."""
         nx = int(round(self.scenario.area.width / self.scenario.area.l_u))
         ny = int(round(self.scenario.area.height / self.scenario.area.l_u))
+        if isinstance(uav, bool) or not isinstance(uav, (int, np.integer)) or not 0 <= uav < len(self.scenario.uavs):
+            raise WorldError(f"uav = {uav!r} is out of range: must be an integer in [0, {len(self.scenario.uavs) - 1}]")
         r, c = divmod(int(self.uav_cells[uav]), nx)
         return [u for u, (dc, dr) in enumerate(CONTROL_STEPS) if 0 <= r + dr < ny and 0 <= c + dc < nx]

@@ -8,7 +8,8 @@ use uavsearch_core::Scenario;
 
 /// Seconds per Eq 10 step, one per repeat; `path` is "field" or "generic".
 #[pyfunction]
-pub fn bench_predict(py: Python<'_>, scenario_json: &str, controls: Vec<usize>, repeats: usize, path: &str) -> PyResult<Vec<f64>> {
+pub fn bench_predict(py: Python<'_>, scenario_json: &str, controls: Vec<usize>, repeats: &Bound<'_, PyAny>, path: &str) -> PyResult<Vec<f64>> {
+    let repeats = crate::convert::int_ranged(repeats, "repeats", uavsearch_core::scenario::limits::REPEATS)? as usize;
     let which = match path {
         "field" => PredictPath::Field,
         "generic" => PredictPath::Generic,
@@ -20,7 +21,8 @@ pub fn bench_predict(py: Python<'_>, scenario_json: &str, controls: Vec<usize>, 
 
 /// Planning-step timing of a method on a scenario's start (Table 5).
 #[pyfunction]
-pub fn bench_plan<'py>(py: Python<'py>, scenario_json: &str, method: &str, repeats: usize) -> PyResult<Bound<'py, PyDict>> {
+pub fn bench_plan<'py>(py: Python<'py>, scenario_json: &str, method: &str, repeats: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let repeats = crate::convert::int_ranged(repeats, "plan_repeats", uavsearch_core::scenario::limits::PLAN_REPEATS)? as usize;
     let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
     let m = method.to_string();
     let t = py.detach(|| time_plan(&s, &m, repeats)).map_err(crate::error::UavSearchError::new_err)?;

@@ -19,7 +19,13 @@ pub struct PyMission {
 impl PyMission {
     #[new]
     #[pyo3(signature = (scenario_json, method, seed, steps=None, record=false))]
-    fn new(py: Python<'_>, scenario_json: &str, method: &str, seed: u64, steps: Option<usize>, record: bool) -> PyResult<Self> {
+    fn new(py: Python<'_>, scenario_json: &str, method: &str, seed: &Bound<'_, PyAny>, steps: Option<&Bound<'_, PyAny>>, record: bool) -> PyResult<Self> {
+        use uavsearch_core::scenario::limits;
+        let seed = crate::convert::int_ranged(seed, "seed", limits::SEED)? as u64;
+        let steps = match steps {
+            Some(v) => Some(crate::convert::int_ranged(v, "steps", limits::STEPS)? as usize),
+            None => None,
+        };
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let p = planner::build(method, &s).map_err(PyUavSearchErr::from)?;
         let opts = MissionOptions { record, steps };

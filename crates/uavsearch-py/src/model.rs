@@ -118,7 +118,22 @@ pub fn response_visit<'py>(
 }
 
 #[pyfunction]
-pub fn cell_existence<'py>(py: Python<'py>, p: PyReadonlyArrayDyn<'py, f64>, gamma_t: usize) -> Out<'py> {
+pub fn certainty_decay<'py>(py: Python<'py>, chi: PyReadonlyArrayDyn<'py, f64>, eta_h: f64) -> Out<'py> {
+    let (v, shape) = (to_vec(&chi), shape_of(&chi));
+    let out = api::certainty_decay(&v, eta_h).map_err(PyUavSearchErr::from)?;
+    Ok(vecn(py, out, &shape))
+}
+
+#[pyfunction]
+pub fn response_decay<'py>(py: Python<'py>, psi: PyReadonlyArrayDyn<'py, f64>, eta_r2: f64) -> Out<'py> {
+    let (v, shape) = (to_vec(&psi), shape_of(&psi));
+    let out = api::response_decay(&v, eta_r2).map_err(PyUavSearchErr::from)?;
+    Ok(vecn(py, out, &shape))
+}
+
+#[pyfunction]
+pub fn cell_existence<'py>(py: Python<'py>, p: PyReadonlyArrayDyn<'py, f64>, gamma_t: &Bound<'py, PyAny>) -> Out<'py> {
+    let gamma_t = crate::convert::int_in(gamma_t, "gamma_t", 1, 1 << 20, crate::convert::IntKind::Model)? as usize;
     let shape = shape_of(&p);
     if shape.len() != 2 {
         return Err(PyUavSearchErr::from(uavsearch_core::ModelError::Shape {
@@ -142,14 +157,17 @@ pub fn influence<'py>(py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>, n_k: f64
 }
 
 #[pyfunction]
-pub fn gene_location<'py>(py: Python<'py>, xi: PyReadonlyArrayDyn<'py, f64>, t: f64, n_it: f64, n_l: usize, a_it: f64, b_it: f64) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+pub fn gene_location<'py>(py: Python<'py>, xi: PyReadonlyArrayDyn<'py, f64>, t: f64, n_it: f64, n_l: &Bound<'py, PyAny>, a_it: f64, b_it: f64) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+    let r = uavsearch_core::scenario::limits::N_L;
+    let n_l = crate::convert::int_in(n_l, "n_l", r.lo, r.hi, crate::convert::IntKind::Model)? as usize;
     let (v, shape) = (to_vec(&xi), shape_of(&xi));
     let out = api::gene_location(&v, t, n_it, n_l, a_it, b_it).map_err(PyUavSearchErr::from)?;
     Ok(vecn(py, out.into_iter().map(|r| r as i64).collect(), &shape))
 }
 
 #[pyfunction]
-pub fn shift_cell<'py>(py: Python<'py>, a: PyReadonlyArrayDyn<'py, i64>, b: PyReadonlyArrayDyn<'py, i64>, n_x: i64) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+pub fn shift_cell<'py>(py: Python<'py>, a: PyReadonlyArrayDyn<'py, i64>, b: PyReadonlyArrayDyn<'py, i64>, n_x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+    let n_x = crate::convert::int_in(n_x, "n_x", 1, 1_000_000_000, crate::convert::IntKind::Model)? as i64;
     let (av, bv, shape) = (to_vec(&a), to_vec(&b), shape_of(&a));
     let out = api::shift_cell(&av, &bv, n_x).map_err(PyUavSearchErr::from)?;
     Ok(vecn(py, out, &shape))
@@ -165,6 +183,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(certainty_visit, m)?)?;
     m.add_function(wrap_pyfunction!(response_visit, m)?)?;
     m.add_function(wrap_pyfunction!(cell_existence, m)?)?;
+    m.add_function(wrap_pyfunction!(certainty_decay, m)?)?;
+    m.add_function(wrap_pyfunction!(response_decay, m)?)?;
     m.add_function(wrap_pyfunction!(influence, m)?)?;
     m.add_function(wrap_pyfunction!(gene_location, m)?)?;
     m.add_function(wrap_pyfunction!(shift_cell, m)?)?;

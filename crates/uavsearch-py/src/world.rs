@@ -1,6 +1,8 @@
 //! Binding of the stepping world (`uavsearch.World`).
 
-use crate::convert::{points, to_vec, vec1, vec2, vecn};
+use crate::convert::{int_list, int_ranged, points, to_vec, vec1, vec2, vecn, IntKind};
+use numpy::PyUntypedArrayMethods;
+use uavsearch_core::scenario::limits;
 use crate::error::PyUavSearchErr;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -16,20 +18,29 @@ pub struct PyWorld {
 #[pymethods]
 impl PyWorld {
     #[new]
-    fn new(py: Python<'_>, scenario_json: &str, seed: u64) -> PyResult<Self> {
+    fn new(py: Python<'_>, scenario_json: &str, seed: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let seed = int_ranged(seed, "seed", limits::SEED)? as u64;
         let scenario = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let inner = py.detach(|| World::new(scenario, seed)).map_err(PyUavSearchErr::from)?;
         Ok(PyWorld { inner })
     }
 
     /// One step with one control (0..=8) per UAV.
-    fn step(&mut self, py: Python<'_>, controls: Vec<i64>) -> PyResult<()> {
+    fn step(&mut self, py: Python<'_>, controls: &Bound<'_, PyAny>) -> PyResult<()> {
+        let controls: Vec<i64> = int_list(controls, "controls", 0, 8, IntKind::World)?.into_iter().map(|v| v as i64).collect();
         let w = &mut self.inner;
         py.detach(|| w.step(&controls)).map_err(PyUavSearchErr::from)?;
         Ok(())
     }
 
     fn set_targets(&mut self, positions: PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
+        let shape = positions.shape().to_vec();
+        let n_t = self.inner.targets.len();
+        if shape.len() != 2 || shape[1] != 2 || shape[0] != n_t {
+            return Err(crate::error::WorldError::new_err(format!(
+                "positions: expected shape (N_T, 2) = ({n_t}, 2), one [x, y] per target, got {shape:?}"
+            )));
+        }
         let v = to_vec(&positions);
         let pts = v.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
         self.inner.set_targets(pts).map_err(PyUavSearchErr::from)?;
@@ -104,15 +115,25 @@ impl PyWorld {
 
     /// J (Eq 25) of a plan from the current state: `controls[s * horizon + q]`.
     #[pyo3(signature = (controls, searching, mode, driving=None))]
-    fn objective(&self, py: Python<'_>, controls: Vec<u8>, searching: Vec<usize>, mode: &str, driving: Option<Vec<u8>>) -> PyResult<f64> {
+    fn objective(&self, py: Python<'_>, controls: &Bound<'_, PyAny>, searching: &Bound<'_, PyAny>, mode: &str, driving: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
         let m = parse_mode(mode)?;
+        let as_u8 = |v: Vec<i128>| v.into_iter().map(|x| x as u8).collect::<Vec<u8>>();
+        let controls = as_u8(int_list(controls, "controls", 0, 8, IntKind::World)?);
+        let searching = uavs_list(searching, self.inner.n_uavs())?;
+        let driving = match driving {
+            Some(d) => Some(as_u8(int_list(d, "driving", 0, 8, IntKind::World)?)),
+            None => None,
+        };
         let w = &self.inner;
         let v = py.detach(|| api::objective(w, &searching, &controls, m, driving.as_deref())).map_err(PyUavSearchErr::from)?;
         Ok(v)
     }
 
     /// The controls a priority list decodes to from the current state (Section 5.1.1).
-    fn decode_priority(&self, genes: Vec<u32>, searching: Vec<usize>) -> PyResult<Vec<u8>> {
+    fn decode_priority(&self, genes: &Bound<'_, PyAny>, searching: &Bound<'_, PyAny>) -> PyResult<Vec<u8>> {
+        let n = self.inner.grid.n_cells() as i128;
+        let genes: Vec<u32> = int_list(genes, "genes", 0, n - 1, IntKind::World)?.into_iter().map(|g| g as u32).collect();
+        let searching = uavs_list(searching, self.inner.n_uavs())?;
         Ok(api::decode(&self.inner, &searching, &genes).map_err(PyUavSearchErr::from)?)
     }
 
@@ -127,12 +148,39 @@ impl PyWorld {
     }
 }
 
+fn uavs_list(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<usize>> {
+    Ok(int_list(obj, "searching", 0, n as i128 - 1, IntKind::World)?.into_iter().map(|v| v as usize).collect())
+}
+
 pub fn parse_mode(mode: &str) -> PyResult<EvalMode> {
     match mode {
         "shared" => Ok(EvalMode::Shared),
         "rollout" => Ok(EvalMode::Rollout),
         other => Err(crate::error::PlannerError::new_err(format!("mode = {other:?} is not known: must be \"shared\" or \"rollout\""))),
     }
+}
+
+/// The integer ranges of `limits.rs`: name -> (lo, hi, what).
+#[pyfunction]
+pub fn int_ranges() -> Vec<(&'static str, i128, i128, &'static str)> {
+    limits::ALL.iter().map(|r| (r.name, r.lo, r.hi, r.what)).collect()
+}
+
+/// Check one integer against a named range of `limits.rs` (ScenarioError naming `field`).
+#[pyfunction]
+#[pyo3(signature = (name, value, field=None))]
+pub fn check_int(name: &str, value: &Bound<'_, PyAny>, field: Option<&str>) -> PyResult<i128> {
+    let range = limits::by_name(name).ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(name.to_string()))?;
+    int_ranged(value, field.unwrap_or(name), range)
+}
+
+/// Refuse a scenario whose world would exceed the memory budget (before any run).
+#[pyfunction]
+#[pyo3(signature = (scenario_json, record_steps=None))]
+pub fn check_resources(scenario_json: &str, record_steps: Option<usize>) -> PyResult<()> {
+    let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
+    uavsearch_core::world::check_memory(&s, record_steps).map_err(PyUavSearchErr::from)?;
+    Ok(())
 }
 
 /// The default (paper) scenario as JSON: the one source of every default.
@@ -151,5 +199,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_function(wrap_pyfunction!(default_scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(int_ranges, m)?)?;
+    m.add_function(wrap_pyfunction!(check_int, m)?)?;
+    m.add_function(wrap_pyfunction!(check_resources, m)?)?;
     Ok(())
 }

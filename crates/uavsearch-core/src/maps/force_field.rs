@@ -63,7 +63,10 @@ impl ForceField {
             return f.clone();
         }
         let f = Arc::new(ForceField::new(grid, m));
-        if c.len() >= 8 {
+        // At most 8 tables, and at most 512 MB of them beside the newest: the
+        // memory guard of a world counts one set of tables.
+        let bytes = |f: &ForceField| (f.tx.len() * 2 * f.rows * f.cols * 8) as f64;
+        while !c.is_empty() && (c.len() >= 8 || c.iter().map(|e| bytes(&e.2)).sum::<f64>() > 512e6) {
             c.remove(0);
         }
         c.push((grid.clone(), m.clone(), f.clone()));

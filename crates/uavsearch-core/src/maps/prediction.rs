@@ -68,7 +68,12 @@ impl RowScratch {
 #[inline(always)]
 fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
     let third = l_tmax / 3.0;
-    let floor = cell * 1e-200;
+    // sigma's floor keeps 1 / sigma <= 1e100 / L_T, so that the weights (of
+    // order L_T / sigma) and their product stay finite: with a floor of 1e-200
+    // the product overflowed once tanh |F| rounded to 1 (|F| >= 19) and the
+    // cell's mass was lost. The stencil at sigma = 1e-100 L_T equals the
+    // sigma = 0 overlap to 1e-100.
+    let floor = cell * 1e-100;
     let (fx, fy) = (&s.fx[..cols], &s.fy[..cols]);
     let (sxv, syv, invv) = (&mut s.sx[..cols], &mut s.sy[..cols], &mut s.inv[..cols]);
     for c in 0..cols {

@@ -76,6 +76,14 @@ pub struct Mission {
 
 impl Mission {
     pub fn new(scenario: &Scenario, planner: Box<dyn Planner>, seed: u64, opts: &MissionOptions) -> Result<Self, CreateError> {
+        if let Some(n) = opts.steps {
+            crate::scenario::limits::STEPS.check(n as i128)?;
+        }
+        scenario.validate()?;
+        let limit = opts.steps.unwrap_or(scenario.steps as usize);
+        if opts.record {
+            crate::world::check_memory(scenario, Some(limit))?;
+        }
         let world = World::new(scenario.clone(), seed)?;
         let result = MissionResult {
             found_per_step: vec![0],
@@ -86,7 +94,7 @@ impl Mission {
         };
         Ok(Mission {
             tracking: vec![None; world.n_uavs()],
-            limit: opts.steps.unwrap_or(scenario.steps as usize),
+            limit,
             record: opts.record,
             planner,
             seed,

@@ -1,6 +1,7 @@
 //! A scenario: the area, the UAVs, the targets and every model parameter.
 
 mod baseline_params;
+pub mod limits;
 mod optimizer_params;
 mod params;
 mod planner_params;
@@ -64,7 +65,23 @@ impl Scenario {
 
     /// Read a scenario from JSON; missing fields take their defaults. The result is validated.
     pub fn from_json(text: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = serde_json::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let s: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let msg = inner.to_string();
+            // serde's position ("at line 1 column 40") means nothing to a user: the path names the field.
+            let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+            // An integer beyond 64 bits reaches serde as a float.
+            if let Some(num) = msg.strip_prefix("invalid type: floating point `").and_then(|m| m.strip_suffix("`, expected i64")) {
+                return ScenarioError::range(path, num, "an integer (at most 64 bits)");
+            }
+            if path.is_empty() || path == "." {
+                ScenarioError::Parse(msg)
+            } else {
+                ScenarioError::Parse(format!("{path}: {msg}"))
+            }
+        })?;
         s.validate()?;
         Ok(s)
     }

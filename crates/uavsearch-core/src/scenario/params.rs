@@ -49,7 +49,7 @@ pub struct MotionParams {
     pub delta_b2: f64,
     /// Draws of a target's move before it stays put, when each draw lands in a
     /// mission cell another target holds (convention iii). Not in the paper.
-    pub max_resample: u32,
+    pub max_resample: i64,
 }
 
 impl Default for MotionParams {

@@ -1,5 +1,6 @@
 //! Validation of a scenario. Every check names its field and the allowed range.
 
+use super::limits::{self, MAX_FINE_CELLS, MAX_FORCE_AMPLITUDE};
 use super::{Prior, Scenario};
 use crate::error::ScenarioError;
 
@@ -32,6 +33,14 @@ fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
+fn amplitude(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if (0.0..=MAX_FORCE_AMPLITUDE).contains(&v) {
+        Ok(())
+    } else {
+        Err(ScenarioError::range(field, v, format!("in [0, {MAX_FORCE_AMPLITUDE:e}] (Eq 5 saturates from |F| = 19)")))
+    }
+}
+
 fn probability(field: &str, v: f64) -> Result<(), ScenarioError> {
     if (0.0..=1.0).contains(&v) {
         Ok(())
@@ -52,6 +61,12 @@ fn open_unit(field: &str, v: f64) -> Result<(), ScenarioError> {
 fn whole_ratio(field: &str, num: f64, den: f64, what: &str) -> Result<usize, ScenarioError> {
     let r = num / den;
     let n = r.round();
+    if !(n <= MAX_FINE_CELLS) {
+        return Err(ScenarioError::inconsistent(
+            field,
+            format!("{num} m is {r:e} cells of {den} m: at most {MAX_FINE_CELLS:e} cells are allowed"),
+        ));
+    }
     if n < 1.0 || (r - n).abs() > WHOLE_TOL * r.max(1.0) {
         return Err(ScenarioError::inconsistent(
             field,
@@ -69,7 +84,14 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     positive("area.l_t", a.l_t)?;
     let nx = whole_ratio("area.width", a.width, a.l_u, "mission cells (area.l_u)")?;
     let ny = whole_ratio("area.height", a.height, a.l_u, "mission cells (area.l_u)")?;
-    whole_ratio("area.l_u", a.l_u, a.l_t, "probability cells (area.l_t)")?;
+    let gt = whole_ratio("area.l_u", a.l_u, a.l_t, "probability cells (area.l_t)")?;
+    let fine = (nx as f64) * (ny as f64) * (gt as f64).powi(2);
+    if fine > MAX_FINE_CELLS {
+        return Err(ScenarioError::inconsistent(
+            "area",
+            format!("{} x {} m at area.l_t = {} m is {fine:e} probability cells: at most {MAX_FINE_CELLS:e} are allowed", a.width, a.height, a.l_t),
+        ));
+    }
 
     let m = &s.motion;
     non_negative("motion.l_tmax", m.l_tmax)?;
@@ -80,11 +102,12 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             format!("<= area.l_t = {} (a target moves at most one probability cell a step, Eq 9)", a.l_t),
         ));
     }
-    non_negative("motion.a_a", m.a_a)?;
+    amplitude("motion.a_a", m.a_a)?;
     positive("motion.delta_a", m.delta_a)?;
-    non_negative("motion.a_b", m.a_b)?;
+    amplitude("motion.a_b", m.a_b)?;
     positive("motion.delta_b1", m.delta_b1)?;
     positive("motion.delta_b2", m.delta_b2)?;
+    limits::MAX_RESAMPLE.check(m.max_resample as i128)?;
 
     let d = &s.sensing;
     if d.gamma_d < 1 || d.gamma_d % 2 == 0 || d.gamma_d > 99 {
@@ -116,8 +139,13 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     open_unit("maps.eta_r1", mp.eta_r1)?;
     probability("maps.eta_r2", mp.eta_r2)?;
 
-    if s.steps < 0 || s.steps > 1_000_000 {
-        return Err(ScenarioError::range("steps", s.steps, "an integer in [0, 1000000]"));
+    limits::STEPS.check(s.steps as i128)?;
+
+    if s.uavs.is_empty() {
+        return Err(ScenarioError::inconsistent("uavs", "at least one UAV is needed (a list of [x, y] start positions, metres)"));
+    }
+    if s.targets.is_empty() {
+        return Err(ScenarioError::inconsistent("targets", "at least one target prior is needed (a [[targets]] table with kind = \"normal\" or \"uniform\")"));
     }
 
     let mut taken = std::collections::HashMap::new();
@@ -235,16 +263,18 @@ fn check_spd(field: &str, c: &[[f64; 2]; 2]) -> Result<(), ScenarioError> {
 }
 
 pub(super) fn validate_igafa(p: &super::IgafaParams) -> Result<(), ScenarioError> {
-    for (field, v, lo) in [("igafa.n_p", p.n_p, 2), ("igafa.n_it", p.n_it, 1), ("igafa.n_l", p.n_l, 1)] {
-        if v < lo || v > 100_000 {
-            return Err(ScenarioError::range(field, v, format!("an integer in [{lo}, 100000]")));
-        }
+    for (range, v) in [(limits::N_P, p.n_p), (limits::N_IT, p.n_it), (limits::N_L, p.n_l)] {
+        range.check(v as i128)?;
     }
     probability("igafa.p_c1", p.p_c1)?;
     probability("igafa.p_c2", p.p_c2)?;
     probability("igafa.p_m", p.p_m)?;
-    non_negative("igafa.a_it", p.a_it)?;
-    finite("igafa.b_it", p.b_it)?;
+    if !(0.0..=limits::MAX_A_IT).contains(&p.a_it) {
+        return Err(ScenarioError::range("igafa.a_it", p.a_it, format!("in [0, {:e}]", limits::MAX_A_IT)));
+    }
+    if !(p.b_it.abs() <= limits::MAX_B_IT) {
+        return Err(ScenarioError::range("igafa.b_it", p.b_it, format!("in [-{0}, {0}]", limits::MAX_B_IT)));
+    }
     non_negative("igafa.eta_w", p.eta_w)?;
     Ok(())
 }

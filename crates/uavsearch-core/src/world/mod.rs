@@ -7,6 +7,7 @@
 //! 4. each UAV senses;
 //! 5. the maps are updated (Eq 11-18).
 
+pub mod placement;
 pub mod sensing;
 pub mod targets;
 
@@ -54,9 +55,47 @@ pub enum CreateError {
     World(#[from] WorldError),
 }
 
+/// Bytes a world and its planner need, estimated before anything is allocated
+/// (measured peak RSS of missions on grids of 6,400 to 102,400 probability
+/// cells: about 580 bytes per cell for the world, most of it the nine
+/// per-heading force tables of Eq 1-3, and 25-29 bytes per cell and horizon
+/// step for the planner; the estimate rounds both up). `record_steps` adds the
+/// per-step maps of a recorded mission.
+pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
+    let g = Grid::new(&s.area);
+    let (fine, cells) = (g.n_fine() as f64, g.n_cells() as f64);
+    let threads = if s.planner.threads <= 0 { 2.0 } else { s.planner.threads as f64 };
+    let world = 640.0 * fine + 64.0 * cells;
+    let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
+    let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells));
+    world + planner + records
+}
+
+/// Refuse, before any allocation, a world that would need more memory than the
+/// budget (`UAVSEARCH_MEMORY_BUDGET`, default 2 GiB; see [`crate::scenario::limits`]).
+pub fn check_memory(s: &Scenario, record_steps: Option<usize>) -> Result<(), ScenarioError> {
+    use crate::scenario::limits::{memory_budget, show_bytes, MEMORY_BUDGET_VAR};
+    let need = memory_needed(s, record_steps);
+    let budget = memory_budget()?;
+    if need > budget as f64 {
+        let g = Grid::new(&s.area);
+        let what = if record_steps.is_some() { ", recording every step" } else { "" };
+        return Err(ScenarioError::inconsistent(
+            "area",
+            format!(
+                "a {} x {} m area at area.l_t = {} m ({} x {} probability cells{what}) needs about {}, more than the memory budget of {}; \
+                 use a coarser area.l_t or a smaller area, or raise the budget with {MEMORY_BUDGET_VAR}=SIZE (e.g. 8G)",
+                s.area.width, s.area.height, s.area.l_t, g.mx, g.my, show_bytes(need), show_bytes(budget as f64)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl World {
     pub fn new(scenario: Scenario, seed: u64) -> Result<Self, CreateError> {
         scenario.validate()?;
+        check_memory(&scenario, None)?;
         let grid = Grid::new(&scenario.area);
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
         let prob = initial_probability(&grid, &scenario.targets)?;

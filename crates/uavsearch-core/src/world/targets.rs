@@ -8,7 +8,7 @@ use crate::rng::normal_pair;
 use crate::scenario::{MotionParams, Prior};
 use rand::RngExt;
 
-/// Draws per target before placement gives up.
+/// Plain rejection draws per target before the exact envelope sampler takes over.
 const PLACEMENT_TRIES: usize = 100_000;
 
 fn occupied_by_other(grid: &Grid, targets: &[[f64; 2]], skip: usize, cell: (usize, usize)) -> bool {
@@ -33,8 +33,11 @@ fn draw<R: RngExt + ?Sized>(grid: &Grid, prior: &Prior, rng: &mut R) -> [f64; 2]
     }
 }
 
-/// Initial positions: target j from prior j, redrawn until it lies inside the
-/// area in a mission cell no earlier target holds.
+/// Initial positions: target j from prior j truncated to the area less the
+/// mission cells earlier targets hold (exact). The first draws are plain
+/// rejection (draw, redraw until inside and free); a prior with little mass
+/// inside goes on to the exact envelope sampler of [`super::placement`], so
+/// that every prior validation accepts is placed for every seed.
 pub fn place_targets<R: RngExt + ?Sized>(grid: &Grid, priors: &[Prior], rng: &mut R) -> Result<Vec<[f64; 2]>, WorldError> {
     let mut out: Vec<[f64; 2]> = Vec::with_capacity(priors.len());
     for (j, prior) in priors.iter().enumerate() {
@@ -48,7 +51,10 @@ pub fn place_targets<R: RngExt + ?Sized>(grid: &Grid, priors: &[Prior], rng: &mu
             }
         }
         if !placed {
-            return Err(WorldError::Placement { target: j, tries: PLACEMENT_TRIES });
+            let occupied: Vec<(usize, usize)> = out.iter().map(|t| grid.cell_of(*t)).collect();
+            let p = super::placement::sample_truncated(grid, prior, &occupied, rng)
+                .ok_or(WorldError::Placement { target: j, tries: PLACEMENT_TRIES })?;
+            out.push(p);
         }
     }
     Ok(out)
@@ -84,7 +90,7 @@ pub fn move_targets<R: RngExt + ?Sized>(
         let x = targets[j];
         let force = evasive_force(x, uavs, headings, m);
         let (shift, sigma) = step_distribution(force, m.l_tmax);
-        for _ in 0..m.max_resample.max(1) {
+        for _ in 0..m.max_resample.max(1) as usize {
             let (z0, z1) = normal_pair(rng);
             let mut d = [shift[0] + sigma * z0, shift[1] + sigma * z1];
             let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
