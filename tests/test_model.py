@@ -59,8 +59,10 @@ def test_eq5_step_distribution(force, l_tmax):
     assert np.linalg.norm(shift) + 3 * sigma <= l_tmax + 1e-9
 
 
-@given(st.floats(-40, 40), st.floats(-40, 40), st.floats(0, 14))
-def test_eq8_9_stencil(sx, sy, sigma):
+@given(st.floats(-1, 1), st.floats(-1, 1), st.floats(0, 50 / 3))
+def test_eq8_9_stencil(ux, uy, sigma):
+    # The whole accepted range: max(|shift_x|, |shift_y|) + 3 sigma <= L_T = 50 (Eq 5 with L_Tmax <= L_T).
+    sx, sy = ux * (50 - 3 * sigma), uy * (50 - 3 * sigma)
     got = model.diffusion_stencil([sx, sy], sigma)
     assert got.shape == (3, 3)
     assert got.sum() == pytest.approx(1.0, abs=1e-12)

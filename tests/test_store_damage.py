@@ -133,7 +133,7 @@ def _readonly(path):
     if not ok:
         subprocess.run(["umount", str(path)], capture_output=True)
         pytest.skip("cannot make a read-only directory here")
-    return lambda: subprocess.run(["umount", str(path)], check=True)
+    return lambda: subprocess.run(["umount", "-l", str(path)], check=True)
 
 
 def test_a_read_only_out_with_a_complete_store_still_reports(complete, capsys, tmp_path):

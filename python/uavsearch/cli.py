@@ -1,6 +1,9 @@
-"""The command line: ``uavsearch demo | reproduce | bench | scenario``.
+"""The command line: ``uavsearch demo | run | reproduce | bench | scenario``.
 
-Every error is one line on stderr and exit code 2.
+Every error is one line on stderr: exit code 2 for a usage or input error, 1
+for a runtime failure (see ``main``, the one place that maps exceptions to
+messages and exit codes). Numbers are checked against the core's ranges and
+output paths are checked before any long work starts.
 """
 
 from __future__ import annotations
@@ -39,6 +42,70 @@ class CliError(Exception):
     """A user-facing error: printed as one line, exit code 2."""
 
 
+def _int(name: str, value, option: str | None = None) -> int:
+    """An integer option checked against the core's range of that name (limits.rs)."""
+    from ._core import check_int
+
+    return int(check_int(name, value, option))
+
+
+#: Picture formats matplotlib writes.
+PICTURES = {".png", ".pdf", ".svg", ".svgz", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp"}
+
+
+def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str], inside: str) -> Path:
+    """Check an output file before any work: a directory gets `inside` written in
+    it, a missing suffix gets the default; the folder is created and must be writable."""
+    import os
+    import tempfile
+
+    if path.is_dir():
+        path = path / inside
+    elif not path.suffix:
+        path = path.with_suffix(default_suffix)
+    if path.suffix.lower() not in suffixes:
+        raise CliError(f"{option} {path}: the file must end in one of {', '.join(sorted(suffixes))}")
+    if path.exists() and not path.is_file():
+        raise CliError(f"{option} {path}: exists and is not a file")
+    parent = path.parent
+    up = parent
+    while not up.exists() and up != up.parent:
+        up = up.parent
+    if not up.is_dir():
+        raise CliError(f"{option} {path}: {up} is a file, not a folder")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=parent, prefix=".uavsearch-check-"):
+            pass
+        if path.exists() and not os.access(path, os.W_OK):
+            raise PermissionError(13, "Permission denied")
+    except OSError as e:
+        raise CliError(f"{option} {path}: cannot write there ({e.strerror or e})") from None
+    return path
+
+
+def _output_dir(path: Path, option: str, *, must_write: bool = True) -> bool:
+    """Check an output folder before any work; True if it is writable."""
+    import tempfile
+
+    if path.exists() and not path.is_dir():
+        raise CliError(f"{option} {path}: is a file, not a folder")
+    up = path
+    while not up.exists() and up != up.parent:
+        up = up.parent
+    if not up.is_dir():
+        raise CliError(f"{option} {path}: {up} is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".uavsearch-check-"):
+            pass
+        return True
+    except OSError as e:
+        if must_write or not path.is_dir():
+            raise CliError(f"{option} {path}: cannot write there ({e.strerror or e})") from None
+        return False
+
+
 @app.command()
 def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Where to write the pictures.")):
     """The main job: CSMTPE on the paper's scenario, pictured as Fig 11 (and Fig 8)."""
@@ -47,7 +114,7 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Where to 
     from .plots.mission import plot_mission
     from .scenario import Scenario
 
-    out_dir.mkdir(parents=True, exist_ok=True)
+    _output_dir(out_dir, "--out")
     fig8 = write_fig8(out_dir)
     with err.status("CSMTPE on the paper scenario (3 UAVs, 2 evasive targets) ..."):
         result = run_mission(Scenario.paper(), "csmtpe", seed=0, record=True)
@@ -77,8 +144,8 @@ def _parse_sets(sets: list[str]) -> dict:
 def run(
     scenario: str = typer.Argument("paper", help="A preset name or a .toml file."),
     method: str = typer.Option("csmtpe", "--method", help="The search method."),
-    seed: int = typer.Option(0, "--seed", min=0, help="The run's seed."),
-    steps: Optional[int] = typer.Option(None, "--steps", min=0, help="Step limit (default: the scenario's)."),
+    seed: int = typer.Option(0, "--seed", help="The run's seed."),
+    steps: Optional[int] = typer.Option(None, "--steps", help="Step limit (default: the scenario's)."),
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),
     sets: list[str] = typer.Option([], "--set", help="Override a scenario field: KEY=VALUE (repeatable)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
@@ -92,6 +159,8 @@ def run(
     from .mission import methods, run_mission
     from .scenario import load_scenario
 
+    from ._core import check_resources
+
     if method not in methods():
         raise CliError(f"--method {method!r} is not known: choose one of {', '.join(methods())}")
     options = _parse_sets(sets)
@@ -99,9 +168,30 @@ def run(
         if mode not in ("shared", "rollout"):
             raise CliError(f"--mode {mode!r}: must be shared or rollout")
         options["planner.mode"] = mode
+    # Everything is checked before the mission runs: numbers, scenario, memory, output paths.
+    seed = _int("seed", seed, "--seed")
+    if steps is not None:
+        steps = _int("steps", steps, "--steps")
     s = load_scenario(scenario)
+    if options:
+        s = s.replace(**options)
+    limit = steps if steps is not None else s.steps
     keep = record is not None or plot is not None
-    which = [int(v) for v in plot_steps.split(",")] if plot_steps else None
+    check_resources(s.to_json(), limit if keep else None)
+    which = None
+    if plot_steps:
+        try:
+            which = sorted({int(v) for v in plot_steps.split(",")})
+        except ValueError:
+            which = None
+        if not which or which[0] < 1 or which[-1] > limit:
+            raise CliError(f"--plot-steps {plot_steps!r}: expected step numbers in [1, {limit}] separated by commas, "
+                           "e.g. 1,19,40")
+    stem = f"{s.name}-{method}-seed{seed}"
+    if plot is not None:
+        plot = _output_file(plot, "--plot", ".png", PICTURES, f"{stem}.png")
+    if record is not None:
+        record = _output_file(record, "--record", ".npz", {".npz"}, f"{stem}.npz")
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("found {task.fields[found]}"), TimeRemainingColumn())
     with Progress(*columns, console=err, transient=True) as bar:
@@ -110,7 +200,7 @@ def run(
         def tick(k, limit, found):
             bar.update(task, completed=k, total=limit, found=found)
 
-        result = run_mission(s, method, seed, steps=steps, record=keep, options=options, progress=tick)
+        result = run_mission(s, method, seed, steps=steps, record=keep, progress=tick)
     if record is not None:
         from .plots.mission import save_record
 
@@ -141,13 +231,16 @@ def run(
 @app.command()
 def reproduce(
     name: str = typer.Argument(..., help="An experiment of Section 6 (see --help), or all."),
-    runs: int = typer.Option(40, "--runs", min=1, help="Monte Carlo runs (seeds 0..N-1) per setting."),
+    runs: int = typer.Option(40, "--runs", help="Monte Carlo runs (seeds 0..N-1) per setting."),
     out_dir: Path = typer.Option(Path("out"), "--out", help="Output folder (the run store lives here too)."),
     backend: str = typer.Option("local", "--backend", help="local (processes) or ray."),
     address: Optional[str] = typer.Option(None, "--address", help="A Ray cluster's address (default: start a local Ray)."),
-    workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Parallel runs (default: all cores)."),
-    steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Step limit of every mission (default: 100)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Parallel runs (default: all cores)."),
+    steps: Optional[int] = typer.Option(None, "--steps", help="Step limit of every mission (default: 100)."),
     sets: list[str] = typer.Option([], "--set", help="Override a scenario field in every run: KEY=VALUE."),
+    reports: Optional[Path] = typer.Option(None, "--reports", help="Where to write the reports (default: --out)."),
+    rebuild: bool = typer.Option(False, "--rebuild", help="Move a damaged run store aside (kept) and start a new one, "
+                                 "salvaging its readable runs."),
 ):
     """Reproduce an experiment of Section 6: CSV, markdown (ours beside the paper's) and PNG files."""
     import time
@@ -161,7 +254,28 @@ def reproduce(
         raise CliError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)} or all")
     if backend not in ("local", "ray"):
         raise CliError(f"--backend {backend!r}: must be local or ray")
+    runs = _int("runs", runs, "--runs")
+    if workers is not None:
+        workers = _int("workers", workers, "--workers")
+    if steps is not None:
+        steps = _int("steps", steps, "--steps")
     options = _parse_sets(sets)
+    if options:
+        from .scenario import Scenario
+
+        Scenario.paper().replace(**options)  # an unknown or bad --set fails now, not in a worker
+    notes: list[str] = []
+    writable = _output_dir(out_dir, "--out", must_write=False)
+    if reports is not None:
+        _output_dir(reports, "--reports")
+        report_dir = reports
+    elif writable:
+        report_dir = out_dir
+    else:
+        import tempfile
+
+        report_dir = Path(tempfile.mkdtemp(prefix="uavsearch-reports-"))
+        notes.append(f"note: --out {out_dir} is read-only: the reports are printed only (write them with --reports DIR)")
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("eta"), TimeRemainingColumn())
     report, t0 = [], time.time()
@@ -173,16 +287,27 @@ def reproduce(
                 tasks[exp] = bar.add_task(f"{exp} runs", total=total)
             bar.update(tasks[exp], completed=done, total=total)
 
-        cfg = Config(out=out_dir, runs=runs, steps=steps, backend=backend, workers=workers, address=address,
-                     options=options, progress=progress)
-        for n in names:
-            started = time.time()
-            result = run_experiment(n, cfg)
-            report.append((n, result, time.time() - started))
+        def warn(line: str) -> None:
+            bar.console.print(f"warning: {line}", markup=False, highlight=False, soft_wrap=True)
+
+        cfg = Config(out=report_dir, runs=runs, steps=steps, backend=backend, workers=workers, address=address,
+                     options=options, progress=progress, store_dir=out_dir, rebuild=rebuild, warn=warn)
+        try:
+            for n in names:
+                started = time.time()
+                result = run_experiment(n, cfg)
+                report.append((n, result, time.time() - started))
+        except BaseException:
+            bar.live.transient = True  # the error is the one line left on stderr
+            raise
+    for line in notes:
+        err.print(line, markup=False, highlight=False, soft_wrap=True)
     for n, result, secs in report:
-        out.print(f"[bold]{n}[/bold] ({secs:.0f} s): " + ", ".join(str(f) for f in result.files))
+        files = ", ".join(str(f) for f in result.files) if report_dir == out_dir or reports is not None else "(not kept)"
+        out.print(f"[bold]{n}[/bold] ({secs:.0f} s): " + files)
         out.print(result.markdown)
     if name == "all":
+        out_dir = report_dir
         path = out_dir / "reproduction.md"
         command = f"uavsearch reproduce all --runs {runs}" + (f" --steps {steps}" if steps else "")
         body = [f"# Reproduction of Wang et al. (2023), Section 6\n\nProduced by `{command}` "
@@ -199,9 +324,9 @@ def reproduce(
 @app.command()
 def bench(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    repeats: int = typer.Option(200, min=1, help="Samples of the Rust predict step."),
-    numpy_repeats: int = typer.Option(30, min=1, help="Samples of the numpy transcription."),
-    plan_repeats: int = typer.Option(3, min=1, help="Planning steps timed per cell of the grid (shared mode)."),
+    repeats: int = typer.Option(200, help="Samples of the Rust predict step."),
+    numpy_repeats: int = typer.Option(30, help="Samples of the numpy transcription."),
+    plan_repeats: int = typer.Option(3, help="Planning steps timed per cell of the grid (shared mode)."),
     skip_plan: bool = typer.Option(False, "--skip-plan", help="Only time Eq 10."),
     skip_rollout: bool = typer.Option(False, "--skip-rollout", help="Time the planner in shared mode only."),
 ):
@@ -210,6 +335,9 @@ def bench(
 
     from .bench import HORIZONS, PLAN_GRID, bench_plan, bench_predict
 
+    repeats = _int("repeats", repeats, "--repeats")
+    numpy_repeats = _int("numpy_repeats", numpy_repeats, "--numpy-repeats")
+    plan_repeats = _int("plan_repeats", plan_repeats, "--plan-repeats")
     with err.status("timing Eq 10 (predict) ..."):
         r = bench_predict(repeats=repeats, numpy_repeats=numpy_repeats)
     rows = []
@@ -261,9 +389,49 @@ def _one_line(message: str) -> str:
     return " ".join(str(message).split())
 
 
+class _Terminated(Exception):
+    """SIGTERM, raised in the main thread so that workers and files are closed."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _failure(e: BaseException) -> tuple[int, str]:
+    """The one map from an exception to (exit code, one-line message)."""
+    if isinstance(e, _ClickException):
+        return 2, e.format_message()
+    if isinstance(e, ValidationError):
+        first = e.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        return 2, f"scenario field {where}: {first['msg']}"
+    if isinstance(e, UavSearchError):
+        return int(getattr(e, "exit_code", 2)), str(e)
+    if isinstance(e, (CliError, FileNotFoundError, ValueError)):
+        return 2, str(e)
+    if isinstance(e, _Terminated):
+        return 143, "terminated"
+    if isinstance(e, KeyboardInterrupt):
+        return 130, "interrupted"
+    if isinstance(e, MemoryError):
+        return 1, "out of memory (lower the grid size, or see UAVSEARCH_MEMORY_BUDGET in docs/user-guide.md)"
+    if isinstance(e, OSError):
+        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        return 1, f"{where}{e.strerror or e}"
+    return 1, f"internal error ({type(e).__name__}: {e}); set UAVSEARCH_DEBUG=1 for the traceback, and please report it"
+
+
 def main(argv: Optional[list[str]] = None) -> int:
-    """Entry point: runs the app and turns every error into one line, exit 2."""
+    """Entry point: runs the app and turns every error into one line: exit 2
+    for a usage or input error, 1 for a runtime failure (never a traceback)."""
+    import os
+    import signal
+    import threading
+
     command = typer.main.get_command(app)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         result = command.main(args=argv, prog_name="uavsearch", standalone_mode=False)
         if isinstance(result, int) and result:
@@ -275,17 +443,17 @@ def main(argv: Optional[list[str]] = None) -> int:
         return 2
     except _NoArgsIsHelp:
         return 2
-    except _ClickException as e:
-        print(f"error: {_one_line(e.format_message())}", file=sys.stderr)
-        return 2
-    except ValidationError as e:
-        first = e.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        print(f"error: scenario field {where}: {_one_line(first['msg'])}", file=sys.stderr)
-        return 2
-    except (CliError, UavSearchError, FileNotFoundError, ValueError) as e:
-        print(f"error: {_one_line(str(e))}", file=sys.stderr)
-        return 2
+    except BaseException as e:  # noqa: BLE001 - the one place that turns errors into lines
+        if isinstance(e, SystemExit):
+            raise
+        if os.environ.get("UAVSEARCH_DEBUG"):
+            raise
+        code, message = _failure(e)
+        print(f"error: {_one_line(message)}", file=sys.stderr)
+        return code
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

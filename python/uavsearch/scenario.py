@@ -78,12 +78,6 @@ def _scenario_error(e: ValidationError) -> ScenarioError:
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    def __init__(self, **data: Any) -> None:
-        try:
-            super().__init__(**data)
-        except ValidationError as e:
-            raise _scenario_error(e) from None
-
     @classmethod
     def model_validate(cls, obj: Any, **kw: Any):  # type: ignore[override]
         try:
@@ -223,6 +217,14 @@ class Scenario(_Frozen):
     planner: PlannerParams = PlannerParams()
     igafa: IgafaParams = IgafaParams()
     baselines: BaselineParams = BaselineParams()
+
+    def __init__(self, **data: Any) -> None:
+        # Only here, not on the sections: a custom __init__ on a nested model
+        # would make pydantic call it and lose the field's full path.
+        try:
+            super().__init__(**data)
+        except ValidationError as e:
+            raise _scenario_error(e) from None
 
     @model_validator(mode="after")
     def _check_ranges(self) -> "Scenario":

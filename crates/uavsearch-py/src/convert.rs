@@ -39,6 +39,7 @@ pub enum IntKind {
     Scenario,
     World,
     Model,
+    Planner,
 }
 
 fn int_error(py: Python<'_>, kind: IntKind, msg: String) -> PyErr {
@@ -46,6 +47,7 @@ fn int_error(py: Python<'_>, kind: IntKind, msg: String) -> PyErr {
         IntKind::Scenario => crate::error::ScenarioError::new_err(msg),
         IntKind::World => crate::error::WorldError::new_err(msg),
         IntKind::Model => crate::error::model_error(py, msg),
+        IntKind::Planner => crate::error::PlannerError::new_err(msg),
     }
 }
 

@@ -118,10 +118,10 @@ impl PyWorld {
     fn objective(&self, py: Python<'_>, controls: &Bound<'_, PyAny>, searching: &Bound<'_, PyAny>, mode: &str, driving: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
         let m = parse_mode(mode)?;
         let as_u8 = |v: Vec<i128>| v.into_iter().map(|x| x as u8).collect::<Vec<u8>>();
-        let controls = as_u8(int_list(controls, "controls", 0, 8, IntKind::World)?);
+        let controls = as_u8(int_list(controls, "controls", 0, 8, IntKind::Planner)?);
         let searching = uavs_list(searching, self.inner.n_uavs())?;
         let driving = match driving {
-            Some(d) => Some(as_u8(int_list(d, "driving", 0, 8, IntKind::World)?)),
+            Some(d) => Some(as_u8(int_list(d, "driving", 0, 8, IntKind::Planner)?)),
             None => None,
         };
         let w = &self.inner;
@@ -132,7 +132,7 @@ impl PyWorld {
     /// The controls a priority list decodes to from the current state (Section 5.1.1).
     fn decode_priority(&self, genes: &Bound<'_, PyAny>, searching: &Bound<'_, PyAny>) -> PyResult<Vec<u8>> {
         let n = self.inner.grid.n_cells() as i128;
-        let genes: Vec<u32> = int_list(genes, "genes", 0, n - 1, IntKind::World)?.into_iter().map(|g| g as u32).collect();
+        let genes: Vec<u32> = int_list(genes, "genes", 0, n - 1, IntKind::Planner)?.into_iter().map(|g| g as u32).collect();
         let searching = uavs_list(searching, self.inner.n_uavs())?;
         Ok(api::decode(&self.inner, &searching, &genes).map_err(PyUavSearchErr::from)?)
     }
@@ -149,7 +149,7 @@ impl PyWorld {
 }
 
 fn uavs_list(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<usize>> {
-    Ok(int_list(obj, "searching", 0, n as i128 - 1, IntKind::World)?.into_iter().map(|v| v as usize).collect())
+    Ok(int_list(obj, "searching", 0, n as i128 - 1, IntKind::Planner)?.into_iter().map(|v| v as usize).collect())
 }
 
 pub fn parse_mode(mode: &str) -> PyResult<EvalMode> {

@@ -30,10 +30,16 @@ class Config:
     #: Scenario overrides applied to every run (e.g. a smaller N_P in tests).
     options: dict[str, Any] = field(default_factory=dict)
     progress: Callable[[str, int, int], None] | None = None
+    #: Where the run store lives (default: `out`); reports go to `out`.
+    store_dir: Path | None = None
+    #: Move a damaged store aside and start a new one (salvaging readable runs).
+    rebuild: bool = False
+    #: One-line notes about the store (damaged rows recomputed, read-only).
+    warn: Callable[[str], None] | None = None
 
     @property
     def store(self) -> Path:
-        return self.out / "runs.sqlite"
+        return (self.store_dir or self.out) / "runs.sqlite"
 
     @property
     def seeds(self) -> range:
@@ -48,8 +54,9 @@ class Config:
 
     def sweep(self, name: str, specs: list[RunSpec]) -> dict[str, dict]:
         cb = (lambda d, t: self.progress(name, d, t)) if self.progress else None
+        rebuild, self.rebuild = self.rebuild, False  # once per invocation
         return run_sweep(specs, self.store, backend=self.backend, workers=self.workers, address=self.address,
-                         ray_temp_dir=self.out / "ray", progress=cb)
+                         ray_temp_dir=self.out / "ray", progress=cb, rebuild=rebuild, warn=self.warn)
 
 
 @dataclass

@@ -55,7 +55,7 @@ def run_fig8(scenario: Scenario | None = None, steps=STEPS) -> Fig8Result:
     s = scenario or Scenario.paper()
     a = s.area
     nx, ny = int(round(a.width / a.l_u)), int(round(a.height / a.l_u))
-    p0 = World(s.replace(uavs=[]), seed=0).probability
+    p0 = World(s, seed=0).probability  # the prior map (UAVs do not change it)
     centre = lambda cell: ((cell % nx + 0.5) * a.l_u, (cell // nx + 0.5) * a.l_u)  # noqa: E731
     start = [int(u[1] // a.l_u) * nx + int(u[0] // a.l_u) for u in s.uavs]
     m = s.motion

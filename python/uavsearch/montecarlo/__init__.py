@@ -3,15 +3,30 @@ resumable after any interruption, on local processes or a Ray cluster."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .. import _core
+from ..errors import StoreError
 from .backends import get_backend
 from .spec import RunSpec, make_spec
 from .store import Store
 
-__all__ = ["RunSpec", "make_spec", "Store", "run_sweep"]
+__all__ = ["RunSpec", "make_spec", "Store", "StoreError", "run_sweep"]
+
+#: How often a writer looks for runs that another writer has claimed.
+POLL_S = 0.5
+
+
+def preflight(specs: list[RunSpec]) -> None:
+    """Refuse, before any run starts, a scenario whose world exceeds the memory budget."""
+    seen = set()
+    for s in specs:
+        if s.scenario_json not in seen:
+            seen.add(s.scenario_json)
+            _core.check_resources(s.scenario_json)
 
 
 def run_sweep(
@@ -23,31 +38,64 @@ def run_sweep(
     address: str | None = None,
     ray_temp_dir: str | Path | None = None,
     progress: Callable[[int, int], None] | None = None,
+    rebuild: bool = False,
+    warn: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run every spec not yet in the store; return {key: result} for all specs.
 
     ``progress(done, total)`` is called as runs finish (runs already stored
-    count as done from the start).
+    count as done from the start). ``warn`` receives one line about damaged rows
+    that were skipped and recomputed, or a store read read-only. A run another
+    writer has claimed is left to it, and waited for.
     """
     unique: dict[str, RunSpec] = {}
     for s in specs:
         unique.setdefault(s.key, s)
-    with Store(store_path) as store:
-        done = store.done_keys(unique)
-        todo = [s for k, s in unique.items() if k not in done]
-        total, finished = len(unique), len(done)
+    with Store(store_path, rebuild=rebuild) as store:
+        if warn and store.salvaged:
+            warn(f"{store.path}: rebuilt; {store.salvaged} readable run(s) kept, the damaged file set aside")
+        results = store.results(unique)
+        if warn and store.damaged:
+            n = len(store.damaged)
+            what = "recomputed" if not store.readonly else "missing"
+            warn(f"{store.path}: {n} damaged row(s) skipped and {what} ({store.damaged[0][1]}"
+                 + (", ..." if n > 1 else "") + ")" + ("" if store.readonly else "; kept in the table damaged_runs"))
+        total = len(unique)
         if progress:
-            progress(finished, total)
-        if todo:
-            run = get_backend(backend)
-            kwargs: dict[str, Any] = {"workers": workers}
-            if backend == "ray":
-                kwargs.update(address=address, temp_dir=ray_temp_dir)
-            by_key = {s.key: s for s in todo}
-            for spec_dict, result in run([s.to_dict() for s in todo], **kwargs):
+            progress(len(results), total)
+        missing = [k for k in unique if k not in results]
+        if missing and store.readonly:
+            raise StoreError(f"{store.path.parent} is read-only and its store lacks {len(missing)} of {total} runs: "
+                             "give a writable --out (or copy the store to one)")
+        if warn and store.readonly:
+            warn(f"{store.path} is read-only: reading it as it is")
+        if not missing:
+            return {k: results[k] for k in unique}
+        preflight([unique[k] for k in missing])
+        run = get_backend(backend)
+        kwargs: dict[str, Any] = {"workers": workers}
+        if backend == "ray":
+            kwargs.update(address=address, temp_dir=ray_temp_dir)
+        while missing:
+            mine = []
+
+            def claimed():
+                for k in missing:
+                    if store.claim(k):
+                        mine.append(k)
+                        yield unique[k].to_dict()
+
+            for spec_dict, result in run(claimed(), **kwargs):
                 spec = RunSpec.from_dict(spec_dict)
-                store.put(by_key[spec.key], result)
-                finished += 1
+                store.put(unique[spec.key], result)
+                results[spec.key] = result
                 if progress:
-                    progress(finished, total)
-        return {k: store.get(s) for k, s in unique.items()}
+                    progress(len(results), total)
+            got = store.results([k for k in missing if k not in results])
+            results.update(got)
+            if got and progress:
+                progress(len(results), total)
+            missing = [k for k in missing if k not in results]
+            if missing and not mine:
+                time.sleep(POLL_S)  # another writer holds these claims: wait for its rows (or its death)
+        return {k: results[k] for k in unique}

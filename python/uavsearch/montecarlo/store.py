@@ -1,15 +1,30 @@
 """The result store: an embedded SQLite database, one row per finished run,
 committed at once, so that an interrupted sweep (even a kill) loses nothing
-and a re-run skips what is done."""
+and a re-run skips what is done.
+
+Damage is expected and handled:
+- a file that is not a readable run store (truncated, garbage, another
+  program's database, a directory) is a StoreError naming the file and the way
+  out (``--rebuild`` moves it aside, keeps it, and salvages every readable row);
+- a row whose result cannot be read (bad text, bad JSON, missing fields) is
+  skipped, moved to the table ``damaged_runs``, recomputed and reported;
+- a store in a read-only directory is opened read-only: complete, it reports;
+- two writers share a sweep through claims (table ``claims``): a run is
+  computed by the writer that claimed it; a dead writer's claims are taken over.
+"""
 
 from __future__ import annotations
 
 import json
+import os
+import socket
 import sqlite3
 import time
+import uuid
 from pathlib import Path
 from typing import Any, Iterable
 
+from ..errors import StoreError
 from .spec import RunSpec
 
 SCHEMA = """
@@ -23,21 +38,181 @@ CREATE TABLE IF NOT EXISTS runs (
     result TEXT NOT NULL,
     wall_s REAL,
     finished_at REAL
-)
+);
+CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT NOT NULL, host TEXT, pid INTEGER, at REAL);
+CREATE TABLE IF NOT EXISTS damaged_runs (key TEXT, raw BLOB, reason TEXT, at REAL);
 """
+RUN_COLUMNS = {"key", "scenario", "method", "seed", "steps", "spec", "result", "wall_s", "finished_at"}
+#: The fields every stored result has, with their types.
+RESULT_FIELDS = {"found_per_step": list, "found_step": list, "false_locks": int, "steps_run": int,
+                 "planning_ms": list, "evaluations": list}
+#: A claim by another host is taken over after this long without its row.
+STALE_CLAIM_S = 6 * 3600.0
+
+
+def _way_out(path: Path) -> str:
+    return f"run again with --rebuild (it keeps the file as {path.name}.damaged-TIME and salvages its readable runs), " \
+           f"or move {path.name} aside"
+
+
+def check_result(raw: Any) -> tuple[dict | None, str]:
+    """A stored result parsed and checked: (result, "") or (None, why not)."""
+    try:
+        text = raw.decode("utf-8") if isinstance(raw, (bytes, bytearray)) else str(raw)
+        r = json.loads(text)
+    except (UnicodeDecodeError, ValueError) as e:
+        return None, f"unreadable ({type(e).__name__})"
+    if not isinstance(r, dict):
+        return None, f"not a result object ({type(r).__name__})"
+    for k, t in RESULT_FIELDS.items():
+        if not isinstance(r.get(k), t) or isinstance(r.get(k), bool):
+            return None, f"field {k} missing or not a {t.__name__}"
+    if not r["found_per_step"] or not all(isinstance(v, int) for v in r["found_per_step"]):
+        return None, "found_per_step is not a list of counts"
+    return r, ""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return True
+
+
+def _dir_writable(d: Path) -> bool:
+    try:
+        fd = os.open(d / f".uavsearch-write-test-{os.getpid()}", os.O_CREAT | os.O_WRONLY | os.O_EXCL, 0o600)
+    except OSError:
+        return False
+    os.close(fd)
+    try:
+        os.unlink(d / f".uavsearch-write-test-{os.getpid()}")
+    except OSError:
+        pass
+    return True
 
 
 class Store:
-    def __init__(self, path: str | Path):
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(self.path, timeout=60, isolation_level=None)
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA synchronous=NORMAL")
-        self._db.execute(SCHEMA)
+    """A run store at ``path``. ``rebuild`` moves a damaged file aside first
+    (salvaging its readable rows); a store whose folder cannot be written is
+    opened read-only (``readonly`` is then True)."""
 
+    def __init__(self, path: str | Path, *, rebuild: bool = False):
+        self.path = Path(path)
+        self.damaged: list[tuple[str, str]] = []
+        self.salvaged = 0
+        self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+        self._db: sqlite3.Connection | None = None
+        parent = self.path.parent
+        if parent.exists() and not parent.is_dir():
+            raise StoreError(f"{parent} is a file, not a folder: the run store {self.path} cannot live there")
+        if not parent.exists():
+            try:
+                parent.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise StoreError(f"cannot create the folder {parent} for the run store: {e.strerror or e}") from None
+        self.readonly = not _dir_writable(parent)
+        if rebuild and (self.path.exists() or self.path.is_symlink()):
+            if self.readonly:
+                raise StoreError(f"{parent} is read-only: --rebuild cannot move {self.path.name} aside there")
+            self._rebuild()
+        if self.path.is_dir():
+            raise StoreError(f"{self.path} is a directory, not a run store: {_way_out(self.path)}")
+        if self.readonly and not self.path.exists():
+            raise StoreError(f"{parent} is read-only and holds no run store ({self.path.name}): give a writable --out")
+        try:
+            self._db = self._connect()
+            self._check()
+        except sqlite3.DatabaseError as e:
+            self.close()
+            raise StoreError(f"{self.path} is damaged or not a run store ({e}): {_way_out(self.path)}") from None
+
+    # --- opening ---------------------------------------------------------------------------
+    def _connect(self) -> sqlite3.Connection:
+        if self.readonly:
+            try:
+                db = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60, isolation_level=None)
+                db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+            except sqlite3.OperationalError:
+                # A WAL store in a read-only folder: nobody can be writing it, so read it as immutable.
+                db = sqlite3.connect(f"file:{self.path}?immutable=1", uri=True, timeout=60, isolation_level=None)
+        else:
+            db = sqlite3.connect(self.path, timeout=60, isolation_level=None)
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=NORMAL")
+        db.text_factory = bytes
+        return db
+
+    def _check(self) -> None:
+        db = self._db
+        ok = db.execute("PRAGMA quick_check").fetchone()[0]
+        ok = ok.decode() if isinstance(ok, bytes) else ok
+        if ok != "ok":
+            raise sqlite3.DatabaseError(f"integrity check: {ok}")
+        tables = {(r[0].decode() if isinstance(r[0], bytes) else r[0])
+                  for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if "runs" not in tables:
+            if tables - {"claims", "damaged_runs", "sqlite_sequence"}:
+                raise sqlite3.DatabaseError(f"an SQLite database of something else (tables: {', '.join(sorted(tables))})")
+            if self.readonly:
+                raise sqlite3.DatabaseError("no runs table, and the folder is read-only")
+        else:
+            cols = {(r[1].decode() if isinstance(r[1], bytes) else r[1]) for r in db.execute("PRAGMA table_info(runs)")}
+            if not RUN_COLUMNS <= cols:
+                raise sqlite3.DatabaseError(f"its runs table has other columns ({', '.join(sorted(cols))})")
+        if not self.readonly:
+            db.executescript(SCHEMA)
+
+    def _rebuild(self) -> None:
+        """Move the store aside (never delete it) and copy its readable, valid rows into a new one."""
+        aside = self.path.with_name(f"{self.path.name}.damaged-{time.strftime('%Y%m%d-%H%M%S')}")
+        os.replace(self.path, aside)
+        for extra in ("-wal", "-shm"):
+            side = self.path.with_name(self.path.name + extra)
+            if side.exists():
+                os.replace(side, aside.with_name(aside.name + extra))
+        rows = []
+        if aside.is_file():
+            try:
+                old = sqlite3.connect(f"file:{aside}?mode=ro", uri=True)
+                old.text_factory = bytes
+                (top,) = old.execute("SELECT COALESCE(MAX(rowid), 0) FROM runs").fetchone()
+                for lo in range(0, int(top) + 1, 64):
+                    try:
+                        rows += old.execute("SELECT key, scenario, method, seed, steps, spec, result, wall_s, finished_at "
+                                            "FROM runs WHERE rowid BETWEEN ? AND ?", (lo, lo + 63)).fetchall()
+                    except sqlite3.DatabaseError:
+                        continue
+                old.close()
+            except sqlite3.DatabaseError:
+                pass
+        db = sqlite3.connect(self.path, isolation_level=None)
+        db.executescript(SCHEMA)
+        for row in rows:
+            if check_result(row[6])[0] is None:
+                continue
+            dec = [v.decode("utf-8", "replace") if isinstance(v, bytes) else v for v in row]
+            db.execute("INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", dec)
+            self.salvaged += 1
+        db.close()
+
+    # --- context ---------------------------------------------------------------------------
     def close(self) -> None:
-        self._db.close()
+        if self._db is not None:
+            if not self.readonly:
+                try:
+                    self._db.execute("DELETE FROM claims WHERE owner = ?", (self.owner,))
+                except sqlite3.DatabaseError:
+                    pass
+            self._db.close()
+            self._db = None
 
     def __enter__(self) -> "Store":
         return self
@@ -45,29 +220,87 @@ class Store:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def done_keys(self, keys: Iterable[str]) -> set[str]:
+    # --- reading ---------------------------------------------------------------------------
+    def results(self, keys: Iterable[str]) -> dict[str, dict]:
+        """The valid stored results of these keys. Bad rows are skipped, noted in
+        ``damaged`` and (when writable) moved to ``damaged_runs`` to be recomputed."""
         keys = list(keys)
-        found: set[str] = set()
+        out: dict[str, dict] = {}
         for i in range(0, len(keys), 500):
             chunk = keys[i:i + 500]
-            q = f"SELECT key FROM runs WHERE key IN ({','.join('?' * len(chunk))})"
-            found.update(k for (k,) in self._db.execute(q, chunk))
-        return found
+            q = f"SELECT key, result FROM runs WHERE key IN ({','.join('?' * len(chunk))})"
+            for k, raw in self._db.execute(q, chunk):
+                key = k.decode() if isinstance(k, bytes) else k
+                r, why = check_result(raw)
+                if r is None:
+                    self._set_aside(key, raw, why)
+                else:
+                    out[key] = r
+        return out
 
-    def put(self, spec: RunSpec, result: dict[str, Any]) -> None:
-        """Store one finished run (idempotent: a key is stored once)."""
-        self._db.execute(
-            "INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (spec.key, spec.scenario_name, spec.method, spec.seed, spec.steps, json.dumps(spec.to_dict()),
-             json.dumps(result), result.get("wall_s"), time.time()),
-        )
+    def _set_aside(self, key: str, raw: Any, why: str) -> None:
+        self.damaged.append((key, why))
+        if self.readonly:
+            return
+        with self._tx():
+            self._db.execute("INSERT INTO damaged_runs VALUES (?, ?, ?, ?)",
+                             (key, raw if isinstance(raw, bytes) else str(raw).encode(), why, time.time()))
+            self._db.execute("DELETE FROM runs WHERE key = ?", (key,))
+
+    def done_keys(self, keys: Iterable[str]) -> set[str]:
+        return set(self.results(keys))
 
     def get(self, spec: RunSpec) -> dict[str, Any] | None:
-        row = self._db.execute("SELECT result FROM runs WHERE key = ?", (spec.key,)).fetchone()
-        return None if row is None else json.loads(row[0])
+        return self.results([spec.key]).get(spec.key)
 
     def count(self) -> int:
         return self._db.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
 
     def rows(self) -> list[tuple]:
-        return self._db.execute("SELECT key, scenario, method, seed, steps, result FROM runs ORDER BY key").fetchall()
+        rows = self._db.execute("SELECT key, scenario, method, seed, steps, result FROM runs ORDER BY key").fetchall()
+        return [tuple(v.decode("utf-8", "replace") if isinstance(v, bytes) else v for v in r) for r in rows]
+
+    # --- writing ---------------------------------------------------------------------------
+    def _tx(self):
+        store = self
+
+        class _T:
+            def __enter__(self):
+                store._db.execute("BEGIN IMMEDIATE")
+
+            def __exit__(self, et, *_):
+                store._db.execute("ROLLBACK" if et else "COMMIT")
+
+        return _T()
+
+    def put(self, spec: RunSpec, result: dict[str, Any]) -> None:
+        """Store one finished run (idempotent: a key is stored once) and drop its claim."""
+        with self._tx():
+            self._db.execute(
+                "INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (spec.key, spec.scenario_name, spec.method, spec.seed, spec.steps, json.dumps(spec.to_dict()),
+                 json.dumps(result), result.get("wall_s"), time.time()),
+            )
+            self._db.execute("DELETE FROM claims WHERE key = ?", (spec.key,))
+
+    def claim(self, key: str) -> bool:
+        """Claim a run that is not stored: True if this store's owner may compute it.
+        A claim by a dead process on this host (or a stale one) is taken over."""
+        host = socket.gethostname()
+        with self._tx():
+            if self._db.execute("SELECT 1 FROM runs WHERE key = ?", (key,)).fetchone():
+                return False
+            row = self._db.execute("SELECT owner, host, pid, at FROM claims WHERE key = ?", (key,)).fetchone()
+            if row is not None:
+                owner, c_host, pid, at = [v.decode() if isinstance(v, bytes) else v for v in row]
+                if owner == self.owner:
+                    return True
+                dead = (c_host == host and not _alive(int(pid))) or time.time() - float(at) > STALE_CLAIM_S
+                if not dead:
+                    return False
+            self._db.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)",
+                             (key, self.owner, host, os.getpid(), time.time()))
+            return True
+
+    def release(self, key: str) -> None:
+        self._db.execute("DELETE FROM claims WHERE key = ? AND owner = ?", (key, self.owner))

@@ -47,7 +47,7 @@ def plot_configurations(cases: dict, path) -> Path:
     for ax, (name, (scenario, r)) in zip(axes[0], cases.items()):
         a = scenario.area
         nx = int(round(a.width / a.l_u))
-        prior = World(scenario.replace(uavs=[]), seed=0).probability
+        prior = World(scenario, seed=0).probability
         ax.imshow(prior, origin="lower", extent=(0, a.width, 0, a.height), cmap="Greens")
         cells = np.asarray(r["final_uav_cells"])
         ax.plot((cells % nx + 0.5) * a.l_u, (cells // nx + 0.5) * a.l_u, "^", color="tab:red", ms=9, mec="white",

@@ -1,0 +1,19 @@
+"""The Python-side errors, under the one base class ``UavSearchError`` (the
+core's errors are defined in the binding). ``exit_code`` is what the command
+line exits with: 2 for a usage or input error, 1 for a runtime failure."""
+
+from __future__ import annotations
+
+from ._core import UavSearchError
+
+
+class StoreError(UavSearchError):
+    """A run store that cannot be used: damaged, foreign, read-only and incomplete."""
+
+    exit_code = 2
+
+
+class BackendError(UavSearchError):
+    """A backend that cannot run the sweep (an unreachable Ray cluster, a dead worker pool)."""
+
+    exit_code = 1
