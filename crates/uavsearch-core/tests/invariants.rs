@@ -157,3 +157,61 @@ proptest! {
         }
     }
 }
+
+/// A force amplitude anywhere in the accepted [0, 1e6], log-spread.
+fn amplitude() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), Just(1e6), (-3.0..6.0f64).prop_map(|e| 10f64.powf(e))]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Issue 12: the fast path of Eq 10 is exact over the whole range validation
+    /// accepts (it lost mass once tanh |F| rounded to 1, from |F| of about 19).
+    #[test]
+    fn predict_is_exact_over_the_whole_accepted_range(
+        p in map_strategy(12 * 14),
+        uavs in prop::collection::vec((-400.0..1100.0f64, -400.0..1000.0f64), 1..8),
+        heading in 0usize..N_CONTROLS,
+        a_a in amplitude(), a_b in amplitude(), l_tmax in prop_oneof![Just(0.0), Just(50.0), 0.0..50.0f64],
+        delta_a in 1.0..5000.0f64,
+    ) {
+        let m = MotionParams { a_a, a_b, l_tmax, delta_a, ..MotionParams::default() };
+        let accepted = Scenario { motion: m.clone(), ..Scenario::paper() }.validate().is_ok();
+        prop_assert!(accepted);
+        let shape = FineShape { rows: 12, cols: 14, cell: 50.0 };
+        let u: Vec<[f64; 2]> = uavs.iter().map(|&(x, y)| [x, y]).collect();
+        let h = vec![uavsearch_core::grid::heading_of(heading); u.len()];
+        let mut out = vec![0.0; p.len()];
+        predict(&p, shape, &u, &h, &m, &mut out);
+        let (before, after): (f64, f64) = (p.iter().sum(), out.iter().sum());
+        prop_assert!((before - after).abs() <= 1e-12 * before.max(1e-300), "mass {before} -> {after}");
+        let exact = predict_reference(&p, 12, 14, 50.0, &u, &h, &m);
+        let p_max = p.iter().cloned().fold(0.0, f64::max);
+        for (a, b) in out.iter().zip(&exact) {
+            prop_assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-13 * p_max, "{a} vs {b}");
+        }
+    }
+
+    /// The world keeps the mass of its map without sensing, for any accepted force.
+    #[test]
+    fn world_keeps_mass_under_any_accepted_force(seed in 0u64..100, a_a in amplitude(), a_b in amplitude(),
+                                                 moves in prop::collection::vec(0usize..N_CONTROLS, 1..6)) {
+        let mut s = Scenario { area: small_area(), uavs: vec![[150.0, 150.0], [550.0, 450.0], [850.0, 650.0]], ..Scenario::paper() };
+        s.targets = vec![uavsearch_core::Prior::Uniform];
+        s.motion.a_a = a_a;
+        s.motion.a_b = a_b;
+        s.sensing.p_max = 0.0;
+        s.sensing.p_min = 0.0;
+        s.sensing.p_false = 0.0;
+        let mut w = World::new(s, seed).unwrap();
+        let m0: f64 = w.maps.prob.iter().sum();
+        for u in moves {
+            let mut c = vec![u as i64; 3];
+            if w.check_controls(&c).is_err() { c = vec![8; 3]; }
+            w.step(&c).unwrap();
+        }
+        let m1: f64 = w.maps.prob.iter().sum();
+        prop_assert!((m0 - m1).abs() <= 1e-12 * m0, "{m0} -> {m1}");
+    }
+}
