@@ -166,12 +166,13 @@ def heading(u):
     return np.zeros(2) if n == 0 else np.array([dc, dr]) / n
 
 
-def turn_cost(m, n, stay_cost=0.5):
-    """The default motion-cost matrix C: the turn angle / 180 degrees; start or stop costs stay_cost."""
-    if m == 8 and n == 8:
-        return 0.0
-    if m == 8 or n == 8:
+def turn_cost(m, n, stay_cost=0.5, start_cost=0.0):
+    """The default motion-cost matrix C: the turn angle / 180 degrees; a step in place
+    (stop or stay again) costs stay_cost; moving off after a stay costs start_cost."""
+    if n == 8:
         return stay_cost
+    if m == 8:
+        return start_cost
     ang = abs(math.atan2(STEPS[m][1], STEPS[m][0]) - math.atan2(STEPS[n][1], STEPS[n][0]))
     ang = min(ang, 2 * math.pi - ang)
     return round(ang / math.pi * 4) / 4
@@ -187,14 +188,27 @@ def window(cell, nx, ny, gamma_d=5, l_u=100.0):
                 yield r * nx + c, eq6(l_u * math.hypot(dr, dc))
 
 
+def cell_false_alarm(p_f, n_inside, n_window=25, model="per_uav", edge="inside"):
+    """P(alarm | no target) of one reading: p^F per cell, or p^F spread over the window."""
+    if model == "per_cell":
+        return p_f
+    return p_f / (n_inside if edge == "inside" else n_window)
+
+
+def alarm_likelihood(p_d, b):
+    """(P(alarm | target), P(alarm | no target)): detection or an independent false alarm."""
+    return 1 - (1 - p_d) * (1 - b), b
+
+
 def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt=2, l_u=100.0, p_f=0.01,
-              eta_h=0.95, eta_r1=0.67, eta_r2=0.9, lam=(1.0, 0.5, 0.8, 0.1)):
+              eta_h=0.95, eta_r1=0.67, eta_r2=0.9, lam=(1.0, 0.5, 0.8, 0.1), false_alarm="per_uav"):
     """J of Eq 25 for a plan `controls[s][q]`, with the virtual search of Section 4.2
     (no target found): Eq 12, 14, 17 in the windows, Eq 13, 15, 18 elsewhere.
 
     rollout: each step, Eq 10 from the candidate's own UAV positions and headings.
     shared: Eq 10 from UAVs holding their cells, with the candidate's no-detection
-    evidence applied as odds factors (1 - p^D) / (1 - p^F) on the shared map.
+    evidence applied as odds factors (1 - P(alarm | T)) / (1 - P(alarm | no T)) on the shared map.
+    Eq 12 takes the reading's likelihood (p^D -> P(alarm | T), p^F -> P(alarm | no T)).
     """
     K = len(controls[0])
     fine = lambda c: [(c // nx * gt + a) * nx * gt + c % nx * gt + b for a in range(gt) for b in range(gt)]  # noqa: E731
@@ -237,13 +251,16 @@ def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt
             JE, JH, JR = JE + w * e, JH + w * h, JR + w * r
         seen = np.zeros(nx * ny, dtype=bool)
         for i in searching:
-            for c, pd in window(cells[i], nx, ny, l_u=l_u):
+            win = list(window(cells[i], nx, ny, l_u=l_u))
+            b = cell_false_alarm(p_f, len(win), model=false_alarm)
+            for c, pd in win:
                 seen[c] = True
+                hit, b = alarm_likelihood(pd, b)
                 if mode == "rollout":
                     for f in fine(c):
-                        p[f] = eq12(p[f], pd, p_f)
+                        p[f] = eq12(p[f], hit, b)
                 else:
-                    factor[c] *= (1 - pd) / (1 - p_f)
+                    factor[c] *= (1 - hit) / (1 - b)
                 chi[c] = eq14(chi[c], pd)
                 psi[c] = (1 - pd ** (1 / eta_r1)) * psi[c]
         chi[~seen] *= eta_h

@@ -57,3 +57,30 @@ def test_optimizer_parameters_pass_through():
     a = run_mission(seed=2, steps=2, method="pe-de", options={**TINY, "baselines.de_f": 0.9})
     b = run_mission(seed=2, steps=2, method="pe-de", options={**TINY, "baselines.de_f": 0.1})
     assert a.convergence[0][-1] != b.convergence[0][-1] or not np.array_equal(a.trajectories, b.trajectories)
+
+
+@pytest.mark.parametrize("preset", ["3v2", "3v2-noprior", "6v4"])
+def test_greedy_uavs_leave_their_start_cells(preset):
+    # With the default C a step in place is never free, so even far from every
+    # prior (where J barely varies) a greedy UAV moves off.
+    s = load_scenario(preset)
+    for seed in range(3):
+        r = run_mission(s, "greedy", seed=seed, steps=15)
+        moved = (r.trajectories != r.trajectories[0]).any(axis=0)
+        assert moved.all(), f"seed {seed}: UAVs {np.flatnonzero(~moved).tolist()} never left their start cells"
+
+
+def test_with_a_free_stay_greedy_uavs_sit_still():
+    # The old C (a stay after a stay free, a start charged) makes "stay" absorbing
+    # at N_K = 1: the reason the default changed (docs/assumptions.md).
+    c = np.full((9, 9), 0.5)
+    ang = np.arctan2(*np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]).T)
+    d = np.abs(ang[:, None] - ang[None, :])
+    c[:8, :8] = np.round(np.minimum(d, 2 * np.pi - d) / np.pi * 4) / 4
+    c[8, 8] = 0.0
+    s = load_scenario("3v2")
+    still = 0
+    for seed in range(3):
+        r = run_mission(s, "greedy", seed=seed, steps=15, options={"planner.motion_cost": c.tolist()})
+        still += int((r.trajectories == r.trajectories[0]).all(axis=0).sum())
+    assert still >= 3

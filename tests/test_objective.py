@@ -24,16 +24,19 @@ def _world(seed=4, moves=([1, 5], [0, 4])):
     return w
 
 
+@pytest.mark.parametrize("false_alarm", ["per_uav", "per_cell"])
 @pytest.mark.parametrize("mode", ["rollout", "shared"])
-def test_objective_matches_transcription(mode):
-    w = _world()
+def test_objective_matches_transcription(mode, false_alarm):
+    w = World(SMALL.replace(**{"sensing.false_alarm": false_alarm}), seed=4)
+    for m in ([1, 5], [0, 4], [8, 8]):
+        w.step(m)
     rng = np.random.default_rng(1)
     for _ in range(4):
         genes = rng.integers(0, 80, size=6)
         plan = w.decode_priority(genes)
         got = w.objective(plan, mode=mode)
         ref = eq.objective(w.probability, w.certainty, w.response, w.uav_cells, w.last_controls, [0, 1], plan.tolist(),
-                           mode, nx=10, ny=8, p_f=0.05)
+                           mode, nx=10, ny=8, p_f=0.05, false_alarm=false_alarm)
         assert got == pytest.approx(ref, rel=1e-6)
 
 

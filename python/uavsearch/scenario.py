@@ -59,7 +59,13 @@ class SensingParams(_Frozen):
     p_min: float = _default("sensing", "p_min")
     d_min: float = _default("sensing", "d_min")
     d_max: float = _default("sensing", "d_max")
-    p_false: float = _default("sensing", "p_false")
+    p_false: float = Field(_default("sensing", "p_false"),
+                           description="p^F: per UAV and step (per_uav) or per window cell and step (per_cell)")
+    false_alarm: Literal["per_uav", "per_cell"] = _default("sensing", "false_alarm")
+    false_alarm_edge: Literal["inside", "lost"] = Field(
+        _default("sensing", "false_alarm_edge"),
+        description="per_uav at the area's edge: the cell is drawn among the window cells inside the area, "
+                    "or among all gamma_D^2 places (those outside are lost)")
     p_thold: float = _default("sensing", "p_thold")
 
 
@@ -84,7 +90,8 @@ class PlannerParams(_Frozen):
     motion_cost: tuple[tuple[float, ...], ...] = Field(
         tuple(_default("planner", "motion_cost")), description="9 x 9 C of Eq 24; empty = turn-angle default"
     )
-    stay_cost: float = _default("planner", "stay_cost")
+    stay_cost: float = Field(_default("planner", "stay_cost"), description="default C: a step spent in place")
+    start_cost: float = Field(_default("planner", "start_cost"), description="default C: moving off after a stay")
     threads: int = _default("planner", "threads")
 
 

@@ -96,6 +96,12 @@ pub fn bayes_update<'py>(
 }
 
 #[pyfunction]
+#[pyo3(signature = (p_d, p_f, false_alarm, edge, n_inside, n_window))]
+pub fn alarm_likelihood(p_d: f64, p_f: f64, false_alarm: &str, edge: &str, n_inside: usize, n_window: usize) -> PyResult<(f64, f64)> {
+    Ok(api::alarm_likelihood(p_d, p_f, false_alarm, edge, n_inside, n_window).map_err(PyUavSearchErr::from)?)
+}
+
+#[pyfunction]
 pub fn certainty_visit<'py>(py: Python<'py>, chi: PyReadonlyArrayDyn<'py, f64>, p_d: PyReadonlyArrayDyn<'py, f64>) -> Out<'py> {
     let shape = shape_of(&chi);
     let (a, b) = (to_vec(&chi), to_vec(&p_d));
@@ -162,6 +168,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(diffusion_stencil, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(bayes_update, m)?)?;
+    m.add_function(wrap_pyfunction!(alarm_likelihood, m)?)?;
     m.add_function(wrap_pyfunction!(certainty_visit, m)?)?;
     m.add_function(wrap_pyfunction!(response_visit, m)?)?;
     m.add_function(wrap_pyfunction!(cell_existence, m)?)?;

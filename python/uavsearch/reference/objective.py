@@ -9,13 +9,14 @@ from .predict import predict_numpy
 _STEPS = np.array([(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (0, 0)])
 
 
-def _turn_costs(stay_cost: float) -> np.ndarray:
+def _turn_costs(stay_cost: float, start_cost: float) -> np.ndarray:
+    """The default C: turn angle / 180 degrees; a step in place costs stay_cost; moving off, start_cost."""
     ang = np.arctan2(_STEPS[:8, 1], _STEPS[:8, 0])
     d = np.abs(ang[:, None] - ang[None, :])
     d = np.minimum(d, 2 * np.pi - d)
     c = np.full((9, 9), stay_cost)
     c[:8, :8] = np.round(d / np.pi * 4) / 4
-    c[8, 8] = 0.0
+    c[8, :8] = start_cost
     return c
 
 
@@ -56,13 +57,18 @@ def objective_numpy(scenario, p, chi, psi, cells, last, controls):
             updates.append((r0, r1, c0, c1, win_pd, pd_f))
         for r0, r1, c0, c1, win_pd, pd_f in updates:
             fine = p[r0 * gt:r1 * gt, c0 * gt:c1 * gt]
-            p[r0 * gt:r1 * gt, c0 * gt:c1 * gt] = (1 - pd_f) * fine / (1 + (s.p_false - pd_f) * fine - s.p_false)  # Eq 12
+            # Eq 12 with the reading's likelihood: P(alarm | T) = 1 - (1 - p^D)(1 - b), P(alarm | no T) = b.
+            n_in = (r1 - r0) * (c1 - c0)
+            b = s.p_false if s.false_alarm == "per_cell" else s.p_false / (
+                n_in if s.false_alarm_edge == "inside" else s.gamma_d ** 2)
+            hit = 1 - (1 - pd_f) * (1 - b)
+            p[r0 * gt:r1 * gt, c0 * gt:c1 * gt] = (1 - hit) * fine / (1 + (b - hit) * fine - b)  # Eq 12
             chi[r0:r1, c0:c1] += win_pd * (1 - chi[r0:r1, c0:c1])  # Eq 14
             psi[r0:r1, c0:c1] *= 1 - win_pd ** (1 / mp.eta_r1)  # Eq 17
             seen[r0:r1, c0:c1] = True
         chi[~seen] *= mp.eta_h  # Eq 15
         psi[~seen] *= mp.eta_r2  # Eq 18
-    cost = _turn_costs(pl.stay_cost) if not pl.motion_cost else np.asarray(pl.motion_cost)
+    cost = _turn_costs(pl.stay_cost, pl.start_cost) if not pl.motion_cost else np.asarray(pl.motion_cost)
     prev = np.concatenate([np.asarray(last)[:, None], controls[:, :-1]], axis=1)
     jc = np.sum(np.exp(-2 * np.arange(1, n_k + 1) / n_k) * cost[prev, controls])  # Eq 24
     return (pl.lambda_e * J[0] + pl.lambda_h * J[1] + pl.lambda_r * J[2] + pl.lambda_c * jc) / n_u

@@ -128,6 +128,32 @@ pub fn bayes_update(prior: &[f64], p_d: &[f64], p_f: &[f64], alarm: &[bool]) -> 
     Ok((0..n).map(|i| maps::bayes_update(prior[i], p_d[i], p_f[i], alarm[i])).collect())
 }
 
+/// The likelihood of one reading (maps::likelihood): (P(alarm | target),
+/// P(alarm | no target)) for detection probability `p_d`, false-alarm
+/// probability `p_f` of the model `false_alarm` ("per_uav" | "per_cell") with
+/// edge rule `edge` ("inside" | "lost"), in a window with `n_inside` of its
+/// `n_window` places inside the area.
+pub fn alarm_likelihood(p_d: f64, p_f: f64, false_alarm: &str, edge: &str, n_inside: usize, n_window: usize) -> Result<(f64, f64), ModelError> {
+    use crate::scenario::{FalseAlarmEdge, FalseAlarmModel};
+    check_probability("p_d", p_d)?;
+    check_probability("p_f", p_f)?;
+    let model = match false_alarm {
+        "per_uav" => FalseAlarmModel::PerUav,
+        "per_cell" => FalseAlarmModel::PerCell,
+        other => return Err(ModelError::range("false_alarm", format!("{other:?}"), "\"per_uav\" or \"per_cell\"")),
+    };
+    let edge = match edge {
+        "inside" => FalseAlarmEdge::Inside,
+        "lost" => FalseAlarmEdge::Lost,
+        other => return Err(ModelError::range("edge", format!("{other:?}"), "\"inside\" or \"lost\"")),
+    };
+    if n_window == 0 || n_inside == 0 || n_inside > n_window {
+        return Err(ModelError::range("n_inside", n_inside, format!("an integer in [1, n_window = {n_window}], n_window >= 1")));
+    }
+    let l = maps::likelihood(p_d, maps::cell_false_alarm(p_f, model, edge, n_inside, n_window));
+    Ok((l.hit, l.false_alarm))
+}
+
 /// Eq 14, elementwise.
 pub fn certainty_visit(chi: &[f64], p_d: &[f64]) -> Result<Vec<f64>, ModelError> {
     check_same_len("p_d", p_d.len(), chi.len())?;

@@ -2,6 +2,7 @@
 
 pub mod certainty;
 pub mod force_field;
+pub mod likelihood;
 pub mod prediction;
 pub mod prior;
 pub mod probability;
@@ -9,6 +10,7 @@ pub mod response;
 
 pub use certainty::{certainty_decay, certainty_visit};
 pub use force_field::ForceField;
+pub use likelihood::{cell_false_alarm, cell_false_alarm_for, likelihood, miss_odds_factor, Likelihood};
 pub use prediction::{predict, predict_with_field, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_of};
 pub use response::{response_decay, response_visit};
@@ -38,6 +40,9 @@ pub struct Observation {
     pub cell: usize,
     /// p^D of the cell's place in the window (Eq 6).
     pub p_d: f64,
+    /// The probability that this reading is a false alarm, for the scenario's
+    /// false-alarm model (see [`likelihood`]).
+    pub p_false: f64,
     pub alarm: bool,
 }
 
@@ -87,8 +92,10 @@ impl SearchMaps {
     ///
     /// Observations are applied one after the other, in the order given, so a
     /// cell seen by several UAVs gets each UAV's reading in turn. Cells that no
-    /// UAV observed follow Eq 13 (unchanged), Eq 15 and Eq 18.
-    pub fn update(&mut self, obs: &[Observation], p_false: f64, params: &MapParams) {
+    /// UAV observed follow Eq 13 (unchanged), Eq 15 and Eq 18. Eq 11-12 take
+    /// the reading's likelihood: P(alarm | target) for p^D and P(alarm | no
+    /// target) for p^F ([`likelihood`]).
+    pub fn update(&mut self, obs: &[Observation], params: &MapParams) {
         let mut seen = vec![false; self.grid.n_cells()];
         for o in obs {
             seen[o.cell] = true;
@@ -100,12 +107,13 @@ impl SearchMaps {
             }
         }
         for o in obs {
+            let l = likelihood(o.p_d, o.p_false);
             let (r, c) = self.grid.row_col(o.cell);
             let (gt, mx) = (self.grid.gamma_t, self.grid.mx);
             for fr in r * gt..(r + 1) * gt {
                 for fc in c * gt..(c + 1) * gt {
                     let i = fr * mx + fc;
-                    self.prob[i] = bayes_update(self.prob[i], o.p_d, p_false, o.alarm);
+                    self.prob[i] = l.posterior(self.prob[i], o.alarm); // Eq 11-12
                 }
             }
             self.certainty[o.cell] = certainty_visit(self.certainty[o.cell], o.p_d);

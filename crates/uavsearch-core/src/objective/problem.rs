@@ -7,7 +7,7 @@
 use super::influence;
 use super::motion_cost::motion_cost_matrix;
 use crate::grid::{Grid, N_CONTROLS, STAY};
-use crate::maps::{ForceField, SearchMaps, UavPose};
+use crate::maps::{cell_false_alarm_for, likelihood, miss_odds_factor, ForceField, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::scenario::{EvalMode, Scenario};
 use std::sync::Arc;
@@ -29,7 +29,8 @@ pub struct PlanProblem {
     pub mode: EvalMode,
     pub weights: [f64; 4],
     pub cost: [[f64; N_CONTROLS]; N_CONTROLS],
-    pub p_false: f64,
+    /// The sensing model (for the likelihood of a virtual reading).
+    pub sensing: crate::scenario::SensingParams,
     pub eta_h: f64,
     pub eta_r1: f64,
     pub eta_r2: f64,
@@ -47,7 +48,10 @@ pub struct PlanProblem {
     /// Shared mode: per step, for each mission cell, its fine cells' values of
     /// `base` and then their odds p / (1 - p), side by side (one cache line).
     pub packed: Vec<Vec<f64>>,
-    /// Eq 12 as an odds factor, (1 - p^D) / (1 - p^F), per window place.
+    /// Eq 12 as an odds factor, (1 - P(alarm | target)) / (1 - P(alarm | no
+    /// target)), per window place. It equals 1 - p^D for every false-alarm
+    /// model and window size (maps::likelihood), so one value per place serves
+    /// windows cut by the area's edge too.
     pub miss_odds: Vec<f64>,
 }
 
@@ -70,8 +74,9 @@ impl PlanProblem {
         let horizon = pp.horizon as usize;
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
         let miss_response = window.cells.iter().map(|c| 1.0 - c.p_d.powf(1.0 / scenario.maps.eta_r1)).collect();
-        let p_f = scenario.sensing.p_false;
-        let miss_odds = window.cells.iter().map(|c| (1.0 - c.p_d) / (1.0 - p_f)).collect();
+        let n_window = window.cells.len();
+        let b = cell_false_alarm_for(&scenario.sensing, n_window, n_window);
+        let miss_odds = window.cells.iter().map(|c| miss_odds_factor(likelihood(c.p_d, b))).collect();
         let mut prob = PlanProblem {
             grid: grid.clone(),
             window,
@@ -84,7 +89,7 @@ impl PlanProblem {
             mode: pp.mode,
             weights: [pp.lambda_e, pp.lambda_h, pp.lambda_r, pp.lambda_c],
             cost: motion_cost_matrix(pp),
-            p_false: scenario.sensing.p_false,
+            sensing: scenario.sensing.clone(),
             eta_h: scenario.maps.eta_h,
             eta_r1: scenario.maps.eta_r1,
             eta_r2: scenario.maps.eta_r2,

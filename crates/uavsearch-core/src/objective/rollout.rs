@@ -3,7 +3,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{bayes_update, cap_at_one, certainty_visit, predict_with_field};
+use crate::maps::{cap_at_one, cell_false_alarm_for, certainty_visit, likelihood, predict_with_field};
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
@@ -46,14 +46,18 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         // No target is found in the virtual search: Eq 12, 14 and 17 in the
         // windows (UAV after UAV), Eq 13, 15 and 18 elsewhere.
         s.seen.iter_mut().for_each(|v| *v = false);
+        let n_window = pb.window.cells.len();
         for &uav in &pb.searching {
+            // The likelihood of a reading in this window (maps::likelihood).
+            let b = cell_false_alarm_for(&pb.sensing, pb.window.cells_around(g, poses[uav].cell).count(), n_window);
             for (k, c, p_d) in pb.window.cells_around(g, poses[uav].cell) {
+                let l = likelihood(p_d, b);
                 s.seen[c] = true;
                 let (row, col) = g.row_col(c);
                 for fr in row * gt..(row + 1) * gt {
                     for fc in col * gt..(col + 1) * gt {
                         let f = fr * mx + fc;
-                        s.p[f] = bayes_update(s.p[f], p_d, pb.p_false, false);
+                        s.p[f] = l.posterior(s.p[f], false); // Eq 12
                     }
                 }
                 s.chi[c] = certainty_visit(s.chi[c], p_d);

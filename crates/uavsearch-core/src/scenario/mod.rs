@@ -9,7 +9,9 @@ mod validate;
 pub use baseline_params::BaselineParams;
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
-pub use params::{paper_targets, paper_uavs, AreaParams, MapParams, MotionParams, Prior, SensingParams};
+pub use params::{
+    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, MapParams, MotionParams, Prior, SensingParams,
+};
 
 use crate::error::ScenarioError;
 use serde::{Deserialize, Serialize};

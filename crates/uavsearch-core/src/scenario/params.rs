@@ -80,9 +80,16 @@ pub struct SensingParams {
     pub d_min: f64,
     /// delta_Dmax, metres.
     pub d_max: f64,
-    /// p^F: false-alarm probability of one detection cell in one step. Not in the
-    /// paper; see docs/assumptions.md.
+    /// p^F: the false-alarm probability (Section 2.3). With `false_alarm =
+    /// "per_uav"` (the default) it is the probability that a UAV raises a false
+    /// alarm somewhere in its window in one step; with "per_cell", that one window
+    /// cell does. The value is not in the paper; see docs/assumptions.md.
     pub p_false: f64,
+    /// How false alarms arise; see [`FalseAlarmModel`].
+    pub false_alarm: FalseAlarmModel,
+    /// Per-UAV false alarms at the area's edge: where the cell of a false alarm
+    /// is drawn from; see [`FalseAlarmEdge`].
+    pub false_alarm_edge: FalseAlarmEdge,
     /// p^D_thold: a UAV locks on a cell of its window whose P(T_rc) reaches this.
     pub p_thold: f64,
 }
@@ -96,9 +103,37 @@ impl Default for SensingParams {
             d_min: 100.0,
             d_max: 400.0,
             p_false: 0.01,
+            false_alarm: FalseAlarmModel::PerUav,
+            false_alarm_edge: FalseAlarmEdge::Inside,
             p_thold: 0.75,
         }
     }
+}
+
+/// How false alarms arise in one step (Section 2.3; docs/assumptions.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FalseAlarmModel {
+    /// The paper's "during a motion cycle, UAV may generate a false alarm signal
+    /// within the detection range with a probability of p^F": each UAV raises at
+    /// most one false alarm a step, with probability p^F, in a uniformly drawn
+    /// cell of its window.
+    PerUav,
+    /// Every window cell raises a false alarm with probability p^F, independently.
+    PerCell,
+}
+
+/// Where a per-UAV false alarm's cell is drawn from when the window is cut off
+/// by the area's edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FalseAlarmEdge {
+    /// Uniformly among the window cells inside the area: a UAV raises a false
+    /// alarm with probability p^F wherever it is.
+    Inside,
+    /// Uniformly among all gamma_D^2 window places; one that falls outside the
+    /// area is not raised, so near the edge a UAV raises fewer.
+    Lost,
 }
 
 /// The certainty and detection response maps (Eq 14-18).

@@ -30,9 +30,12 @@ pub struct PlannerParams {
     /// columns = next control (0-based controls). Empty: the default, which
     /// grows linearly with the turn angle (see `turn_cost_matrix`).
     pub motion_cost: Vec<Vec<f64>>,
-    /// In the default C, the cost of starting or stopping (a move after a
-    /// stay, or a stay after a move), in the units of a 180-degree turn.
+    /// In the default C, the cost of a step spent in place (a stay after a
+    /// move, or after a stay), in the units of a 180-degree turn. Staying is
+    /// never free, so a UAV that stays does not stay for nothing.
     pub stay_cost: f64,
+    /// In the default C, the cost of moving off after a stay (any direction).
+    pub start_cost: f64,
     /// Worker threads for evaluating candidates (0: all cores). Results do
     /// not depend on it.
     pub threads: i64,
@@ -49,6 +52,7 @@ impl Default for PlannerParams {
             mode: EvalMode::Shared,
             motion_cost: Vec::new(),
             stay_cost: 0.5,
+            start_cost: 0.0,
             threads: 1,
         }
     }

@@ -197,6 +197,7 @@ fn validate_planner(p: &super::PlannerParams) -> Result<(), ScenarioError> {
         ("planner.lambda_r", p.lambda_r),
         ("planner.lambda_c", p.lambda_c),
         ("planner.stay_cost", p.stay_cost),
+        ("planner.start_cost", p.start_cost),
     ] {
         non_negative(field, v)?;
     }

@@ -195,11 +195,11 @@ impl World {
             &self.window,
             &self.uav_cells,
             &target_cells,
-            self.scenario.sensing.p_false,
+            &self.scenario.sensing,
             &mut self.rng_sensing,
         );
         // 5. Eq 11-18.
-        self.maps.update(&self.observations, self.scenario.sensing.p_false, &self.scenario.maps);
+        self.maps.update(&self.observations, &self.scenario.maps);
         self.step += 1;
     }
 
