@@ -124,6 +124,8 @@ class BaselineParams(_Frozen):
     de_f: float = _default("baselines", "de_f")
     de_cr: float = _default("baselines", "de_cr")
     abc_limit: int = _default("baselines", "abc_limit")
+    me_reject_revisits: bool = Field(_default("baselines", "me_reject_revisits"),
+                                     description="ME-GA/ME-PSO: reject plans that revisit a cell (Phung and Ha)")
 
 
 class NormalPrior(_Frozen):

@@ -9,6 +9,22 @@ from typing import Any
 import numpy as np
 
 
+def window_coverage(trajectories: np.ndarray, scenario) -> np.ndarray:
+    """The share of mission cells that some UAV's detection window has covered
+    by each step (index 0, the start: none; there is no sensing at k = 0)."""
+    a = scenario.area
+    nx, ny = int(round(a.width / a.l_u)), int(round(a.height / a.l_u))
+    h = scenario.sensing.gamma_d // 2
+    seen = np.zeros((ny + 2 * h, nx + 2 * h), dtype=bool)
+    out = np.zeros(len(trajectories))
+    for k in range(1, len(trajectories)):
+        for cell in np.asarray(trajectories[k]):
+            r, c = divmod(int(cell), nx)
+            seen[r:r + 2 * h + 1, c:c + 2 * h + 1] = True
+        out[k] = seen[h:h + ny, h:h + nx].mean()
+    return out
+
+
 def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
     """Run one mission and return its compact, JSON-ready result."""
     from ..mission import run_mission
@@ -27,6 +43,7 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
         "planning_ms": [round(float(v), 4) for v in r.planning_ms],
         "evaluations": [int(v) for v in r.evaluations],
         "final_uav_cells": r.trajectories[-1].tolist(),
+        "covered_per_step": [round(float(v), 6) for v in window_coverage(r.trajectories, s)],
         "final_targets": np.round(r.target_trajectories[-1], 3).tolist(),
         "wall_s": time.perf_counter() - t0,
     }

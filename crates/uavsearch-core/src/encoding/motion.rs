@@ -22,3 +22,36 @@ pub fn is_legal(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usiz
     }
     true
 }
+
+/// Whether a motion genome makes some UAV revisit a cell within the horizon
+/// (its start cell included). Phung and Ha's MPSO rejects such paths; here
+/// that is an option (`baselines.me_reject_revisits`). The genome must be legal.
+pub fn revisits(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize, genes: &[u8]) -> bool {
+    for (s, &uav) in searching.iter().enumerate() {
+        let mut path = Vec::with_capacity(horizon + 1);
+        let mut at = cells[uav];
+        path.push(at);
+        for q in 0..horizon {
+            at = grid.apply(at, genes[s * horizon + q] as usize).unwrap_or(at);
+            if path.contains(&at) {
+                return true;
+            }
+            path.push(at);
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_path_back_or_a_stay_revisits() {
+        let g = Grid::new(&crate::scenario::AreaParams::default());
+        let start = [g.index(5, 5)];
+        assert!(!revisits(&g, &start, &[0], 3, &[0, 0, 2]));
+        assert!(revisits(&g, &start, &[0], 2, &[0, 4])); // east then west
+        assert!(revisits(&g, &start, &[0], 2, &[0, STAY as u8]));
+    }
+}

@@ -59,15 +59,23 @@ impl MpcPlanner {
                 let genes = space.real_to_priority(x);
                 decode_priority(&pb.grid, &cells, &pb.searching, pb.horizon, &genes, &mut out)
             }
-            Genome::Motion(u) => {
-                return crate::encoding::motion::is_legal(&pb.grid, &cells, &pb.searching, pb.horizon, u).then(|| u.clone());
-            }
-            Genome::MotionReal(x) => {
-                let u = SearchSpace::motion_vectors_to_controls(x);
-                return crate::encoding::motion::is_legal(&pb.grid, &cells, &pb.searching, pb.horizon, &u).then_some(u);
-            }
+            Genome::Motion(u) => return self.legal_motion(pb, &cells, u.clone()),
+            Genome::MotionReal(x) => return self.legal_motion(pb, &cells, SearchSpace::motion_vectors_to_controls(x)),
         }
         Some(out)
+    }
+
+    /// A motion genome's controls if its moves are legal (and, with
+    /// `baselines.me_reject_revisits`, no UAV revisits a cell, as in Phung and Ha).
+    fn legal_motion(&self, pb: &PlanProblem, cells: &[usize], u: Vec<u8>) -> Option<Vec<u8>> {
+        use crate::encoding::motion::{is_legal, revisits};
+        if !is_legal(&pb.grid, cells, &pb.searching, pb.horizon, &u) {
+            return None;
+        }
+        if self.scenario.baselines.me_reject_revisits && revisits(&pb.grid, cells, &pb.searching, pb.horizon, &u) {
+            return None;
+        }
+        Some(u)
     }
 }
 

@@ -27,6 +27,10 @@ pub struct BaselineParams {
     pub de_cr: f64,
     /// PE-ABC: trials without improvement before a food source is abandoned.
     pub abc_limit: i64,
+    /// ME-GA and ME-PSO: also give the worst fitness to a plan in which a UAV
+    /// revisits a cell within the horizon, as Phung and Ha's MPSO rejects such
+    /// paths. Off by default (revisits have value: the maps decay).
+    pub me_reject_revisits: bool,
 }
 
 impl Default for BaselineParams {
@@ -43,6 +47,7 @@ impl Default for BaselineParams {
             de_f: 0.5,
             de_cr: 0.9,
             abc_limit: 10,
+            me_reject_revisits: false,
         }
     }
 }
