@@ -31,7 +31,7 @@ rust-test:
 	cargo test --release --workspace -q
 
 py-test: build
-	$(PY) -m pytest tests
+	$(PY) -m pytest tests --basetemp=$(BUILD)/pytest
 
 test: build rust-test py-test
 
