@@ -3,11 +3,12 @@
 import pytest
 
 from uavsearch.cli import main
-from uavsearch.experiments import EXPERIMENTS
+from uavsearch.experiments import EXPERIMENTS, GROUPS, SECTION6
 
 TINY = ["--runs", "2", "--steps", "3", "--workers", "1", "--set", "planner.horizon=4", "--set", "igafa.n_p=6",
         "--set", "igafa.n_it=2"]
-PICTURES = {"fig8", "fig9", "fig10", "fig11", "fig12", "fig13", "fig14", "fig15", "table6", "table7", "table8"}
+# Every experiment writes a picture, Section 6 and ablations alike.
+PICTURES = set(EXPERIMENTS)
 
 
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
@@ -30,8 +31,17 @@ def test_all_writes_the_summary(tmp_path):
     assert main(["reproduce", "all", "--out", str(tmp_path)] + TINY) == 0
     text = (tmp_path / "reproduction.md").read_text()
     assert "uavsearch reproduce all --runs 2" in text
-    for name in EXPERIMENTS:
+    for name in SECTION6:
         assert (tmp_path / name).is_dir()
+    assert not any((tmp_path / name).exists() for name in GROUPS["ablations"])
+
+
+def test_ablations_write_their_summary(tmp_path):
+    assert main(["reproduce", "ablations", "--out", str(tmp_path)] + TINY) == 0
+    text = (tmp_path / "ablations.md").read_text()
+    for name in GROUPS["ablations"]:
+        assert (tmp_path / name / f"{name}.csv").exists()
+        assert "paired difference" in text
 
 
 def test_unknown_experiment(capsys):

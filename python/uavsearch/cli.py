@@ -140,7 +140,10 @@ def run(
 
 @app.command()
 def reproduce(
-    name: str = typer.Argument(..., help="An experiment of Section 6 (see --help), or all."),
+    name: str = typer.Argument(..., help="An experiment: fig8, table3, fig9-fig15, table4-table8 (Section 6), "
+                               "ablation-lambda-r, ablation-lambda-h, ablation-prediction, ablation-false-alarms, "
+                               "ablation-me-pso-revisits, ablation-motion-cost, ablation-rollout, pf-sensitivity; "
+                               "or all (Section 6) or ablations."),
     runs: int = typer.Option(40, "--runs", min=1, help="Monte Carlo runs (seeds 0..N-1) per setting."),
     out_dir: Path = typer.Option(Path("out"), "--out", help="Output folder (the run store lives here too)."),
     backend: str = typer.Option("local", "--backend", help="local (processes) or ray."),
@@ -154,11 +157,12 @@ def reproduce(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from .experiments import EXPERIMENTS, Config, run_experiment
+    from .experiments import GROUPS, Config, expand, run_experiment
+    from .stats import SMALL_N
 
-    names = list(EXPERIMENTS) if name == "all" else [name]
-    if name != "all" and name not in EXPERIMENTS:
-        raise CliError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)} or all")
+    names = expand(name)
+    if runs < SMALL_N:
+        err.print(f"warning: --runs {runs}: intervals from fewer than {SMALL_N} runs are rough")
     if backend not in ("local", "ray"):
         raise CliError(f"--backend {backend!r}: must be local or ray")
     options = _parse_sets(sets)
@@ -182,16 +186,16 @@ def reproduce(
     for n, result, secs in report:
         out.print(f"[bold]{n}[/bold] ({secs:.0f} s): " + ", ".join(str(f) for f in result.files))
         out.print(result.markdown)
-    if name == "all":
-        path = out_dir / "reproduction.md"
-        command = f"uavsearch reproduce all --runs {runs}" + (f" --steps {steps}" if steps else "")
-        body = [f"# Reproduction of Wang et al. (2023), Section 6\n\nProduced by `{command}` "
-                f"in {time.time() - t0:.0f} s ({backend} backend).\n"]
+    if name in GROUPS:
+        path = out_dir / ("reproduction.md" if name == "all" else f"{name}.md")
+        command = f"uavsearch reproduce {name} --runs {runs}" + (f" --steps {steps}" if steps else "")
+        title = "Reproduction of Wang et al. (2023), Section 6" if name == "all" else "Ablations and sensitivity"
+        body = [f"# {title}\n\nProduced by `{command}` in {time.time() - t0:.0f} s ({backend} backend).\n"]
         body += [(out_dir / n / f"{n}.md").read_text() for n, _, _ in report if (out_dir / n / f"{n}.md").exists()]
         diffs = [d for _, r, _ in report for d in r.differences]
         if diffs:
             body.append("## Where we differ from the paper by more than the 95% confidence interval\n\n" + "\n".join(
-                f"- {w}: ours {m:.2f} ± {h:.2f}, paper {p:.2f}" for w, m, h, p in diffs) + "\n")
+                f"- {w}: ours {iv.fmt()}, paper {p:.2f}" for w, iv, p in diffs) + "\n")
         path.write_text("\n".join(body))
         out.print(f"summary: {path}")
 

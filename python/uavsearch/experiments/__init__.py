@@ -1,7 +1,7 @@
-"""The experiments of Section 6, one function each (see `registry.EXPERIMENTS`)."""
+"""The experiments of Section 6 and the ablations, one function each (see `registry.EXPERIMENTS`)."""
 
 from .common import Config, Outputs
 from .fig8 import run_fig8, write_fig8
-from .registry import EXPERIMENTS, run_experiment
+from .registry import EXPERIMENTS, GROUPS, SECTION6, expand, run_experiment
 
-__all__ = ["Config", "Outputs", "EXPERIMENTS", "run_experiment", "run_fig8", "write_fig8"]
+__all__ = ["Config", "Outputs", "EXPERIMENTS", "GROUPS", "SECTION6", "expand", "run_experiment", "run_fig8", "write_fig8"]

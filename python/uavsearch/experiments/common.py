@@ -1,10 +1,9 @@
-"""What every experiment shares: its configuration, confidence intervals, and
-the CSV, markdown and PNG files it writes."""
+"""What every experiment shares: its configuration, its intervals (from
+uavsearch.stats), and the CSV, markdown and PNG files it writes."""
 
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +13,7 @@ import numpy as np
 
 from ..montecarlo import RunSpec, make_spec, run_sweep
 from ..scenario import Scenario, load_scenario
+from ..stats import SMALL_N, Interval, mean_interval
 
 
 @dataclass
@@ -59,26 +59,13 @@ class Outputs:
     name: str
     files: list[Path] = field(default_factory=list)
     markdown: str = ""
-    #: (what, ours, ci, paper) where ours differs from the paper by more than the CI.
-    differences: list[tuple[str, float, float, float]] = field(default_factory=list)
+    #: (what, our interval, paper) where the paper's value lies outside our interval.
+    differences: list[tuple[str, Interval, float]] = field(default_factory=list)
 
 
-def ci95(values: Iterable[float]) -> tuple[float, float]:
-    """Mean and the half-width of its 95% confidence interval (Student t)."""
-    v = np.asarray(list(values), dtype=float)
-    if v.size == 0:
-        return math.nan, math.nan
-    if v.size == 1:
-        return float(v[0]), math.nan
-    from scipy.stats import t
-
-    return float(v.mean()), float(t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-
-
-def fmt(mean: float, half: float, digits: int = 2) -> str:
-    if math.isnan(half):
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} ± {half:.{digits}f}"
+def interval(values: Iterable[float], lo: float | None = None, hi: float | None = None) -> Interval:
+    """The mean and its 95% interval, as every table and figure shows it (uavsearch.stats)."""
+    return mean_interval(values, lo, hi, warn=False)
 
 
 def found_at(result: dict, step: int) -> int:
@@ -111,16 +98,24 @@ def write_markdown(path: Path, title: str, body: str, note: str = "") -> Path:
     return path
 
 
-def compare(out: Outputs, what: str, values: list[float], paper: float | None) -> str:
-    """The cell 'ours ± CI (paper)', noting a difference larger than the CI."""
-    mean, half = ci95(values)
-    cell = fmt(mean, half)
+def compare(out: Outputs, what: str, values: list[float], paper: float | None, lo: float | None = 0.0,
+            hi: float | None = None) -> str:
+    """The cell 'ours ± CI (paper)', noting a difference larger than the CI
+    (never for a zero-width interval: uavsearch.stats)."""
+    iv = interval(values, lo, hi)
+    cell = iv.fmt()
     if paper is None:
         return cell
-    if not math.isnan(half) and abs(mean - paper) > half:
-        out.differences.append((what, mean, half, paper))
+    if iv.differs_from(paper):
+        out.differences.append((what, iv, paper))
         cell += " *"
     return f"{cell} ({paper:.2f})"
+
+
+def small_n_note(cfg: Config) -> str:
+    """A warning for the markdown when there are few runs."""
+    return (f"**Only {cfg.runs} runs per setting: intervals from fewer than {SMALL_N} are rough.**\n\n"
+            if cfg.runs < SMALL_N else "")
 
 
 STEPS = (25, 50, 100)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from .ablations import ABLATIONS
 from .common import Config, Outputs
 from .fig8 import fig8
 from .missions import fig12, fig13, fig14, table3, table4, table6, table7, table8
@@ -27,10 +28,24 @@ EXPERIMENTS: dict[str, tuple[Callable[[Config], Outputs], str]] = {
     "table7": (table7, "the search methods (and Fig 16)"),
     "table8": (table8, "no prior"),
 }
+#: The experiments of Section 6 (run by ``reproduce all``).
+SECTION6 = tuple(EXPERIMENTS)
+EXPERIMENTS.update(ABLATIONS)
+#: Names that run several experiments.
+GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": tuple(ABLATIONS)}
+
+
+def expand(name: str) -> list[str]:
+    """The experiments a name stands for (a group or one experiment)."""
+    if name in GROUPS:
+        return list(GROUPS[name])
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)}, or "
+                         f"{' or '.join(GROUPS)}")
+    return [name]
 
 
 def run_experiment(name: str, cfg: Config) -> Outputs:
-    if name not in EXPERIMENTS:
-        raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)} or all")
+    expand(name)
     cfg.out.mkdir(parents=True, exist_ok=True)
     return EXPERIMENTS[name][0](cfg)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import paper_values as P
-from .common import Config, Outputs, ci95, fmt, markdown_table, write_csv, write_markdown
+from ..plots.experiments import plot_timing, save
+from .common import Config, Outputs, interval, markdown_table, small_n_note, write_csv, write_markdown
 
 METHODS = ("pe-ga", "me-pso", "csmtpe")
 PRESET = {3: "3v2", 6: "6v2"}
@@ -20,20 +21,23 @@ def table5(cfg: Config) -> Outputs:
     rows = [{"n_u": n_u, "n_k": n_k, "method": m, "seed": seed,
              "planning_ms": float(np.mean(res[sp.key]["planning_ms"]))} for (n_u, n_k, m, seed), sp in specs.items()]
     out.files.append(write_csv(cfg.out / "table5" / "table5.csv", rows))
-    body = []
+    body, bars, marks = [], {}, {}
     for n_u in (3, 6):
         for n_k in (10, 20):
             cells = []
             for m in METHODS:
-                mean, half = ci95([x["planning_ms"] for x in rows if (x["n_u"], x["n_k"], x["method"]) == (n_u, n_k, m)])
+                iv = interval([x["planning_ms"] for x in rows if (x["n_u"], x["n_k"], x["method"]) == (n_u, n_k, m)], 0)
                 paper = P.TABLE5[(n_u, n_k)][m]
-                cells.append(f"{fmt(mean, half, 1)} ms ({paper} s, {paper * 1e3 / mean:.0f}x)")
+                cells.append(f"{iv.fmt(1)} ms ({paper} s, {paper * 1e3 / iv.estimate:.0f}x)")
+                bars.setdefault(f"{n_u}, {n_k}", {})[m] = iv
+                marks.setdefault(f"{n_u}, {n_k}", {})[m] = paper * 1e3
             body.append([str(n_u), str(n_k)] + cells)
     out.markdown = markdown_table(["N_U", "N_K", *METHODS], body)
     mode = cfg.scenario("3v2").planner.mode
     out.files.append(write_markdown(
         cfg.out / "table5" / "table5.md", f"Table 5: planning time per step ({mode} mode, first {steps} steps, "
-        f"{cfg.runs} runs)", out.markdown,
+        f"{cfg.runs} runs)", small_n_note(cfg) + out.markdown,
         "In brackets: the paper's MATLAB time on a Ryzen 7 4800HS and how many times faster we are. "
         "Runs share the machine's cores, one planning thread each."))
+    out.files.append(save(plot_timing(bars, marks), cfg.out / "table5" / "table5.png"))
     return out

@@ -1,34 +1,54 @@
-"""Pictures of the experiments of Section 6 (Fig 9, 10, 12, 13, 14, 15, 16)."""
+"""Pictures of the experiments of Section 6 (Fig 9, 10, 12-16, Tables 3-8).
+
+Every function returns a matplotlib Figure (and draws into ``ax`` where one
+axes is enough); ``save`` writes it. Error bars are the intervals of the
+experiment's table (uavsearch.stats.Interval), so a table and its picture
+always agree. The backend is the caller's: importing this module picks none.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ..stats import Interval
 
 
-def _save(fig, path: str | Path) -> Path:
+def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write `fig` to `path` (folders made) and close it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
 
-def plot_found_curve(curves: np.ndarray, paper: dict[int, float], path) -> Path:
-    """Fig 12: the mean number of targets found against the step, with a 95% band."""
+def _axes(ax, figsize):
+    if ax is not None:
+        return ax.figure, ax
+    fig, ax = plt.subplots(figsize=figsize, constrained_layout=True)
+    return fig, ax
+
+
+def _yerr(ivs: list[Interval]) -> np.ndarray:
+    """matplotlib's asymmetric error bars (distances below and above the mean)."""
+    lo = [0.0 if np.isnan(i.low) else i.estimate - i.low for i in ivs]
+    hi = [0.0 if np.isnan(i.high) else i.high - i.estimate for i in ivs]
+    return np.array([lo, hi])
+
+
+def plot_found_curve(curves: np.ndarray, bands: list[Interval], paper: dict[int, float], ax=None) -> Figure:
+    """Fig 12: the mean number of targets found against the step, with its 95% interval per step."""
+    fig, ax = _axes(ax, (7, 4.2))
     steps = np.arange(curves.shape[1])
-    mean = curves.mean(axis=0)
-    half = 1.96 * curves.std(axis=0, ddof=1) / np.sqrt(len(curves)) if len(curves) > 1 else np.zeros_like(mean)
-    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
     for c in curves:
         ax.step(steps, c, where="post", color="0.8", lw=0.6)
-    ax.fill_between(steps, mean - half, mean + half, color="tab:blue", alpha=0.25, step="post")
-    ax.step(steps, mean, where="post", color="tab:blue", lw=2, label=f"ours, mean of {len(curves)} runs")
+    ax.fill_between(steps, [b.low for b in bands], [b.high for b in bands], color="tab:blue", alpha=0.25, step="post",
+                    label="95% interval")
+    ax.step(steps, curves.mean(axis=0), where="post", color="tab:blue", lw=2, label=f"ours, mean of {len(curves)} runs")
     ks = [k for k in paper if k < len(steps)]
     ax.plot(ks, [paper[k] for k in ks], "o", color="tab:red", ms=8, label="paper (Fig 12)")
     ax.set_xlabel("simulation step k")
@@ -36,10 +56,10 @@ def plot_found_curve(curves: np.ndarray, paper: dict[int, float], path) -> Path:
     ax.set_title("Fig 12: targets found against the step (3 UAVs, 2 targets)")
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
-    return _save(fig, path)
+    return fig
 
 
-def plot_configurations(cases: dict, path) -> Path:
+def plot_configurations(cases: dict) -> Figure:
     """Fig 13: per configuration, the prior (background) and the positions at the end."""
     from ..world import World
 
@@ -60,62 +80,106 @@ def plot_configurations(cases: dict, path) -> Path:
         ax.set_title(f"{scenario.n_uavs}:{scenario.n_targets}, {state}", fontsize=10)
         ax.set_xlabel("x (m)")
     axes[0][0].set_ylabel("y (m)")
-    fig.suptitle("Fig 13: UAVs (triangles) and targets (stars) when the search ended; background: the prior")
-    return _save(fig, path)
+    fig.suptitle("Fig 13: UAVs (triangles) and targets (stars; filled: found) when the search ended; background: the prior")
+    return fig
 
 
-def plot_grouped_bars(data: dict[str, dict[str, float]], ylabel: str, title: str, path) -> Path:
-    """Bars of several series for each group (Fig 14; Tables 6-8 as pictures)."""
+def plot_grouped_bars(data: dict[str, dict[str, Interval]], ylabel: str, title: str,
+                      paper: dict[str, dict[str, float | None]] | None = None, ax=None) -> Figure:
+    """Bars of several series per group, with the tables' 95% intervals as error
+    bars, and the paper's values (where given) as black diamonds."""
     groups = list(data)
     series = list(next(iter(data.values())))
     width = 0.8 / len(series)
-    fig, ax = plt.subplots(figsize=(1.6 + 1.5 * len(groups), 4.2), constrained_layout=True)
+    fig, ax = _axes(ax, (1.6 + 1.5 * len(groups), 4.2))
     x = np.arange(len(groups))
+    shown = False
     for i, s in enumerate(series):
-        ax.bar(x + (i - (len(series) - 1) / 2) * width, [data[g][s] for g in groups], width, label=s)
+        xs = x + (i - (len(series) - 1) / 2) * width
+        ivs = [data[g][s] for g in groups]
+        ax.bar(xs, [v.estimate for v in ivs], width, yerr=_yerr(ivs), capsize=3, label=s, color=f"C{i}")
+        if paper:
+            pv = [(xx, paper[g].get(s)) for xx, g in zip(xs, groups) if paper.get(g, {}).get(s) is not None]
+            if pv:
+                ax.plot(*zip(*pv), "D", color="black", ms=5, label=None if shown else "paper")
+                shown = True
     ax.set_xticks(x, groups)
     ax.set_xlabel("N_U : N_T")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.legend()
+    ax.legend(fontsize=8)
     ax.grid(axis="y", alpha=0.3)
-    return _save(fig, path)
+    return fig
 
 
-def plot_steps_bars(data: dict[str, dict[str, list[float]]], steps, path) -> Path:
-    """Fig 16: targets found at steps 25, 50, 100 by method, per configuration."""
+def plot_steps_bars(data: dict[str, dict[str, list[Interval]]], steps) -> Figure:
+    """Fig 16: targets found at steps 25, 50, 100 by method, per configuration, with 95% intervals."""
     fig, axes = plt.subplots(1, len(data), figsize=(3.6 * len(data), 3.8), constrained_layout=True, squeeze=False)
     for ax, (config, by_method) in zip(axes[0], data.items()):
         methods = list(by_method)
         width = 0.8 / len(methods)
         x = np.arange(len(steps))
         for i, m in enumerate(methods):
-            ax.bar(x + (i - (len(methods) - 1) / 2) * width, by_method[m], width, label=m)
+            ivs = by_method[m]
+            ax.bar(x + (i - (len(methods) - 1) / 2) * width, [v.estimate for v in ivs], width, yerr=_yerr(ivs),
+                   capsize=2, label=m)
         ax.set_xticks(x, [f"k={k}" for k in steps])
         ax.set_title(config)
         ax.grid(axis="y", alpha=0.3)
     axes[0][0].set_ylabel("targets found")
     axes[0][0].legend()
-    fig.suptitle("Fig 16: targets found at steps 25, 50 and 100 by search method")
-    return _save(fig, path)
+    fig.suptitle("Fig 16: targets found at steps 25, 50 and 100 by search method (95% intervals)")
+    return fig
 
 
-def plot_convergence(iters: np.ndarray, curves: dict[str, np.ndarray], title: str, path, zoom: int = 0) -> Path:
-    """Fig 9, 10, 15: the mean best J against the iteration. With `zoom`, a
-    second panel shows the `zoom` curves that end lowest, on their own scale."""
-    means = {name: np.nanmean(c, axis=0) for name, c in curves.items()}
-    panels = 2 if zoom else 1
-    fig, axes = plt.subplots(1, panels, figsize=(7.5 * panels, 4.5), constrained_layout=True, squeeze=False)
-    best = sorted(means, key=lambda n: means[n][-1])[:zoom] if zoom else []
-    for k, ax in enumerate(axes[0]):
-        for i, (name, m) in enumerate(means.items()):
-            if k == 0 or name in best:
-                ax.plot(iters, m, lw=1.8, label=name, color=f"C{i}")
-        ax.set_xlabel("iteration (N_P evaluations each)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, ncol=2)
-    axes[0][0].set_ylabel(f"best J (mean of {next(iter(curves.values())).shape[0]} runs)")
-    axes[0][0].set_title(title)
-    if zoom:
-        axes[0][1].set_title(f"the {zoom} lowest, zoomed")
-    return _save(fig, path)
+def plot_heatmap(values: np.ndarray, paper: np.ndarray | None, xs, ys, xlabel: str, ylabel: str, title: str,
+                 ax=None) -> Figure:
+    """Table 3 as a picture: our means per cell, the paper's value below each."""
+    fig, ax = _axes(ax, (5.6, 4.6))
+    im = ax.imshow(values, origin="lower", cmap="viridis", aspect="auto")
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            text = f"{values[i, j]:.2f}" + (f"\n(paper {paper[i, j]:.2f})" if paper is not None else "")
+            ax.text(j, i, text, ha="center", va="center", color="white", fontsize=9)
+    ax.set_xticks(range(len(xs)), [str(v) for v in xs])
+    ax.set_yticks(range(len(ys)), [str(v) for v in ys])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    fig.colorbar(im, ax=ax, label="targets found")
+    return fig
+
+
+def plot_timing(data: dict[str, dict[str, Interval]], paper: dict[str, dict[str, float]], ax=None) -> Figure:
+    """Table 5 as a picture: planning time per step, ours (bars, 95% intervals) and the paper's (diamonds), log scale."""
+    fig = plot_grouped_bars(data, "planning time per step (ms)", "Table 5: planning time per step (log scale)",
+                            paper, ax=ax)
+    a = fig.axes[0]
+    a.set_yscale("log")
+    a.set_xlabel("N_U, N_K")
+    return fig
+
+
+def plot_gain(evals: np.ndarray, gains: dict[str, np.ndarray], diffs: dict[str, Interval], reference: str,
+              title: str) -> Figure:
+    """Fig 9, 10, 15: the mean share of the achievable gain against the
+    candidates evaluated (left) and each setting's paired difference from the
+    reference at the end, with its 95% interval (right)."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.6), constrained_layout=True, gridspec_kw={"width_ratios": [3, 2]})
+    for i, (name, g) in enumerate(gains.items()):
+        a.plot(evals, 100 * np.nanmean(g, axis=0), lw=1.8, label=name, color=f"C{i}")
+    a.set_xlabel("candidates evaluated")
+    a.set_ylabel(f"share of the achievable gain, % (mean of {next(iter(gains.values())).shape[0]} runs)")
+    a.set_title(title)
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8, ncol=2)
+    names = [n for n in gains if n != reference]
+    ivs = [diffs[n] for n in names]
+    y = np.arange(len(names))
+    b.errorbar([100 * v.estimate for v in ivs], y, xerr=100 * _yerr(ivs), fmt="o", capsize=3, color="black")
+    b.axvline(0, color="tab:red", lw=1)
+    b.set_yticks(y, names)
+    b.invert_yaxis()
+    b.set_xlabel(f"minus {reference}, points (paired 95% interval)")
+    b.grid(axis="x", alpha=0.3)
+    return fig

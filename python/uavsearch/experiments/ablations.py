@@ -1,0 +1,130 @@
+"""Ablations and sensitivity: what each part of CSMTPE, and each open choice,
+is worth. Every one compares settings on the same seeds (paired), each is an
+experiment of its own (``uavsearch reproduce ablation-...``), and
+``uavsearch reproduce ablations`` runs them all."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..plots.experiments import plot_grouped_bars, save
+from ..stats import mean_interval
+from .common import Config, Outputs, compare, markdown_table, small_n_note, write_csv, write_markdown
+from .missions import _rows, _select, _steps
+from .report import detail_table
+
+#: The legacy motion-cost matrix: turn angle / 180 degrees between moves, a
+#: start or a stop 0.5, a stay after a stay free (the default before the fix).
+def legacy_motion_cost() -> list[list[float]]:
+    steps = np.array([(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)])
+    ang = np.arctan2(steps[:, 1], steps[:, 0])
+    d = np.abs(ang[:, None] - ang[None, :])
+    c = np.full((9, 9), 0.5)
+    c[:8, :8] = np.round(np.minimum(d, 2 * np.pi - d) / np.pi * 4) / 4
+    c[8, 8] = 0.0
+    return c.tolist()
+
+
+def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str, dict]], baseline: str,
+              presets: tuple[str, ...] = ("3v2",), note: str = "") -> Outputs:
+    """Missions of each variant (method, options) on each preset and seed, compared with `baseline`."""
+    specs = {(p, v, seed): cfg.spec(p, m, seed, options=opts) for p in presets for v, (m, opts) in variants.items()
+             for seed in cfg.seeds}
+    res = cfg.sweep(name, list(specs.values()))
+    out = Outputs(name)
+    rows = _rows(cfg, res, specs, ("preset", "variant", "seed"))
+    out.files.append(write_csv(cfg.out / name / f"{name}.csv", rows))
+    body, bars, groups, base, nts = [], {}, {}, {}, {}
+    last = _steps(cfg)[-1]
+    for p in presets:
+        nt = cfg.scenario(p).n_targets
+        for v in variants:
+            sel = _select(rows, preset=p, variant=v)
+            locks = mean_interval([x["false_locks"] for x in sel], 0, warn=False)
+            body.append([p, v] + [compare(out, f"{name} {p} {v} step {k}", [x[f"found_{k}"] for x in sel], None, 0, nt)
+                                  for k in _steps(cfg)] + [locks.fmt()])
+            bars.setdefault(p, {})[v] = mean_interval([x[f"found_{last}"] for x in sel], 0, nt, warn=False)
+            key = f"{p} {v}"
+            groups[key], base[key], nts[key] = sel, f"{p} {baseline}", nt
+    main = markdown_table(["scenario", "setting", *[f"found at step {k}" for k in _steps(cfg)], "false locks"], body)
+    detail, _ = detail_table(groups, base, nts, last, f"'{baseline}' on the same scenario")
+    out.markdown = main + "\n" + detail
+    out.files.append(write_markdown(cfg.out / name / f"{name}.md", f"{title}, {cfg.runs} runs",
+                                    small_n_note(cfg) + out.markdown, note))
+    out.files.append(save(plot_grouped_bars(bars, f"targets found at step {last}", title), cfg.out / name / f"{name}.png"))
+    return out
+
+
+def lambda_r(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-lambda-r", "Ablation: without the detection response term (lambda_R = 0)",
+                     {"CSMTPE": ("csmtpe", {}), "lambda_R = 0": ("csmtpe", {"planner.lambda_r": 0.0})}, "CSMTPE",
+                     ("3v2", "6v4"))
+
+
+def lambda_h(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-lambda-h", "Ablation: without the uncertainty term (lambda_H = 0)",
+                     {"CSMTPE": ("csmtpe", {}), "lambda_H = 0": ("csmtpe", {"planner.lambda_h": 0.0})}, "CSMTPE",
+                     ("3v2", "6v4"))
+
+
+def prediction(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-prediction", "Ablation: without motion prediction (Eq 10 off)",
+                     {"CSMTPE": ("csmtpe", {}), "no prediction": ("csmtpe", {"maps.predict": False})}, "CSMTPE",
+                     ("3v2", "6v4"))
+
+
+def false_alarms(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-false-alarms", "Ablation: false alarms per UAV (default) or per cell",
+                     {"per UAV, p^F = 0.01": ("csmtpe", {}),
+                      "per cell, p^F = 0.01": ("csmtpe", {"sensing.false_alarm": "per_cell"}),
+                      "per cell, p^F = 0.0004": ("csmtpe", {"sensing.false_alarm": "per_cell",
+                                                            "sensing.p_false": 0.0004})},
+                     "per UAV, p^F = 0.01", ("3v2", "3v2-noprior"),
+                     "Per cell at 0.0004 raises, over a whole 5 x 5 window, as many false alarms a step as per UAV "
+                     "at 0.01; per cell at 0.01 raises 25 times as many (the default before the fix).")
+
+
+def me_pso_revisits(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-me-pso-revisits",
+                     "Ablation: ME-PSO that rejects plans revisiting a cell (as Phung and Ha's MPSO)",
+                     {"ME-PSO": ("me-pso", {}),
+                      "ME-PSO, revisits rejected": ("me-pso", {"baselines.me_reject_revisits": True}),
+                      "CSMTPE": ("csmtpe", {})}, "ME-PSO", ("3v2", "6v4"))
+
+
+def motion_cost(cfg: Config) -> Outputs:
+    legacy = {"planner.motion_cost": legacy_motion_cost()}
+    return _ablation(cfg, "ablation-motion-cost", "Ablation: the motion cost with a free stay (the default before the fix)",
+                     {"greedy": ("greedy", {}), "greedy, free stay": ("greedy", legacy),
+                      "CSMTPE": ("csmtpe", {}), "CSMTPE, free stay": ("csmtpe", legacy)}, "CSMTPE", ("3v2",),
+                     "Free stay: C[stay][stay] = 0 and a start costs 0.5, so a UAV that stays pays to leave.")
+
+
+def rollout(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-rollout", "Ablation: shared (default) against rollout evaluation of J",
+                     {"shared": ("csmtpe", {}), "rollout": ("csmtpe", {"planner.mode": "rollout"})}, "shared", ("3v2",))
+
+
+PF = (0.0004, 0.002, 0.01, 0.05, 0.1, 0.25)
+
+
+def pf_sensitivity(cfg: Config) -> Outputs:
+    """CSMTPE on 3:2 over p^F, for both false-alarm models."""
+    variants = {f"{model.replace('_', ' ')}, p^F = {p}": ("csmtpe", {"sensing.false_alarm": model, "sensing.p_false": p})
+                for model in ("per_uav", "per_cell") for p in PF}
+    return _ablation(cfg, "pf-sensitivity", "Sensitivity to p^F, both false-alarm models (CSMTPE)", variants,
+                     "per uav, p^F = 0.01", ("3v2",),
+                     "Per UAV, p^F is the chance that a UAV raises one false alarm in its window in a step; per cell, "
+                     "the chance for each window cell (25 of them).")
+
+
+ABLATIONS = {
+    "ablation-lambda-r": (lambda_r, "CSMTPE without J_R"),
+    "ablation-lambda-h": (lambda_h, "CSMTPE without J_H"),
+    "ablation-prediction": (prediction, "CSMTPE without Eq 10"),
+    "ablation-false-alarms": (false_alarms, "per-UAV against per-cell false alarms"),
+    "ablation-me-pso-revisits": (me_pso_revisits, "ME-PSO rejecting revisits, as Phung and Ha"),
+    "ablation-motion-cost": (motion_cost, "the old motion cost with a free stay"),
+    "ablation-rollout": (rollout, "shared against rollout evaluation (slow: rollout plans in seconds)"),
+    "pf-sensitivity": (pf_sensitivity, "p^F for both false-alarm models"),
+}
