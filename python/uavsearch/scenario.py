@@ -122,7 +122,13 @@ class SensingParams(_Frozen):
     p_min: Num = _default("sensing", "p_min")
     d_min: Num = _default("sensing", "d_min")
     d_max: Num = _default("sensing", "d_max")
-    p_false: Num = _default("sensing", "p_false")
+    p_false: Num = Field(_default("sensing", "p_false"),
+                           description="p^F: per UAV and step (per_uav) or per window cell and step (per_cell)")
+    false_alarm: Literal["per_uav", "per_cell"] = _default("sensing", "false_alarm")
+    false_alarm_edge: Literal["inside", "lost"] = Field(
+        _default("sensing", "false_alarm_edge"),
+        description="per_uav at the area's edge: the cell is drawn among the window cells inside the area, "
+                    "or among all gamma_D^2 places (those outside are lost)")
     p_thold: Num = _default("sensing", "p_thold")
 
 
@@ -147,7 +153,8 @@ class PlannerParams(_Frozen):
     motion_cost: tuple[tuple[Num, ...], ...] = Field(
         tuple(_default("planner", "motion_cost")), description="9 x 9 C of Eq 24; empty = turn-angle default"
     )
-    stay_cost: Num = _default("planner", "stay_cost")
+    stay_cost: Num = Field(_default("planner", "stay_cost"), description="default C: a step spent in place")
+    start_cost: Num = Field(_default("planner", "start_cost"), description="default C: moving off after a stay")
     threads: Int = _default("planner", "threads")
 
 
@@ -180,6 +187,8 @@ class BaselineParams(_Frozen):
     de_f: Num = _default("baselines", "de_f")
     de_cr: Num = _default("baselines", "de_cr")
     abc_limit: Int = _default("baselines", "abc_limit")
+    me_reject_revisits: Bool = Field(_default("baselines", "me_reject_revisits"),
+                                     description="ME-GA/ME-PSO: reject plans that revisit a cell (Phung and Ha)")
 
 
 class NormalPrior(_Frozen):
