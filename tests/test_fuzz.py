@@ -3,6 +3,7 @@
 subcommand with random and bad arguments (exit 0, 1 or 2, one line, never a
 traceback or an internal error). Longer runs: UAVSEARCH_FUZZ_EXAMPLES=N."""
 
+import copy
 import json
 import math
 import os
@@ -130,7 +131,7 @@ def scenario_files(draw):
                                                                    "cov": st.just([[1e4, 0.0], [0.0, 1e4]])}),
                                             max_size=3)))
         try:
-            _set(data, path, value)
+            _set(data, path, copy.deepcopy(value))  # st.just values are shared objects
         except (KeyError, IndexError, TypeError):
             continue
         changed.append(path)

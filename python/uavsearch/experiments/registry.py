@@ -46,6 +46,9 @@ def expand(name: str) -> list[str]:
 
 
 def run_experiment(name: str, cfg: Config) -> Outputs:
+    from .. import _core
+
     expand(name)
+    _core.check_int("runs", cfg.runs)  # seeds 0..runs-1 are listed before the sweep
     cfg.out.mkdir(parents=True, exist_ok=True)
     return EXPERIMENTS[name][0](cfg)

@@ -21,9 +21,13 @@ POLL_S = 0.5
 
 
 def preflight(specs: list[RunSpec]) -> None:
-    """Refuse, before any run starts, a scenario whose world exceeds the memory budget."""
+    """Refuse, before any run starts, a bad seed or step limit, or a scenario
+    whose world exceeds the memory budget."""
     seen = set()
     for s in specs:
+        _core.check_int("seed", s.seed)
+        if s.steps is not None:
+            _core.check_int("steps", s.steps)
         if s.scenario_json not in seen:
             seen.add(s.scenario_json)
             _core.check_resources(s.scenario_json)

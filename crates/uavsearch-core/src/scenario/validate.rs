@@ -64,7 +64,7 @@ fn whole_ratio(field: &str, num: f64, den: f64, what: &str) -> Result<usize, Sce
     if !(n <= MAX_FINE_CELLS) {
         return Err(ScenarioError::inconsistent(
             field,
-            format!("{num} m is {r:e} cells of {den} m: at most {MAX_FINE_CELLS:e} cells are allowed"),
+            format!("{num} m is {r:e} {what} ({den:e} m each): at most {MAX_FINE_CELLS:e} cells are allowed"),
         ));
     }
     if n < 1.0 || (r - n).abs() > WHOLE_TOL * r.max(1.0) {
@@ -155,7 +155,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             return Err(ScenarioError::range(
                 field,
                 format!("[{}, {}]", u[0], u[1]),
-                format!("inside the area: x in [0, {}), y in [0, {})", a.width, a.height),
+                format!("inside the area: x in [0, area.width = {}), y in [0, area.height = {})", a.width, a.height),
             ));
         }
         let col = ((u[0] / a.l_u) as usize).min(nx - 1);
@@ -163,7 +163,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         if let Some(j) = taken.insert(row * nx + col, i) {
             return Err(ScenarioError::inconsistent(
                 field,
-                format!("UAVs {j} and {i} start in the same mission cell (row {row}, col {col}); at most one UAV may hold a cell"),
+                format!("UAVs {j} and {i} start in the same mission cell (row {row}, col {col}, cells of area.l_u = {} m); at most one UAV may hold a cell", a.l_u),
             ));
         }
     }
@@ -171,7 +171,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         return Err(ScenarioError::range(
             "targets",
             format!("{} targets", s.targets.len()),
-            format!("at most {} (one per mission cell)", nx * ny),
+            format!("at most {} (one per mission cell of area.l_u = {} m)", nx * ny, a.l_u),
         ));
     }
     for (j, t) in s.targets.iter().enumerate() {
