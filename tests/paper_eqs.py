@@ -87,24 +87,27 @@ def eq8_9(shift, sigma, L):
 
 
 def eq10(p, uavs, headings, cell=50.0, l_tmax=40.0, **force_kw):
-    """p^-(m, n) = sum_rc Phi_rc^mn p_rc, with the stencil renormalised inside the map."""
+    """p^-(m, n) = sum_rc Phi_rc^mn p_rc, with the stencil renormalised inside the map.
+
+    The renormalisation is per axis (the stencil is a product of the two axes'
+    weights). Where an axis's weight inside the map is zero (a saturated step
+    of exactly L_Tmax = L_T pointing out of the map), that axis keeps the mass
+    in place: the limit of steps just shorter, and what reflection at the
+    border gives."""
     rows, cols = p.shape
     out = np.zeros_like(p)
     for r in range(rows):
         for c in range(cols):
             centre = np.array([(c + 0.5) * cell, (r + 0.5) * cell])
             shift, sigma = eq5(eq1_3(centre, uavs, headings, **force_kw), l_tmax)
-            phi = eq8_9(shift, sigma, cell)
-            inside = np.zeros((3, 3))
+            w = []
+            for k, (i, n) in enumerate(((c, cols), (r, rows))):
+                a = _axis_eq8(shift[k], sigma, cell) * np.array([i > 0, True, i + 1 < n])
+                w.append(a / a.sum() if a.sum() > 0 else np.array([0.0, 1.0, 0.0]))
+            phi = np.outer(w[1], w[0])
             for dy in range(3):
                 for dx in range(3):
-                    if 0 <= r + dy - 1 < rows and 0 <= c + dx - 1 < cols:
-                        inside[dy, dx] = 1
-            phi = phi * inside
-            phi /= phi.sum()
-            for dy in range(3):
-                for dx in range(3):
-                    if inside[dy, dx]:
+                    if phi[dy, dx] > 0:
                         out[r + dy - 1, c + dx - 1] += phi[dy, dx] * p[r, c]
     return out
 

@@ -124,7 +124,8 @@ def test_eq11_12_bayes(prior, p_d, p_f, alarm):
         assert 0.0 <= got <= 1.0
         return
     ref = f(prior, p_d, p_f)
-    assert got == pytest.approx(min(max(ref, 0.0), 1.0), rel=1e-12, abs=1e-15)
+    # The transcription's denominator cancels: its own error grows as 1 / den.
+    assert got == pytest.approx(min(max(ref, 0.0), 1.0), rel=1e-12 + 1e-15 / abs(den), abs=1e-15)
 
 
 def test_eq11_12_broadcast():

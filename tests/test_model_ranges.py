@@ -156,3 +156,18 @@ def test_eq38_whole_range(a, b, n_x):
     ra, ca, rb, cb, rg, cg = a // n_x, a % n_x, b // n_x, b % n_x, got // n_x, got % n_x
     assert max(abs(rg - ra), abs(cg - ca)) <= 1
     assert max(abs(rb - rg), abs(cb - cg)) <= max(abs(rb - ra), abs(cb - ca))
+
+
+def test_eq10_a_full_cell_step_out_of_the_map_keeps_the_mass_in_place():
+    """L_Tmax = L_T and a saturated force pointing out of the map: the border
+    cell's whole step leaves the neighbourhood inside; the mass stays (the limit
+    of shorter steps), and nothing is lost."""
+    p = np.zeros((4, 5))
+    p[1, 4] = 0.6  # the east border column
+    p[2, 2] = 0.3
+    uav, head = [[-1e4, 75.0]], [[1.0, 0.0]]
+    out = model.predict(p, uav, head, l_tmax=50.0, a_a=1e6, delta_a=1e6)
+    assert out.sum() == pytest.approx(0.9, abs=1e-15)
+    assert out[:, 4].sum() == pytest.approx(0.6, abs=1e-12)  # kept in its column
+    assert out[:, 3].sum() == pytest.approx(0.3, abs=1e-4)  # moved (all but 1e-5 of it) one cell east
+    np.testing.assert_allclose(out, eq.eq10(p, uav, head, cell=50.0, l_tmax=50.0, a_a=1e6, delta_a=1e6), atol=1e-12)

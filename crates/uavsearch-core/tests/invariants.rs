@@ -20,10 +20,22 @@ fn predict_reference(p: &[f64], rows: usize, cols: usize, cell: f64, uavs: &[[f6
             let (shift, sigma) = step_distribution(evasive_force(x, uavs, hd, m), m.l_tmax);
             let mut wx = diffusion::axis_weights(shift[0], sigma, cell);
             let mut wy = diffusion::axis_weights(shift[1], sigma, cell);
+            // Rounding residue of the second differences is not mass (diffusion::NOISE).
+            for w in [&mut wx, &mut wy] {
+                let cut = diffusion::NOISE * w.iter().map(|v| v.max(0.0)).sum::<f64>();
+                w.iter_mut().for_each(|v| if *v <= cut { *v = 0.0 });
+            }
             if c == 0 { wx[0] = 0.0 }
             if c + 1 == cols { wx[2] = 0.0 }
             if r == 0 { wy[0] = 0.0 }
             if r + 1 == rows { wy[2] = 0.0 }
+            // An axis with no weight inside (a saturated step of exactly L_Tmax = L_T
+            // out of the map) keeps its mass in place: the limit of shorter steps.
+            for w in [&mut wx, &mut wy] {
+                if w.iter().map(|v| v.max(0.0)).sum::<f64>() <= 0.0 {
+                    *w = [0.0, 1.0, 0.0];
+                }
+            }
             let (sx, sy): (f64, f64) = (wx.iter().map(|v| v.max(0.0)).sum(), wy.iter().map(|v| v.max(0.0)).sum());
             for dy in 0..3 {
                 for dx in 0..3 {

@@ -7,6 +7,7 @@
 
 use super::force_field::ForceField;
 use crate::grid::Grid;
+use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
 use crate::model::fastmath::tanh_pos;
 use crate::model::gtable::g_in_place;
@@ -68,11 +69,11 @@ impl RowScratch {
 #[inline(always)]
 fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
     let third = l_tmax / 3.0;
-    // sigma's floor keeps 1 / sigma <= 1e100 / L_T, so that the weights (of
-    // order L_T / sigma) and their product stay finite: with a floor of 1e-200
-    // the product overflowed once tanh |F| rounded to 1 (|F| >= 19) and the
-    // cell's mass was lost. The stencil at sigma = 1e-100 L_T equals the
-    // sigma = 0 overlap to 1e-100.
+    // sigma's floor keeps 1 / sigma <= 1e100 / L_T, so that the z values and
+    // the raw weights (of order L_T / sigma) stay finite; the stencil at
+    // sigma = 1e-100 L_T equals the sigma = 0 overlap to 1e-100. (With a floor
+    // of 1e-200 and p / (sx sy) the product overflowed once tanh |F| rounded
+    // to 1, |F| >= 19, and the cell's mass was lost.)
     let floor = cell * 1e-100;
     let (fx, fy) = (&s.fx[..cols], &s.fy[..cols]);
     let (sxv, syv, invv) = (&mut s.sx[..cols], &mut s.sy[..cols], &mut s.inv[..cols]);
@@ -120,20 +121,31 @@ fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, top: bool, bottom
         // Offsets outside the map take no mass (Eq 9 at the border).
         let lx = if c > 0 { 1.0 } else { 0.0 };
         let rx = if c + 1 < cols { 1.0 } else { 0.0 };
-        let x0 = lx * (g2[c] - 2.0 * g1[c] + g0[c]).max(0.0);
+        let x0 = (g2[c] - 2.0 * g1[c] + g0[c]).max(0.0);
         let x1 = (g3[c] - 2.0 * g2[c] + g1[c]).max(0.0);
-        let x2 = rx * (g4[c] - 2.0 * g3[c] + g2[c]).max(0.0);
-        let y0 = ty * (h2[c] - 2.0 * h1[c] + h0[c]).max(0.0);
+        let x2 = (g4[c] - 2.0 * g3[c] + g2[c]).max(0.0);
+        let y0 = (h2[c] - 2.0 * h1[c] + h0[c]).max(0.0);
         let y1 = (h3[c] - 2.0 * h2[c] + h1[c]).max(0.0);
-        let y2 = by * (h4[c] - 2.0 * h3[c] + h2[c]).max(0.0);
+        let y2 = (h4[c] - 2.0 * h3[c] + h2[c]).max(0.0);
+        // A weight below NOISE of its axis's total is the rounding of the
+        // second difference, not mass (see diffusion::NOISE).
+        let (cx, cy) = (NOISE * (x0 + x1 + x2), NOISE * (y0 + y1 + y2));
+        let keep = |w: f64, cut: f64| if w > cut { w } else { 0.0 };
+        let (x0, x1, x2) = (lx * keep(x0, cx), keep(x1, cx), rx * keep(x2, cx));
+        let (y0, y1, y2) = (ty * keep(y0, cy), keep(y1, cy), by * keep(y2, cy));
         let (sx, sy) = (x0 + x1 + x2, y0 + y1 + y2);
-        // All mass outside the map (a one-cell-wide map): keep it in place.
+        // All of an axis's weight outside the map (a one-cell-wide map, or a
+        // saturated step of exactly L_Tmax = L_T outwards): keep it in place,
+        // the limit of shorter steps.
         let (x1, sx) = if sx > 0.0 { (x1, sx) } else { (1.0, 1.0) };
         let (y1, sy) = if sy > 0.0 { (y1, sy) } else { (1.0, 1.0) };
-        (wx0[c], wx1[c], wx2[c]) = (x0, x1, x2);
-        (wy0[c], wy1[c], wy2[c]) = (y0, y1, y2);
-        // Eq 9: renormalise the stencil to 1.
-        scale[c] = p_row[c] / (sx * sy);
+        // Eq 9: renormalise the stencil to 1, each axis on its own: the raw
+        // weights are of order L_T / sigma (up to 1e100 where the force
+        // saturates), so neither their product nor p / product may be formed.
+        let (ix, iy) = (1.0 / sx, 1.0 / sy);
+        (wx0[c], wx1[c], wx2[c]) = (x0 * ix, x1 * ix, x2 * ix);
+        (wy0[c], wy1[c], wy2[c]) = (y0 * iy, y1 * iy, y2 * iy);
+        scale[c] = p_row[c];
     }
 }
 

@@ -24,14 +24,24 @@ pub fn axis_weights(shift: f64, sigma: f64, cell: f64) -> [f64; 3] {
     ]
 }
 
+/// Relative size below which an axis weight is the rounding of the second
+/// difference of `g`, not mass: the three g values of a weight reach 3 L_T
+/// (times 1 / sigma in the fast path), so a weight that is zero in exact
+/// arithmetic comes out as up to about 1e-15 of the axis's total. Such noise
+/// must not be renormalised into mass (Eq 9) where every true weight inside
+/// the map is zero (a saturated step of exactly L_T out of the map). Weights
+/// are cut below 1e-14 of the total, within the documented 1e-13 error.
+pub const NOISE: f64 = 1e-14;
+
 /// Normalise weights over the offsets whose flag is set (Eq 9, and the border rule).
 #[inline]
 pub fn normalise(w: [f64; 3], inside: [bool; 3]) -> [f64; 3] {
     let mut out = [0.0; 3];
     let mut sum = 0.0;
+    let cut = NOISE * w.iter().map(|v| v.max(0.0)).sum::<f64>();
     for k in 0..3 {
-        if inside[k] {
-            out[k] = w[k].max(0.0);
+        if inside[k] && w[k] > cut {
+            out[k] = w[k];
             sum += out[k];
         }
     }
@@ -40,8 +50,10 @@ pub fn normalise(w: [f64; 3], inside: [bool; 3]) -> [f64; 3] {
             *v /= sum;
         }
     } else {
-        // All weight fell outside: keep the mass in place (only reachable on a
-        // degenerate one-cell-wide grid with a shift pointing outwards).
+        // All weight fell outside: keep the mass in place. Reachable on a
+        // one-cell-wide grid, or at the border when a saturated step of exactly
+        // L_Tmax = L_T points out of the map; keeping the mass is the limit of
+        // shorter steps (and what reflection at the border gives).
         out = [0.0, 1.0, 0.0];
     }
     out
