@@ -166,7 +166,7 @@ def heading(u):
     return np.zeros(2) if n == 0 else np.array([dc, dr]) / n
 
 
-def turn_cost(m, n, stay_cost=0.5, start_cost=0.0):
+def turn_cost(m, n, stay_cost=0.25, start_cost=0.0):
     """The default motion-cost matrix C: the turn angle / 180 degrees; a step in place
     (stop or stay again) costs stay_cost; moving off after a stay costs start_cost."""
     if n == 8:

@@ -94,10 +94,15 @@ def me_pso_revisits(cfg: Config) -> Outputs:
 
 def motion_cost(cfg: Config) -> Outputs:
     legacy = {"planner.motion_cost": legacy_motion_cost()}
-    return _ablation(cfg, "ablation-motion-cost", "Ablation: the motion cost with a free stay (the default before the fix)",
-                     {"greedy": ("greedy", {}), "greedy, free stay": ("greedy", legacy),
-                      "CSMTPE": ("csmtpe", {}), "CSMTPE, free stay": ("csmtpe", legacy)}, "CSMTPE", ("3v2",),
-                     "Free stay: C[stay][stay] = 0 and a start costs 0.5, so a UAV that stays pays to leave.")
+    variants = {"greedy": ("greedy", {}), "greedy, stay 0.5": ("greedy", {"planner.stay_cost": 0.5}),
+                "greedy, stay 0": ("greedy", {"planner.stay_cost": 0.0}), "greedy, old C": ("greedy", legacy),
+                "CSMTPE": ("csmtpe", {}), "CSMTPE, stay 0.5": ("csmtpe", {"planner.stay_cost": 0.5}),
+                "CSMTPE, old C": ("csmtpe", legacy)}
+    return _ablation(cfg, "ablation-motion-cost", "Ablation: the motion cost of a step in place", variants, "greedy",
+                     ("3v1", "3v2", "6v2", "3v2-noprior"),
+                     "The default charges a step in place 0.25 (the smallest turn) and a start 0. Old C: the default "
+                     "before the fix, a stay after a stay free and a start 0.5, so a UAV in place pays to leave. "
+                     "Differences are from greedy with the default.")
 
 
 def rollout(cfg: Config) -> Outputs:

@@ -49,14 +49,14 @@ mod tests {
 
     #[test]
     fn default_grows_with_the_turn_and_charges_every_stay() {
-        let c = turn_cost_matrix(0.5, 0.0);
+        let c = turn_cost_matrix(0.25, 0.0);
         assert_eq!(c[0][0], 0.0); // E then E
         assert_eq!(c[0][1], 0.25); // E then NE: 45 degrees
         assert_eq!(c[0][2], 0.5);
         assert_eq!(c[0][4], 1.0); // E then W
         assert_eq!(c[1][5], 1.0);
-        assert_eq!(c[0][STAY], 0.5); // stop
-        assert_eq!(c[STAY][STAY], 0.5); // stay again: never free
+        assert_eq!(c[0][STAY], 0.25); // stop
+        assert_eq!(c[STAY][STAY], 0.25); // stay again: never free
         assert_eq!(c[STAY][3], 0.0); // start
         for m in 0..8 {
             for n in 0..8 {

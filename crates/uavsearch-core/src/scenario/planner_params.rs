@@ -31,8 +31,8 @@ pub struct PlannerParams {
     /// grows linearly with the turn angle (see `turn_cost_matrix`).
     pub motion_cost: Vec<Vec<f64>>,
     /// In the default C, the cost of a step spent in place (a stay after a
-    /// move, or after a stay), in the units of a 180-degree turn. Staying is
-    /// never free, so a UAV that stays does not stay for nothing.
+    /// move, or after a stay), in the units of a 180-degree turn: by default
+    /// that of the smallest turn (45 degrees). Staying is never free.
     pub stay_cost: f64,
     /// In the default C, the cost of moving off after a stay (any direction).
     pub start_cost: f64,
@@ -51,7 +51,7 @@ impl Default for PlannerParams {
             lambda_c: 0.1,
             mode: EvalMode::Shared,
             motion_cost: Vec::new(),
-            stay_cost: 0.5,
+            stay_cost: 0.25,
             start_cost: 0.0,
             threads: 1,
         }
