@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -43,8 +44,21 @@ class MissionResult:
     convergence: list[np.ndarray]
     #: Candidates proposed up to each point of each step's convergence curve.
     convergence_evaluations: list[np.ndarray]
-    #: Per-step maps, positions and planned paths (only with ``record=True``).
+    #: Per-step maps, positions, planned paths, alarms and false locks of
+    #: steps 1..steps_run (only with ``record=True``).
     records: list[dict] = field(default_factory=list)
+    #: The state at the start, step 0 (only with ``record=True``).
+    start_record: dict | None = None
+    #: The ``options`` the mission ran with (already applied to ``scenario``).
+    options: dict[str, Any] = field(default_factory=dict)
+    #: The record file written with ``record_to``, or None.
+    record_path: Path | None = None
+
+    def record(self):
+        """This mission as a :class:`uavsearch.replay.Record` (needs ``record=True``)."""
+        from .replay import Record
+
+        return Record.from_result(self)
 
     @property
     def n_found(self) -> int:
@@ -80,6 +94,7 @@ def run_mission(
     *,
     steps: int | None = None,
     record: bool = False,
+    record_to: str | Path | None = None,
     options: dict[str, Any] | None = None,
     progress: Callable[[int, int, int], None] | None = None,
 ) -> MissionResult:
@@ -88,15 +103,40 @@ def run_mission(
     ``options`` override scenario fields by dotted name, e.g.
     ``{"igafa.n_p": 20, "planner.mode": "rollout"}``. ``progress`` is called
     after each step with ``(steps_run, limit, targets_found)``.
+
+    ``record=True`` keeps every step's maps in ``result.records`` (about 70 KB
+    a step on the paper's grid); ``record_to=PATH`` instead streams them, step
+    by step, to a record file (``.npz`` with the scenario, method, seed and
+    options; see :mod:`uavsearch.replay`) and keeps none in memory.
     """
+    from .replay.record import RecordWriter
+
     s = scenario if scenario is not None else Scenario.paper()
     if options:
         s = s.replace(**options)
-    m = _core.Mission(s.to_json(), method, int(seed), steps, record)
-    while m.step():
-        if progress is not None:
-            progress(m.steps_run, m.limit, m.found)
+    keep = record or record_to is not None
+    m = _core.Mission(s.to_json(), method, int(seed), steps, keep)
+    records: list[dict] = []
+    start = m.snapshot() if keep else None
+    writer = RecordWriter(record_to, s, method, seed, options, m.limit) if record_to is not None else None
+    try:
+        if writer is not None:
+            writer.add(start, found=0)
+        while m.step():
+            for rec in m.take_records():
+                if writer is not None:
+                    writer.add(rec, found=m.found)
+                if record:
+                    records.append(rec)
+            if progress is not None:
+                progress(m.steps_run, m.limit, m.found)
+    except BaseException:
+        if writer is not None:
+            writer.discard()
+        raise
     r = m.result()
+    if writer is not None:
+        writer.close(r["found_step"], r["false_locks"], r["steps_run"], r["planning_ms"])
     return MissionResult(
         method=method,
         seed=int(seed),
@@ -111,5 +151,8 @@ def run_mission(
         evaluations=r["evaluations"],
         convergence=list(r["convergence"]),
         convergence_evaluations=list(r["convergence_evaluations"]),
-        records=list(r["records"]),
+        records=records,
+        start_record=start if record else None,
+        options=dict(options or {}),
+        record_path=writer.path if writer is not None else None,
     )

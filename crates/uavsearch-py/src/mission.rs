@@ -5,7 +5,7 @@ use crate::convert::{vec1, vecn};
 use crate::error::PyUavSearchErr;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use uavsearch_core::mission::{Mission, MissionOptions, MissionResult};
+use uavsearch_core::mission::{Mission, MissionOptions, MissionResult, StepRecord};
 use uavsearch_core::{planner, Scenario};
 
 #[pyclass(name = "Mission", module = "uavsearch._core")]
@@ -55,6 +55,22 @@ impl PyMission {
         self.inner.result.found_step.iter().filter(|f| f.is_some()).count()
     }
 
+    /// The records made since the last call (steps run with `record=True`),
+    /// removed from the mission: a caller that writes them to disk as they
+    /// come keeps memory flat.
+    fn take_records<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for rec in std::mem::take(&mut self.inner.result.records) {
+            out.append(record_dict(py, &rec, self.n_fine, self.n_cells)?)?;
+        }
+        Ok(out)
+    }
+
+    /// The current state as a record (before the first step: the start, step 0).
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        record_dict(py, &self.inner.snapshot(), self.n_fine, self.n_cells)
+    }
+
     /// The result so far, as a dict of numpy arrays and lists.
     fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let mut r = self.inner.result.clone();
@@ -94,24 +110,34 @@ fn result_dict<'py>(py: Python<'py>, r: &MissionResult, fine: (usize, usize), ce
     d.set_item("convergence_evaluations", conv_e)?;
     let records = PyList::empty(py);
     for rec in &r.records {
-        let e = PyDict::new(py);
-        e.set_item("step", rec.step)?;
-        e.set_item("prob", vecn(py, rec.prob.clone(), &[fine.0, fine.1]))?;
-        e.set_item("certainty", vecn(py, rec.certainty.clone(), &[cells.0, cells.1]))?;
-        e.set_item("response", vecn(py, rec.response.clone(), &[cells.0, cells.1]))?;
-        e.set_item("uav_cells", vec1(py, as_i64(&rec.uav_cells)))?;
-        let t: Vec<f64> = rec.targets.iter().flatten().copied().collect();
-        e.set_item("targets", vecn(py, t, &[rec.targets.len(), 2]))?;
-        let planned = PyList::empty(py);
-        for p in &rec.planned {
-            planned.append(vec1(py, as_i64(p)))?;
-        }
-        e.set_item("planned", planned)?;
-        e.set_item("tracking", rec.tracking.clone())?;
-        records.append(e)?;
+        records.append(record_dict(py, rec, fine, cells)?)?;
     }
     d.set_item("records", records)?;
     Ok(d)
+}
+
+fn record_dict<'py>(py: Python<'py>, rec: &StepRecord, fine: (usize, usize), cells: (usize, usize)) -> PyResult<Bound<'py, PyDict>> {
+    let e = PyDict::new(py);
+    e.set_item("step", rec.step)?;
+    e.set_item("prob", vecn(py, rec.prob.clone(), &[fine.0, fine.1]))?;
+    e.set_item("certainty", vecn(py, rec.certainty.clone(), &[cells.0, cells.1]))?;
+    e.set_item("response", vecn(py, rec.response.clone(), &[cells.0, cells.1]))?;
+    e.set_item("uav_cells", vec1(py, as_i64(&rec.uav_cells)))?;
+    let t: Vec<f64> = rec.targets.iter().flatten().copied().collect();
+    e.set_item("targets", vecn(py, t, &[rec.targets.len(), 2]))?;
+    let planned = PyList::empty(py);
+    for p in &rec.planned {
+        planned.append(vec1(py, as_i64(p)))?;
+    }
+    e.set_item("planned", planned)?;
+    e.set_item("tracking", rec.tracking.clone())?;
+    let alarms = PyList::empty(py);
+    for a in &rec.alarms {
+        alarms.append(vec1(py, as_i64(a)))?;
+    }
+    e.set_item("alarms", alarms)?;
+    e.set_item("false_locks", rec.false_locks.clone())?;
+    Ok(e)
 }
 
 #[pyfunction]

@@ -8,7 +8,16 @@ use crate::world::World;
 /// them), then let each searching UAV lock on the most likely cell of its
 /// window if P(T_rc) >= p_thold. A lock on a true target finds it; a lock on
 /// an empty cell is a false lock, and the belief there is cleared.
-pub(super) fn after_step(world: &mut World, searching: &[usize], tracking: &mut [Option<usize>], res: &mut MissionResult, step: usize) {
+///
+/// Returns, per UAV, the cell of the false lock it made this step (for records).
+pub(super) fn after_step(
+    world: &mut World,
+    searching: &[usize],
+    tracking: &mut [Option<usize>],
+    res: &mut MissionResult,
+    step: usize,
+) -> Vec<Option<usize>> {
+    let mut false_locks = vec![None; world.n_uavs()];
     let thold = world.scenario.sensing.p_thold;
     let target_cells = world.target_cells();
     for (j, f) in res.found_step.iter().enumerate() {
@@ -34,9 +43,13 @@ pub(super) fn after_step(world: &mut World, searching: &[usize], tracking: &mut 
                 tracking[uav] = Some(j);
             }
             Some(_) => {}
-            None => res.false_locks += 1,
+            None => {
+                res.false_locks += 1;
+                false_locks[uav] = Some(cell);
+            }
         }
         // Table 2, line 11: block the cell's influence on the search.
         world.maps.clear_cell(cell);
     }
+    false_locks
 }

@@ -34,6 +34,10 @@ pub struct StepRecord {
     pub planned: Vec<Vec<usize>>,
     /// Which target each UAV tracks after the step.
     pub tracking: Vec<Option<usize>>,
+    /// The cells where each UAV's sensor raised an alarm this step (true or false).
+    pub alarms: Vec<Vec<usize>>,
+    /// Per UAV, the cell of the false lock it made this step (Table 2, line 9 on an empty cell).
+    pub false_locks: Vec<Option<usize>>,
 }
 
 /// The result of one mission.
@@ -132,24 +136,39 @@ impl Mission {
         let planned = if self.record { planned_cells(world, &searching, &out) } else { Vec::new() };
         let controls = joint_controls(world, &searching, &out.controls, &self.tracking);
         world.step(&controls).expect("planned and tracking controls are legal");
-        lock::after_step(world, &searching, &mut self.tracking, res, k + 1);
+        let false_locks = lock::after_step(world, &searching, &mut self.tracking, res, k + 1);
         res.found_per_step.push(res.found_step.iter().filter(|f| f.is_some()).count());
         res.trajectories.push(world.uav_cells.clone());
         res.target_trajectories.push(world.targets.clone());
         res.steps_run = k + 1;
         if self.record {
-            res.records.push(StepRecord {
-                step: k + 1,
-                prob: world.maps.prob.clone(),
-                certainty: world.maps.certainty.clone(),
-                response: world.maps.response.clone(),
-                uav_cells: world.uav_cells.clone(),
-                targets: world.targets.clone(),
-                planned,
-                tracking: self.tracking.clone(),
-            });
+            let rec = StepRecord { planned, false_locks, ..self.snapshot() };
+            self.result.records.push(rec);
         }
         true
+    }
+
+    /// The current state as a record: the maps, positions, tracking and the
+    /// last step's alarms; no plan and no false locks (those belong to a step).
+    /// Before the first step this is the start (step 0, the prior maps).
+    pub fn snapshot(&self) -> StepRecord {
+        let w = &self.world;
+        let mut alarms = vec![Vec::new(); w.n_uavs()];
+        for o in w.observations.iter().filter(|o| o.alarm) {
+            alarms[o.uav].push(o.cell);
+        }
+        StepRecord {
+            step: self.result.steps_run,
+            prob: w.maps.prob.clone(),
+            certainty: w.maps.certainty.clone(),
+            response: w.maps.response.clone(),
+            uav_cells: w.uav_cells.clone(),
+            targets: w.targets.clone(),
+            planned: vec![Vec::new(); w.n_uavs()],
+            tracking: self.tracking.clone(),
+            alarms,
+            false_locks: vec![None; w.n_uavs()],
+        }
     }
 
     /// Run to the end and return the result, `found_per_step` carried to the limit.

@@ -1,0 +1,321 @@
+"""Mission records: one ``.npz`` file that carries a mission's metadata (the
+scenario as TOML, the method, the seed, the options, the package version) and
+its state at every step, from the start (step 0) to the last step run.
+
+A record is written step by step as the mission runs (:class:`RecordWriter`):
+each step's arrays are appended to raw files beside the output and packed into
+the ``.npz`` when the mission ends, so memory stays flat however long the
+mission. The result is a plain ``.npz``: ``np.load(path)["prob"]`` works.
+
+Arrays (S = steps run + 1 frames, frame i is step i; cells are 0-based,
+row-major, ``cell = row * N_x + col``, row 0 at y = 0):
+
+========== ===================== ==========================================
+name       shape, dtype          what
+========== ===================== ==========================================
+step       (S,) int64            the step of each frame (0 = the start)
+prob       (S, M_y, M_x) f64     existence probability p (Eq 10-13), fine grid
+certainty  (S, N_y, N_x) f64     certainty chi (Eq 14-15), mission grid
+response   (S, N_y, N_x) f64     detection response psi (Eq 16-18)
+uav_cells  (S, N_U) int64        each UAV's mission cell
+targets    (S, N_T, 2) f64       true target positions, metres
+planned    (S, N_U, N_K) int64   cells of the plan made at this step (-1 pad);
+                                 planned[i] was planned at step i - 1
+tracking   (S, N_U) int64        the target each UAV tracks, -1 searching
+alarms     (S, N_U, gamma_D^2)   cells where each UAV's sensor raised an alarm
+           int64                 at this step, -1 pad
+false_locks (S, N_U) int64       the cell of a UAV's false lock at this step, -1
+found      (S,) int64            targets found by this step
+found_step (N_T,) int64          the step each target was found, -1 never
+planning_ms (S,) f64             planning time of the step (0 at the start)
+meta       () str                JSON: see :data:`FORMAT` and ``Record.meta``
+========== ===================== ==========================================
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import tomllib
+import zipfile
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT = "uavsearch-record"
+FORMAT_VERSION = 1
+MAPS = ("prob", "certainty", "response")
+
+
+class RecordError(ValueError):
+    """A file that is not a readable mission record."""
+
+
+def _grid(scenario) -> dict[str, Any]:
+    a, s = scenario.area, scenario.sensing
+    return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
+            "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
+            "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d)}
+
+
+def _pad(rows, width: int) -> np.ndarray:
+    out = np.full((len(rows), width), -1, dtype=np.int64)
+    for i, r in enumerate(rows):
+        r = np.asarray(r, dtype=np.int64).reshape(-1)[:width]
+        out[i, : len(r)] = r
+    return out
+
+
+def _none_to_minus_one(values) -> np.ndarray:
+    return np.array([-1 if v is None else int(v) for v in values], dtype=np.int64)
+
+
+def frame_arrays(rec: dict, n_k: int, window: int, found: int) -> dict[str, np.ndarray]:
+    """One step record of the binding (``_core.Mission.take_records``) as the
+    record file's per-frame arrays."""
+    return {
+        "step": np.array(rec["step"], dtype=np.int64),
+        "prob": np.asarray(rec["prob"], dtype=np.float64),
+        "certainty": np.asarray(rec["certainty"], dtype=np.float64),
+        "response": np.asarray(rec["response"], dtype=np.float64),
+        "uav_cells": np.asarray(rec["uav_cells"], dtype=np.int64),
+        "targets": np.asarray(rec["targets"], dtype=np.float64).reshape(-1, 2),
+        "planned": _pad(rec["planned"], n_k),
+        "tracking": _none_to_minus_one(rec["tracking"]),
+        "alarms": _pad(rec.get("alarms", [[] for _ in rec["uav_cells"]]), window),
+        "false_locks": _none_to_minus_one(rec.get("false_locks", [None] * len(rec["uav_cells"]))),
+        "found": np.array(found, dtype=np.int64),
+    }
+
+
+def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int) -> dict[str, Any]:
+    from .. import __version__
+
+    return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
+            "method": method, "seed": int(seed), "options": dict(options or {}),
+            "scenario_name": scenario.name, "scenario_toml": scenario.to_toml(), "step_limit": int(limit),
+            "grid": _grid(scenario), "n_uavs": scenario.n_uavs, "n_targets": scenario.n_targets,
+            "created": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+
+
+class RecordWriter:
+    """Streams a mission to ``path`` one frame at a time.
+
+    ``add`` appends each array of a frame to a raw file in a temporary folder
+    beside ``path``; ``close`` packs them into the ``.npz`` (written to a
+    temporary name, then renamed, so a reader never sees half a file).
+    Used as a context manager, an exception discards the partial record.
+    """
+
+    def __init__(self, path: str | Path, scenario, method: str, seed: int, options: dict | None = None,
+                 limit: int | None = None):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit)
+        self.n_k = max(1, int(scenario.planner.horizon))
+        self.window = int(scenario.sensing.gamma_d) ** 2
+        self._dir = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
+        self._files: dict[str, Any] = {}
+        self._layout: dict[str, tuple[np.dtype, tuple[int, ...]]] = {}
+        self.frames = 0
+
+    def add(self, rec: dict, found: int) -> None:
+        """Append one step record (a dict from the binding) and the targets found by then."""
+        arrays = frame_arrays(rec, self.n_k, self.window, found)
+        for name, a in arrays.items():
+            if name not in self._files:
+                self._files[name] = open(self._dir / name, "wb")
+                self._layout[name] = (a.dtype, a.shape)
+            elif self._layout[name] != (a.dtype, a.shape):
+                raise RecordError(f"record array {name}: shape {a.shape} differs from the first frame's "
+                                  f"{self._layout[name][1]}")
+            self._files[name].write(np.ascontiguousarray(a).tobytes())
+        self.frames += 1
+
+    def close(self, found_step, false_locks: int, steps_run: int, planning_ms=()) -> Path:
+        """Pack the frames and the metadata into the ``.npz``; returns its path."""
+        meta = dict(self.meta, found_step=[None if f is None else int(f) for f in found_step],
+                    false_locks=int(false_locks), steps_run=int(steps_run), frames=self.frames)
+        for f in self._files.values():
+            f.close()
+        tmp = self.path.with_name(self.path.name + ".partial")
+        try:
+            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as z:
+                for name, (dtype, shape) in self._layout.items():
+                    with z.open(name + ".npy", "w", force_zip64=True) as out, open(self._dir / name, "rb") as raw:
+                        np.lib.format.write_array_header_2_0(out, {
+                            "descr": np.lib.format.dtype_to_descr(dtype), "fortran_order": False,
+                            "shape": (self.frames, *shape)})
+                        shutil.copyfileobj(raw, out, 1 << 20)
+                _write_small(z, "found_step", _none_to_minus_one(found_step))
+                _write_small(z, "planning_ms", _planning(planning_ms, self.frames))
+                _write_small(z, "meta", np.array(json.dumps(meta)))
+            os.replace(tmp, self.path)
+        finally:
+            tmp.unlink(missing_ok=True)
+            self.discard()
+        return self.path
+
+    def discard(self) -> None:
+        """Remove the temporary frames (after ``close``, or to abandon the record)."""
+        for f in self._files.values():
+            f.close()
+        shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self) -> "RecordWriter":
+        return self
+
+    def __exit__(self, kind, *_):
+        if kind is not None:
+            self.discard()
+
+
+def _planning(planning_ms, frames: int) -> np.ndarray:
+    """Planning time of each frame's step, 0 at the start."""
+    out = np.zeros(frames)
+    p = np.asarray(planning_ms, dtype=float)[: max(frames - 1, 0)]
+    out[1 : 1 + len(p)] = p
+    return out
+
+
+def _write_small(z: zipfile.ZipFile, name: str, a: np.ndarray) -> None:
+    with z.open(name + ".npy", "w", force_zip64=True) as out:
+        np.lib.format.write_array(out, a, allow_pickle=False)
+
+
+@dataclass
+class Record:
+    """A mission record in memory: the arrays of the module docstring and ``meta``."""
+
+    meta: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+
+    # --- construction -------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path) -> "Record":
+        """Read a record written by ``RecordWriter`` (``uavsearch run --record``)."""
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"record not found: {path}")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                if "meta" not in data.files:
+                    raise RecordError(f"{path}: not a uavsearch mission record (no metadata); "
+                                      "write one with uavsearch run --record FILE.npz")
+                arrays = {k: data[k] for k in data.files if k != "meta"}
+                meta = json.loads(str(data["meta"]))
+        except (zipfile.BadZipFile, OSError, EOFError) as e:
+            raise RecordError(f"{path}: not a readable .npz record ({e})") from None
+        if meta.get("format") != FORMAT or int(meta.get("format_version", 0)) > FORMAT_VERSION:
+            raise RecordError(f"{path}: record format {meta.get('format')} v{meta.get('format_version')} "
+                              f"is not one this version reads ({FORMAT} v{FORMAT_VERSION})")
+        return cls(meta, arrays)
+
+    @classmethod
+    def from_result(cls, result) -> "Record":
+        """A record of a mission run with ``run_mission(..., record=True)``."""
+        if not result.records or result.start_record is None:
+            raise ValueError("a record needs a recorded mission (run_mission(..., record=True))")
+        s = result.scenario
+        n_k, window = max(1, int(s.planner.horizon)), int(s.sensing.gamma_d) ** 2
+        recs = [result.start_record, *result.records]
+        frames = [frame_arrays(r, n_k, window, int(result.found_per_step[int(r["step"])])) for r in recs]
+        arrays = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
+        arrays["found_step"] = _none_to_minus_one(result.found_step)
+        arrays["planning_ms"] = _planning(result.planning_ms, len(frames))
+        meta = make_meta(s, result.method, result.seed, getattr(result, "options", None), len(result.found_per_step) - 1)
+        meta.update(found_step=list(result.found_step), false_locks=int(result.false_locks),
+                    steps_run=int(result.steps_run), frames=len(frames))
+        return cls(meta, arrays)
+
+    def save(self, path: str | Path) -> Path:
+        """Write this record to ``path`` (``.npz``, the same format as the writer's)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".partial")
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, meta=np.array(json.dumps(self.meta)), **self.arrays)
+        os.replace(tmp, path)
+        return path
+
+    # --- access -------------------------------------------------------------
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def __len__(self) -> int:
+        return len(self.arrays["step"])
+
+    @property
+    def method(self) -> str:
+        return self.meta["method"]
+
+    @property
+    def seed(self) -> int:
+        return int(self.meta["seed"])
+
+    @property
+    def steps_run(self) -> int:
+        return int(self.meta["steps_run"])
+
+    @property
+    def grid(self) -> dict[str, Any]:
+        return self.meta["grid"]
+
+    @property
+    def scenario(self):
+        """The scenario of the mission (options applied), rebuilt from its TOML."""
+        from ..scenario import Scenario
+
+        return Scenario.from_dict(tomllib.loads(self.meta["scenario_toml"]))
+
+    @property
+    def found_step(self) -> list[int | None]:
+        return [None if f < 0 else int(f) for f in self.arrays["found_step"]]
+
+    def index(self, step: int) -> int:
+        """The frame of ``step``."""
+        hits = np.flatnonzero(self.arrays["step"] == step)
+        if not len(hits):
+            raise ValueError(f"step {step} is not in the record (steps {int(self['step'][0])} to {int(self['step'][-1])})")
+        return int(hits[0])
+
+    def cell_xy(self, cells) -> np.ndarray:
+        """Mission cell centres in metres, shape (..., 2); cells < 0 give NaN."""
+        g = self.grid
+        cells = np.asarray(cells)
+        xy = np.stack([(cells % g["nx"] + 0.5) * g["l_u"], (cells // g["nx"] + 0.5) * g["l_u"]], axis=-1).astype(float)
+        xy[cells < 0] = np.nan
+        return xy
+
+    def uav_xy(self) -> np.ndarray:
+        """UAV positions in metres at every frame, shape (S, N_U, 2)."""
+        return self.cell_xy(self.arrays["uav_cells"])
+
+    def found_by(self, step: int) -> list[bool]:
+        """Whether each target was found by ``step``."""
+        return [f is not None and f <= step for f in self.found_step]
+
+    def map_range(self, name: str) -> tuple[float, float]:
+        """(min, max) of a map over every frame: the one colour scale of that map."""
+        a = self.arrays[name]
+        lo, hi = float(min(0.0, a.min())), float(a.max())
+        return lo, hi if hi > lo else lo + 1e-12
+
+    def summary(self) -> str:
+        n = sum(f is not None for f in self.found_step)
+        return (f"{self.method} on {self.meta['scenario_name']}, seed {self.seed}: {n} of {len(self.found_step)} "
+                f"targets found in {self.steps_run} steps")
+
+
+def as_record(source) -> Record:
+    """A :class:`Record` from a record, a path to one, or a recorded ``MissionResult``."""
+    if isinstance(source, Record):
+        return source
+    if isinstance(source, (str, Path)):
+        return Record.load(source)
+    return Record.from_result(source)
