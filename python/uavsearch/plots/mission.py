@@ -1,90 +1,217 @@
 """Pictures of one mission in the style of Fig 11: the three maps with the UAV
-paths, the planned paths and the targets, at chosen steps."""
+paths, the planned paths, the targets, the alarms and the false locks, at
+chosen steps. The same painter draws the frames of the GIF and MP4 replays.
+
+Every function returns a matplotlib ``Figure`` (created without pyplot, so no
+backend is chosen here and nothing is left open); give ``path`` to save it too.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
+from matplotlib.colors import Normalize, PowerNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 UAV_COLOURS = ("tab:red", "tab:orange", "tab:pink", "tab:cyan", "tab:olive", "tab:purple", "tab:brown", "tab:gray")
-MAPS = (("prob", "probability map (Eq 10-13)"), ("certainty", "certainty map (Eq 14-15)"), ("response", "detection response map (Eq 16-18)"))
+MAPS = (("prob", "probability p (Eq 10-13)"), ("certainty", "certainty \u03c7 (Eq 14-15)"),
+        ("response", "detection response \u03c8 (Eq 16-18)"))
+#: What a frame can show besides the map.
+LAYERS = ("paths", "planned", "targets", "alarms")
+#: Colour-scale exponent per map (value -> ((v - lo) / (hi - lo)) ** gamma). The
+#: probability map spends most of a mission two orders of magnitude below its
+#: peak (a target about to be locked), so it is drawn on a square-root scale.
+GAMMA = {"prob": 0.5, "certainty": 1.0, "response": 1.0}
+CMAP = "viridis"
 
 
-def default_steps(result) -> list[int]:
-    """The paper's k = 1, 19, 40 where the mission ran that long, else first, middle, last."""
-    n = result.steps_run
+@dataclass(frozen=True)
+class Scale:
+    """One colour scale of a map, fixed over all frames (and all records compared)."""
+
+    lo: float
+    hi: float
+    gamma: float = 1.0
+
+    def norm(self):
+        if self.gamma == 1.0:
+            return Normalize(self.lo, self.hi, clip=True)
+        return PowerNorm(self.gamma, self.lo, self.hi, clip=True)
+
+
+def map_scales(*records) -> dict[str, Scale]:
+    """The colour scale of each map: from 0 (or the lowest value) to the largest
+    value over every frame of every record given."""
+    out = {}
+    for key, _ in MAPS:
+        lo = min(r.map_range(key)[0] for r in records)
+        hi = max(r.map_range(key)[1] for r in records)
+        out[key] = Scale(lo, hi, GAMMA[key])
+    return out
+
+
+def default_steps(source) -> list[int]:
+    """The paper's k = 1, 19, 40 where the mission ran that long, and always the last step."""
+    n = source.steps_run
     if n >= 40:
-        return [1, 19, 40]
+        return sorted({1, 19, 40, n})
     return sorted({1, max(1, n // 2), n})
 
 
-def plot_mission(result, path: str | Path, steps: list[int] | None = None) -> Path:
-    """Fig 11: rows are the three maps, columns the chosen steps."""
-    if not result.records:
-        raise ValueError("plot_mission needs a recorded mission (run_mission(..., record=True))")
-    steps = [k for k in (steps or default_steps(result)) if 1 <= k <= result.steps_run]
-    a = result.scenario.area
-    extent = (0, a.width, 0, a.height)
-    nx = int(round(a.width / a.l_u))
-    xy = result.uav_xy()
-    fig, axes = plt.subplots(3, len(steps), figsize=(4.2 * len(steps), 12), squeeze=False, constrained_layout=True)
-    for j, k in enumerate(steps):
-        rec = result.records[k - 1]
-        for i, (key, title) in enumerate(MAPS):
-            ax = axes[i, j]
-            image = ax.imshow(rec[key], origin="lower", extent=extent, cmap="viridis", vmin=0,
-                              vmax=max(float(rec[key].max()), 1e-12))
-            for u in range(xy.shape[1]):
-                colour = UAV_COLOURS[u % len(UAV_COLOURS)]
-                ax.plot(xy[: k + 1, u, 0], xy[: k + 1, u, 1], "-", color=colour, lw=1.4)
-                ax.plot(xy[k, u, 0], xy[k, u, 1], "^", color=colour, ms=8, mec="white")
-                planned = np.asarray(rec["planned"][u]) if u < len(rec["planned"]) else np.array([])
-                if planned.size:
-                    px = np.concatenate([[xy[k - 1, u, 0]], (planned % nx + 0.5) * a.l_u])
-                    py = np.concatenate([[xy[k - 1, u, 1]], (planned // nx + 0.5) * a.l_u])
-                    ax.plot(px, py, "--", color=colour, lw=1.0, alpha=0.9)
-            found = {t for t, s in enumerate(result.found_step) if s is not None and s <= k}
-            for t, (tx, ty) in enumerate(rec["targets"]):
-                ax.plot(tx, ty, "*", ms=13, mec="black", color="gold" if t in found else "none", mew=1.2)
-            ax.set_title(f"{title}, k = {k}", fontsize=9)
-            ax.set_xlabel("x (m)")
-            ax.set_ylabel("y (m)")
-            fig.colorbar(image, ax=ax, shrink=0.8)
-    fig.suptitle(f"{result.method} on {result.scenario.name}, seed {result.seed}: "
-                 "paths (solid), planned paths (dashed), targets (stars; filled once found)")
+class MapPainter:
+    """One map of a record on one Axes. Built once; :meth:`show` moves it to
+    any frame by changing the artists' data (fast enough for animations)."""
+
+    def __init__(self, ax, record, key: str, scale: Scale, layers=LAYERS, title: str | None = None):
+        g = record.grid
+        self.ax, self.record, self.key, self.layers = ax, record, key, set(layers)
+        self.title = title if title is not None else dict(MAPS)[key]
+        self.xy = record.uav_xy()
+        extent = (0, g["width"], 0, g["height"])
+        self.image = ax.imshow(record[key][0], origin="lower", extent=extent, cmap=CMAP, norm=scale.norm(),
+                               interpolation="nearest")
+        self.paths, self.planned, self.heads = [], [], []
+        for u in range(self.xy.shape[1]):
+            c = UAV_COLOURS[u % len(UAV_COLOURS)]
+            self.paths.append(ax.plot([], [], "-", color=c, lw=1.5)[0])
+            self.planned.append(ax.plot([], [], "--", color=c, lw=1.1, alpha=0.95)[0])
+            self.heads.append(ax.plot([], [], "^", color=c, ms=8, mec="white", mew=0.8)[0])
+        self.alarms = ax.plot([], [], "s", ms=4.5, mfc="none", mec="white", mew=0.9, ls="none")[0]
+        self.false_locks = ax.plot([], [], "X", ms=9, color="red", mec="white", mew=0.8, ls="none")[0]
+        self.unfound = ax.plot([], [], "*", ms=13, mfc="none", mec="white", mew=1.3, ls="none")[0]
+        self.found = ax.plot([], [], "*", ms=14, color="gold", mec="black", mew=0.9, ls="none")[0]
+        ax.set_xlim(0, g["width"])
+        ax.set_ylim(0, g["height"])
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+
+    def show(self, i: int) -> list:
+        """Draw frame ``i`` (step ``record['step'][i]``); returns the artists changed."""
+        rec, xy, on = self.record, self.xy, self.layers
+        k = int(rec["step"][i])
+        self.image.set_data(rec[self.key][i])
+        for u in range(xy.shape[1]):
+            seen = xy[: i + 1, u] if "paths" in on else xy[:0, u]
+            self.paths[u].set_data(seen[:, 0], seen[:, 1])
+            self.heads[u].set_data([xy[i, u, 0]], [xy[i, u, 1]])
+            cells = rec["planned"][i, u]
+            cells = cells[cells >= 0]
+            if "planned" in on and len(cells) and i > 0:
+                p = np.vstack([xy[i - 1, u], rec.cell_xy(cells)])
+                self.planned[u].set_data(p[:, 0], p[:, 1])
+            else:
+                self.planned[u].set_data([], [])
+        if "alarms" in on:
+            a = rec.cell_xy(rec["alarms"][i][rec["alarms"][i] >= 0])
+            fl = rec["false_locks"][: i + 1]
+            f = rec.cell_xy(fl[fl >= 0])
+        else:
+            a = f = np.zeros((0, 2))
+        self.alarms.set_data(a[:, 0], a[:, 1])
+        self.false_locks.set_data(f[:, 0], f[:, 1])
+        t = rec["targets"][i] if "targets" in on else np.zeros((0, 2))
+        hit = np.array(rec.found_by(k)[: len(t)], dtype=bool)
+        self.found.set_data(t[hit, 0], t[hit, 1])
+        self.unfound.set_data(t[~hit, 0], t[~hit, 1])
+        self.ax.set_title(f"{self.title}, k = {k}", fontsize=9)
+        return [self.image, *self.paths, *self.planned, *self.heads, self.alarms, self.false_locks, self.found,
+                self.unfound]
+
+
+def legend_handles(n_uavs: int, layers=LAYERS) -> list:
+    """Legend entries for the UAVs, their plans, the targets, alarms and false locks."""
+    h = [Line2D([], [], color=UAV_COLOURS[u % len(UAV_COLOURS)], marker="^", mec="white", label=f"UAV {u}")
+         for u in range(n_uavs)]
+    if "planned" in layers:
+        h.append(Line2D([], [], color="0.3", ls="--", label="planned path"))
+    if "targets" in layers:
+        h.append(Line2D([], [], marker="*", ms=12, mfc="none", mec="0.2", ls="none", label="target, not found"))
+        h.append(Line2D([], [], marker="*", ms=12, color="gold", mec="black", ls="none", label="target, found"))
+    if "alarms" in layers:
+        h.append(Line2D([], [], marker="s", ms=5, mfc="none", mec="0.2", ls="none", label="alarm (this step)"))
+        h.append(Line2D([], [], marker="X", ms=8, color="red", ls="none", label="false lock (so far)"))
+    return h
+
+
+def plot_mission(source, path: str | Path | None = None, steps: list[int] | None = None, *, axes=None,
+                 layers=LAYERS, dpi: int = 100) -> Figure:
+    """Fig 11: rows are the three maps (one colour scale per row, over the whole
+    mission), columns the chosen steps (default: 1, 19, 40 and the last step).
+
+    ``source`` is a record (``uavsearch.replay.Record`` or a path to one) or a
+    ``MissionResult`` run with ``record=True``. ``axes`` (3 x len(steps)) draws
+    into an existing figure.
+    """
+    from ..replay.record import as_record
+
+    rec = as_record(source)
+    wanted = steps or default_steps(rec)
+    steps = [k for k in wanted if k in set(rec["step"].tolist())]
+    if not steps:
+        raise ValueError(f"none of the steps {wanted} is in the record (steps 0 to {rec.steps_run})")
+    if axes is None:
+        fig = Figure(figsize=(3.9 * len(steps) + 2.2, 11.2), layout="constrained")
+        axes = fig.subplots(3, len(steps), squeeze=False)
+    else:
+        axes = np.asarray(axes).reshape(3, len(steps))
+        fig = axes[0, 0].figure
+    scales = map_scales(rec)
+    for i, (key, _) in enumerate(MAPS):
+        for j, k in enumerate(steps):
+            painter = MapPainter(axes[i, j], rec, key, scales[key], layers)
+            painter.show(rec.index(k))
+        colorbar(fig, painter.image, scales[key], ax=list(axes[i, :]), shrink=0.85, label=dict(MAPS)[key])
+    fig.suptitle(title_of(rec))
+    fig.legend(handles=legend_handles(rec.uav_xy().shape[1], layers), loc="outside lower center",
+               ncol=min(9, rec.uav_xy().shape[1] + 5), fontsize=9)
+    if path is not None:
+        _save(fig, path, dpi)
+    return fig
+
+
+def plot_map(source, step: int | None = None, key: str = "prob", *, ax=None, layers=LAYERS) -> Figure:
+    """One map of a record at one step (default: the last), with the mission drawn on it."""
+    from ..replay.record import as_record
+
+    rec = as_record(source)
+    if ax is None:
+        fig = Figure(figsize=(5.6, 4.6), layout="constrained")
+        ax = fig.subplots()
+    fig = ax.figure
+    painter = MapPainter(ax, rec, key, map_scales(rec)[key], layers)
+    painter.show(rec.index(rec.steps_run if step is None else step))
+    colorbar(fig, painter.image, map_scales(rec)[key], ax=ax, shrink=0.85)
+    return fig
+
+
+def colorbar(fig: Figure, image, scale: Scale, **kw):
+    """A colour bar with round ticks inside the scale (none crowding its ends)."""
+    from matplotlib.ticker import MaxNLocator
+
+    ticks = MaxNLocator(5).tick_values(scale.lo, scale.hi)
+    ticks = ticks[(ticks >= scale.lo) & (ticks <= scale.hi)]
+    if scale.gamma != 1.0:  # a power scale squeezes the low ticks: keep the upper ones and 0
+        ticks = [t for t in ticks if t == scale.lo or ((t - scale.lo) / (scale.hi - scale.lo)) ** scale.gamma > 0.3]
+    return fig.colorbar(image, ticks=ticks, **kw)
+
+
+def title_of(rec) -> str:
+    """Method, scenario, seed and when each target was found."""
+    found = ", ".join(f"target {j} {'not found' if f is None else f'found at step {f}'}"
+                      for j, f in enumerate(rec.found_step))
+    return f"{rec.method} on {rec.meta['scenario_name']}, seed {rec.seed}: {found}"
+
+
+def _save(fig: Figure, path: str | Path, dpi: int) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    fig.savefig(path, dpi=dpi)
     return path
 
 
 def save_record(result, path: str | Path) -> Path:
-    """Write a recorded mission to .npz (maps, positions, planned paths per step)."""
-    if not result.records:
-        raise ValueError("--record needs the mission's records")
-    recs = result.records
-    n_k = max((len(p) for r in recs for p in r["planned"]), default=0)
-    planned = np.full((len(recs), len(recs[0]["uav_cells"]), n_k), -1, dtype=np.int64)
-    for i, r in enumerate(recs):
-        for u, p in enumerate(r["planned"]):
-            planned[i, u, : len(p)] = p
-    path = Path(path)
-    np.savez_compressed(
-        path,
-        step=np.array([r["step"] for r in recs]),
-        prob=np.stack([r["prob"] for r in recs]),
-        certainty=np.stack([r["certainty"] for r in recs]),
-        response=np.stack([r["response"] for r in recs]),
-        uav_cells=np.stack([r["uav_cells"] for r in recs]),
-        targets=np.stack([r["targets"] for r in recs]),
-        planned=planned,
-        tracking=np.array([[-1 if t is None else t for t in r["tracking"]] for r in recs]),
-        found_per_step=result.found_per_step,
-    )
-    return path
+    """Write a mission run with ``record=True`` to a record file (see :mod:`uavsearch.replay`)."""
+    return result.record().save(path)
