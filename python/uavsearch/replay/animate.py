@@ -1,0 +1,152 @@
+"""GIF and MP4 replays: one frame per step, the three maps of each record in a
+row (two records: two rows, in step), drawn by the Fig 11 painter.
+
+The colour scale of each map is fixed over all frames (and shared by the two
+records of a comparison), so that brightness means the same at every step.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..plots.mission import LAYERS, MAPS, MapPainter, colorbar, legend_handles, map_scales
+from .record import as_record
+
+
+class ReplayError(RuntimeError):
+    """A replay that cannot be written (e.g. no ffmpeg for an MP4)."""
+
+
+def _frames_of(records) -> list[int]:
+    """Steps of the replay: 0 to the longest record's last step."""
+    return list(range(max(int(r["step"][-1]) for r in records) + 1))
+
+
+class ReplayFigure:
+    """The figure of a replay; :meth:`show` draws step ``k`` of every record."""
+
+    def __init__(self, records, layers=LAYERS, width: float = 13.5):
+        self.records = [as_record(r) for r in records]
+        n = len(self.records)
+        self.fig = Figure(figsize=(width, 4.0 * n + 1.1), layout="constrained")
+        axes = self.fig.subplots(n, len(MAPS), squeeze=False)
+        scales = map_scales(*self.records)
+        self.painters = []
+        for r, rec in enumerate(self.records):
+            row = [MapPainter(axes[r, j], rec, key, scales[key], layers, title=f"{rec.method}: {title.split(' (')[0]}")
+                   for j, (key, title) in enumerate(MAPS)]
+            self.painters.append(row)
+        for j, (key, title) in enumerate(MAPS):
+            colorbar(self.fig, self.painters[-1][j].image, scales[key], ax=list(axes[:, j]), location="right",
+                     shrink=0.8, aspect=25 * n, pad=0.01, label=title.split(" (")[0])
+        n_u = max(rec.uav_xy().shape[1] for rec in self.records)
+        self.fig.legend(handles=legend_handles(n_u, layers), loc="outside lower center", ncol=min(9, n_u + 5),
+                        fontsize=8)
+        self.title = self.fig.suptitle("")
+        self.canvas = FigureCanvasAgg(self.fig)
+        self._laid_out = False
+
+    def show(self, k: int) -> None:
+        parts = []
+        for rec, row in zip(self.records, self.painters):
+            i = min(k, len(rec) - 1)
+            for p in row:
+                p.show(i)
+            found = int(rec["found"][i])
+            ended = f", ended at step {int(rec['step'][i])}" if k > int(rec["step"][-1]) else ""
+            parts.append(f"{rec.method}: {found} of {len(rec.found_step)} found, "
+                         f"{int((rec['false_locks'][: i + 1] >= 0).sum())} false locks{ended}")
+        rec0 = self.records[0]
+        self.title.set_text(f"{rec0.meta['scenario_name']}, seed {rec0.seed}, step {k}    " + "    ".join(parts))
+
+    def rgb(self, dpi: int) -> np.ndarray:
+        """The current frame as an (H, W, 3) uint8 image."""
+        self.fig.set_dpi(dpi)
+        self.canvas.draw()
+        if not self._laid_out:  # lay out once (on the first frame), not at every frame
+            self.fig.set_layout_engine("none")
+            self._laid_out = True
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 72, layers=LAYERS, progress=None) -> Path:
+    """An animated GIF of one record or of several side by side (rows), in step."""
+    from PIL import Image
+
+    rf = ReplayFigure(_as_list(records), layers)
+    path = _out(path)
+    palette = _palette()
+    frames = []
+    steps = _frames_of(rf.records)
+    for n, k in enumerate(steps):
+        rf.show(k)
+        frames.append(Image.fromarray(rf.rgb(dpi)).quantize(palette=palette, dither=Image.Dither.NONE))
+        if progress:
+            progress(n + 1, len(steps))
+    hold = [1000.0 / fps] * len(frames)
+    hold[-1] = 2500.0  # rest on the last frame before the loop starts again
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=hold, loop=0, optimize=False)
+    return path
+
+
+def _palette():
+    """One palette for every frame: the colour map, the UAV and marker colours, greys."""
+    import matplotlib
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    from ..plots.mission import CMAP, UAV_COLOURS
+
+    cmap = matplotlib.colormaps[CMAP](np.linspace(0, 1, 176))[:, :3]
+    marks = [to_rgb(c) for c in (*UAV_COLOURS, "gold", "red", "white", "black")]
+    greys = np.linspace(0, 1, 256 - len(cmap) - len(marks))[:, None].repeat(3, axis=1)
+    colours = (np.vstack([cmap, marks, greys]) * 255).round().astype(np.uint8)
+    pal = Image.new("P", (1, 1))
+    pal.putpalette(colours.reshape(-1).tolist())
+    return pal
+
+
+def ffmpeg_path() -> str | None:
+    """The ffmpeg that matplotlib would use, if it is installed."""
+    import matplotlib
+
+    return shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) or shutil.which("ffmpeg")
+
+
+def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, progress=None) -> Path:
+    """An H.264 MP4 of one record or of several side by side; needs ffmpeg."""
+    import matplotlib
+    from matplotlib.animation import FFMpegWriter
+
+    exe = ffmpeg_path()
+    if exe is None:
+        raise ReplayError("--mp4 needs ffmpeg, which is not installed (on Debian: apt-get install ffmpeg); "
+                          "--gif and --html need nothing more")
+    rf = ReplayFigure(_as_list(records), layers)
+    path = _out(path)
+    steps = _frames_of(rf.records)
+    writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-vf",
+                                                                 "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+    with matplotlib.rc_context({"animation.ffmpeg_path": exe}):
+        with writer.saving(rf.fig, str(path), dpi):
+            for n, k in enumerate(steps):
+                rf.show(k)
+                writer.grab_frame()
+                if progress:
+                    progress(n + 1, len(steps))
+    return path
+
+
+def _as_list(records) -> list:
+    return list(records) if isinstance(records, (list, tuple)) else [records]
+
+
+def _out(path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path

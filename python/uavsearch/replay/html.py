@@ -1,0 +1,118 @@
+"""The interactive replay: one self-contained HTML file (data, code and style
+inline; nothing is fetched when it is viewed). One record, or two side by side
+in step (a comparison: both drawn on the same colour scales).
+
+Precision: each map is stored as float16 of value / M, where M is the map's
+largest value over every frame of every record shown (the top of its colour
+scale). float16 keeps 11 significant bits, so a value v >= 6.1e-5 M is kept
+to a relative error of at most 2^-11 (0.049 %), and a smaller one to an
+absolute error of at most 2^-25 M (3.0e-8 M). Positions, plans, alarms and
+locks are exact (cells); target positions are kept to 0.1 m.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import zlib
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..plots.mission import CMAP, MAPS, UAV_COLOURS, map_scales
+from .record import as_record
+
+#: The bound of the relative error of a stored map value (values >= 2**-14 of
+#: the map's maximum) and of the absolute error below that, as a fraction of the maximum.
+REL_ERROR = 2.0**-11
+ABS_ERROR = 2.0**-25
+PRECISION = ("Maps are stored as float16 of value / M (M: the map's largest value over every frame shown): "
+             "values from 6.1e-5 M up are kept to 0.049 % (relative), smaller ones to 3.0e-8 M (absolute). "
+             "Cells, plans, alarms and locks are exact; target positions are kept to 0.1 m.")
+SHORT = {"prob": "p", "certainty": "\u03c7", "response": "\u03c8"}
+
+
+def encode_map(values: np.ndarray, top: float) -> str:
+    """float16 of ``values / top``, little-endian, deflated (zlib), base64."""
+    scaled = values / top if top > 0 else values
+    raw = np.ascontiguousarray(scaled, dtype="<f2").tobytes()
+    return base64.b64encode(zlib.compress(raw, 9)).decode("ascii")
+
+
+def decode_map(text: str, top: float, shape) -> np.ndarray:
+    """The inverse of :func:`encode_map` (what the viewer holds)."""
+    raw = zlib.decompress(base64.b64decode(text))
+    return np.frombuffer(raw, dtype="<f2").astype(np.float64).reshape(shape) * (top if top > 0 else 1.0)
+
+
+def _ints(a: np.ndarray) -> list[int]:
+    return np.asarray(a, dtype=np.int64).reshape(-1).tolist()
+
+
+def _run(rec, label: str, scales) -> dict:
+    meta = {k: rec.meta.get(k) for k in ("method", "seed", "scenario_name", "package_version", "options",
+                                        "step_limit", "steps_run", "found_step", "false_locks", "created",
+                                        "scenario_toml")}
+    return {
+        "label": label, "meta": meta,
+        "n_uavs": int(rec["uav_cells"].shape[1]), "n_targets": int(rec["targets"].shape[1]),
+        "n_k": int(rec["planned"].shape[2]), "window": int(rec["alarms"].shape[2]),
+        "step": _ints(rec["step"]), "found": _ints(rec["found"]), "uav_cells": _ints(rec["uav_cells"]),
+        "targets": np.round(rec["targets"], 1).reshape(-1).tolist(), "planned": _ints(rec["planned"]),
+        "alarms": _ints(rec["alarms"]), "false_locks": _ints(rec["false_locks"]),
+        "found_step": _ints(rec["found_step"]),
+        "planning_ms": np.round(rec["planning_ms"], 1).tolist(),
+        "maps": {key: encode_map(rec[key], scales[key].hi) for key, _ in MAPS},
+    }
+
+
+def payload(records, labels=None, panel: int = 300) -> dict:
+    """The data block of the viewer for one or more records."""
+    import matplotlib
+    from matplotlib.colors import to_hex
+
+    recs = [as_record(r) for r in records]
+    if len({json.dumps(r.grid, sort_keys=True) for r in recs}) > 1:
+        raise ValueError("records on different grids cannot be shown side by side")
+    if labels is None:
+        labels = [r.method for r in recs] if len(recs) == 1 else [f"{'AB'[i] if i < 2 else i}: {r.method}"
+                                                                for i, r in enumerate(recs)]
+    scales = map_scales(*recs)
+    cmap = (matplotlib.colormaps[CMAP](np.linspace(0, 1, 256))[:, :3] * 255).round().astype(int)
+    title = (f"{recs[0].method} on {recs[0].meta['scenario_name']}, seed {recs[0].seed}" if len(recs) == 1 else
+             " vs ".join(r.method for r in recs) + f" on {recs[0].meta['scenario_name']}, seed "
+             + ", ".join(sorted({str(r.seed) for r in recs})))
+    return {
+        "format": 1, "title": title, "panel": panel, "grid": recs[0].grid,
+        "maps": [{"key": k, "title": t, "short": SHORT[k], "lo": scales[k].lo, "hi": scales[k].hi,
+                  "gamma": scales[k].gamma, "grid": "fine" if k == "prob" else "mission"} for k, t in MAPS],
+        "cmap": cmap.reshape(-1).tolist(), "uav_colours": [to_hex(c) for c in UAV_COLOURS],
+        "precision": PRECISION, "runs": [_run(r, lab, scales) for r, lab in zip(recs, labels)],
+    }
+
+
+def _static(name: str) -> str:
+    return resources.files(__package__).joinpath("static", name).read_text(encoding="utf-8")
+
+
+def render_html(records, labels=None) -> str:
+    """The viewer page for one record or several (side by side, in step)."""
+    data = payload(records if isinstance(records, (list, tuple)) else [records], labels)
+    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    page = _static("viewer.html")
+    title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
+    # Replace the placeholders one at a time, so nothing in the data is mistaken for one.
+    head, rest = page.split("/*__CSS__*/", 1)
+    mid, tail = rest.split("__DATA__", 1)
+    before_js, after_js = tail.split("/*__JS__*/", 1)
+    return (head.replace("__TITLE__", title) + _static("viewer.css") + mid + text + before_js
+            + _static("viewer.js") + after_js)
+
+
+def write_html(records, path: str | Path, labels=None) -> Path:
+    """Write the self-contained viewer; returns its path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(render_html(records, labels), encoding="utf-8")
+    return path
