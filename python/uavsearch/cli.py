@@ -1,4 +1,4 @@
-"""The command line: ``uavsearch demo | reproduce | bench | scenario``.
+"""The command line: ``uavsearch demo | run | replay | reproduce | bench | scenario``.
 
 Every error is one line on stderr and exit code 2.
 """
@@ -49,13 +49,18 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Where to 
 
     out_dir.mkdir(parents=True, exist_ok=True)
     fig8 = write_fig8(out_dir)
+    from .replay import write_html
+
     with err.status("CSMTPE on the paper scenario (3 UAVs, 2 evasive targets) ..."):
-        result = run_mission(Scenario.paper(), "csmtpe", seed=0, record=True)
-    png = plot_mission(result, out_dir / "mission.png")
+        result = run_mission(Scenario.paper(), "csmtpe", seed=0, record_to=out_dir / "mission.npz")
+    png = out_dir / "mission.png"
+    plot_mission(result.record_path, png)
+    viewer = write_html(result.record_path, out_dir / "mission.html")
     found = ", ".join("-" if f is None else f"step {f}" for f in result.found_step)
     out.print(f"CSMTPE found {result.n_found} of {len(result.found_step)} targets ({found}); "
               f"median planning time {float(np.median(result.planning_ms)):.0f} ms")
     out.print(f"Fig 11-style picture: {png}")
+    out.print(f"interactive replay: {viewer} (record: {result.record_path})")
     out.print(f"Fig 8: {fig8.png}")
 
 
@@ -82,9 +87,12 @@ def run(
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),
     sets: list[str] = typer.Option([], "--set", help="Override a scenario field: KEY=VALUE (repeatable)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
-    record: Optional[Path] = typer.Option(None, "--record", help="Write each step's maps and plans to FILE.npz."),
+    record: Optional[Path] = typer.Option(None, "--record", help="Stream the mission (maps, plans, alarms, metadata) to FILE.npz."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a Fig 11-style picture to FILE.png."),
-    plot_steps: Optional[str] = typer.Option(None, "--plot-steps", help="Steps to draw, e.g. 1,19,40."),
+    plot_steps: Optional[str] = typer.Option(None, "--plot-steps", help="Steps to draw, e.g. 1,19,40 (default: and the last)."),
+    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
+    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive replay viewer to FILE.html."),
 ):
     """Run one mission (Table 2) and summarise it."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -100,8 +108,16 @@ def run(
             raise CliError(f"--mode {mode!r}: must be shared or rollout")
         options["planner.mode"] = mode
     s = load_scenario(scenario)
-    keep = record is not None or plot is not None
+    from .replay.outputs import check_outputs
+
+    check_outputs(gif=gif, mp4=mp4, html=html)
     which = [int(v) for v in plot_steps.split(",")] if plot_steps else None
+    scratch = None
+    if record is None and any(x is not None for x in (plot, gif, mp4, html)):
+        import tempfile
+
+        scratch = tempfile.TemporaryDirectory(prefix="uavsearch-")
+    record_to = record if scratch is None else Path(scratch.name) / "mission.npz"
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("found {task.fields[found]}"), TimeRemainingColumn())
     with Progress(*columns, console=err, transient=True) as bar:
@@ -110,15 +126,19 @@ def run(
         def tick(k, limit, found):
             bar.update(task, completed=k, total=limit, found=found)
 
-        result = run_mission(s, method, seed, steps=steps, record=keep, options=options, progress=tick)
-    if record is not None:
-        from .plots.mission import save_record
+        result = run_mission(s, method, seed, steps=steps, record_to=record_to, options=options, progress=tick)
+    written = []
+    if record_to is not None and any(x is not None for x in (plot, gif, mp4, html)):
+        from .replay import Record
 
-        save_record(result, record)
-    if plot is not None:
-        from .plots.mission import plot_mission
+        rec = Record.load(record_to)
+        if plot is not None:
+            from .plots.mission import plot_mission
 
-        plot_mission(result, plot, which)
+            plot_mission(rec, plot, which)
+        written = _write_replays([rec], gif, mp4, html)
+    if scratch is not None:
+        scratch.cleanup()
     if as_json:
         print(json.dumps(result.to_json_dict()))
         return
@@ -136,6 +156,48 @@ def run(
         out.print(f"picture: {plot}")
     if record is not None:
         out.print(f"record: {record}")
+    for line in written:
+        out.print(line)
+
+
+def _write_replays(records, gif, mp4, html, fps: float = 6.0) -> list[str]:
+    """Write --gif/--mp4/--html with a progress bar; the lines to print."""
+    from rich.progress import Progress
+
+    from .replay.outputs import describe, write_outputs
+
+    with Progress(console=err, transient=True) as bar:
+        tasks = {}
+
+        def progress(kind, done, total):
+            if kind not in tasks:
+                tasks[kind] = bar.add_task(f"drawing the {kind} frames", total=total)
+            bar.update(tasks[kind], completed=done)
+
+        files = write_outputs(records, gif=gif, mp4=mp4, html=html, fps=fps, progress=progress)
+    return [describe(kind, path) for kind, path in files]
+
+
+@app.command()
+def replay(
+    records: list[Path] = typer.Argument(..., help="A record (FILE.npz from run --record), or two to compare side by side."),
+    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
+    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive viewer to FILE.html."),
+    fps: float = typer.Option(6.0, "--fps", min=0.5, max=60, help="Steps per second of the GIF and MP4."),
+):
+    """Replay recorded missions as a GIF, an MP4 or an interactive HTML viewer (two records: side by side, in step)."""
+    from .replay import Record
+    from .replay.outputs import check_outputs
+
+    if gif is None and mp4 is None and html is None:
+        raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif or --mp4 FILE.mp4")
+    if len(records) > 2:
+        raise CliError(f"replay takes one record or two to compare, not {len(records)}")
+    check_outputs(gif=gif, mp4=mp4, html=html)
+    loaded = [Record.load(r) for r in records]
+    for line in _write_replays(loaded, gif, mp4, html, fps):
+        out.print(line)
 
 
 @app.command()
@@ -263,6 +325,9 @@ def _one_line(message: str) -> str:
 
 def main(argv: Optional[list[str]] = None) -> int:
     """Entry point: runs the app and turns every error into one line, exit 2."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI only writes files; the library itself picks no backend
     command = typer.main.get_command(app)
     try:
         result = command.main(args=argv, prog_name="uavsearch", standalone_mode=False)

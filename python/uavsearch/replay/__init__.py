@@ -13,9 +13,20 @@ write_gif(Record.load("csmtpe.npz"), "csmtpe.gif")
 ```
 """
 
-from .animate import ReplayError, ffmpeg_path, write_gif, write_mp4
-from .html import render_html, write_html
 from .record import FORMAT_VERSION, Record, RecordError, RecordWriter, as_record
+
+# The writers need matplotlib; they are imported when first used, so that
+# recording a mission (run_mission(record_to=...)) does not import it.
+_LAZY = {"ReplayError": "animate", "ffmpeg_path": "animate", "write_gif": "animate", "write_mp4": "animate",
+         "render_html": "html", "write_html": "html"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        from importlib import import_module
+
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["FORMAT_VERSION", "Record", "RecordError", "RecordWriter", "ReplayError", "as_record", "ffmpeg_path",
            "render_html", "write_gif", "write_html", "write_mp4"]

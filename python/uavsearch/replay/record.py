@@ -202,6 +202,8 @@ class Record:
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"record not found: {path}")
+        if not zipfile.is_zipfile(path):
+            raise RecordError(f"{path}: not a mission record (a record is the .npz that uavsearch run --record writes)")
         try:
             with np.load(path, allow_pickle=False) as data:
                 if "meta" not in data.files:
@@ -209,7 +211,9 @@ class Record:
                                       "write one with uavsearch run --record FILE.npz")
                 arrays = {k: data[k] for k in data.files if k != "meta"}
                 meta = json.loads(str(data["meta"]))
-        except (zipfile.BadZipFile, OSError, EOFError) as e:
+        except RecordError:
+            raise
+        except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError) as e:
             raise RecordError(f"{path}: not a readable .npz record ({e})") from None
         if meta.get("format") != FORMAT or int(meta.get("format_version", 0)) > FORMAT_VERSION:
             raise RecordError(f"{path}: record format {meta.get('format')} v{meta.get('format_version')} "

@@ -12,9 +12,9 @@
   const state = { step: 0, maxStep: 0, playing: false, speed: 5, last: 0, hover: null,
                   layers: { prob: true, certainty: true, response: true, paths: true, planned: true,
                             targets: true, alarms: true } };
-  const stats = { frames: 0, drawMs: 0, playFrames: 0, playStart: 0 };
+  const stats = { frames: 0, drawMs: 0, playFrames: 0, playStart: 0, playMs: 0 };
   const panels = [];
-  const api = { ready: false, state, stats, data: DATA, setStep, value, play, pause, drawBench };
+  const api = { ready: false, state, stats, data: DATA, setStep, value, play, pause, drawBench, frameBound };
   window.uavViewer = api;
 
   // --- decoding ------------------------------------------------------------
@@ -213,12 +213,26 @@
     if (state.playing) stats.playFrames += 1;
   }
 
-  /** Draw n frames back to back (for a benchmark); returns frames per second. */
+  /** Draw n frames back to back (for a benchmark); returns frames per second.
+   *  Reading a pixel of each canvas makes the browser finish its drawing. */
   function drawBench(n) {
     const t0 = performance.now(), keep = state.step;
-    for (let k = 0; k < n; k++) { state.step = k % (state.maxStep + 1); drawAll(); }
+    let sink = 0;
+    for (let k = 0; k < n; k++) {
+      state.step = k % (state.maxStep + 1); drawAll();
+      for (const p of panels) sink += p.ctx.getImageData(0, 0, 1, 1).data[0];
+    }
     state.step = keep; drawAll();
-    return n / ((performance.now() - t0) / 1000);
+    return sink >= 0 ? n / ((performance.now() - t0) / 1000) : 0;
+  }
+
+  /** Animation frames per second of this browser with nothing drawn (the bound of playing). */
+  function frameBound(ms) {
+    return new Promise(resolve => {
+      let n = 0, t0 = 0;
+      const f = t => { if (!t0) t0 = t; if (t - t0 < ms) { n++; requestAnimationFrame(f); } else resolve(n / ((t - t0) / 1000)); };
+      requestAnimationFrame(f);
+    });
   }
 
   // --- text ------------------------------------------------------------------
@@ -288,6 +302,7 @@
   }
 
   function pause() {
+    if (state.playing) stats.playMs = performance.now() - stats.playStart;
     state.playing = false;
     document.getElementById("play").textContent = "play";
   }

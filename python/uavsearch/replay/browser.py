@@ -1,0 +1,47 @@
+"""Headless Chromium for the viewer's tests and benchmark (selenium with the
+system's chromium and chromedriver; nothing is downloaded)."""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
+
+
+def find_browser() -> tuple[str, str] | None:
+    """(chromium, chromedriver) paths, or None when either is missing."""
+    browser = next((p for p in map(shutil.which, CHROMIUM_NAMES) if p), None)
+    driver = shutil.which("chromedriver") or next(
+        (p for p in ("/usr/bin/chromedriver", "/usr/lib/chromium/chromedriver") if Path(p).exists()), None)
+    return (browser, driver) if browser and driver else None
+
+
+def headless_chrome(width: int = 1100, height: int = 1000):
+    """A selenium driver of headless Chromium that keeps the console log."""
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    found = find_browser()
+    if found is None:
+        raise RuntimeError("chromium and chromedriver are not installed (on Debian: apt-get install chromium "
+                           "chromium-driver)")
+    options = webdriver.ChromeOptions()
+    options.binary_location = found[0]
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                f"--window-size={width},{height}", "--force-device-scale-factor=1", "--hide-scrollbars"):
+        options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service(found[1]), options=options)
+
+
+def open_viewer(driver, path: str | Path, timeout: float = 20.0) -> None:
+    """Load a viewer page and wait until it has decoded its data and drawn."""
+    driver.get(Path(path).resolve().as_uri())
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if driver.execute_script("return !!(window.uavViewer && window.uavViewer.ready)"):
+            return
+        time.sleep(0.05)
+    raise TimeoutError(f"the viewer {path} was not ready after {timeout:.0f} s")
