@@ -11,7 +11,12 @@ export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
 
-.PHONY: demo test build bench rust-test py-test clean
+.PHONY: demo test build bench rust-test py-test system-deps clean
+
+# Debian packages for the viewer's browser tests (headless chromium and its
+# driver) and for MP4 replays (ffmpeg), installed with apt when missing. If
+# that is impossible, the tests that need them skip with one line saying why.
+SYSTEM_DEPS := chromium:chromium chromedriver:chromium-driver ffmpeg:ffmpeg
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -30,8 +35,18 @@ demo: build
 rust-test:
 	cargo test --release --workspace -q
 
-py-test: build
-	$(PY) -m pytest tests
+system-deps:
+	@mkdir -p $(BUILD)
+	@missing=""; for dep in $(SYSTEM_DEPS); do command -v $${dep%%:*} >/dev/null 2>&1 || missing="$$missing $${dep#*:}"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then apt=""; elif command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then apt="sudo -n"; else apt=none; fi; \
+	  if [ "$$apt" != none ] && { $$apt apt-get update -q && DEBIAN_FRONTEND=noninteractive $$apt apt-get install -y -q$$missing; } >$(BUILD)/apt.log 2>&1; \
+	  then echo "installed with apt:$$missing"; \
+	  else echo "could not install$$missing with apt (see $(BUILD)/apt.log): the tests that need them will be skipped"; fi; \
+	fi
+
+py-test: build system-deps
+	$(PY) -m pytest -rs tests
 
 test: build rust-test py-test
 

@@ -89,7 +89,8 @@ def write_fig8(out_dir: str | Path, scenario: Scenario | None = None) -> Fig8Res
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     result = run_fig8(scenario)
-    result.png = plot_fig8(result, out / "fig8.png", scenario or Scenario.paper())
+    plot_fig8(result, png := out / "fig8.png", scenario or Scenario.paper())
+    result.png = png
     return result
 
 

@@ -14,7 +14,7 @@ def fig11(cfg: Config, seed: int = 0) -> Outputs:
     r = run_mission(s, "csmtpe", seed, steps=cfg.steps, record=True)
     wanted = [k for k in P.FIG11["steps"] if k <= r.steps_run] or [r.steps_run]
     out = Outputs("fig11")
-    png = plot_mission(r, cfg.out / "fig11" / "fig11.png", wanted)
+    plot_mission(r, png := cfg.out / "fig11" / "fig11.png", wanted)
     locks = ", ".join("-" if f is None else str(f) for f in r.found_step)
     out.markdown = markdown_table(["", "ours (seed %d)" % seed, "paper"],
                                   [["steps shown", ", ".join(map(str, wanted)), ", ".join(map(str, P.FIG11["steps"]))],
