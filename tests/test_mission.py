@@ -66,7 +66,7 @@ def test_cli_run_json(capsys, tmp_path):
     assert len(out["found_per_step"]) == 7 and len(out["planning_ms"]) == 6
     assert png.stat().st_size > 20_000
     data = np.load(rec)
-    assert data["prob"].shape == (6, 80, 80) and data["planned"].shape[:2] == (6, 3)
+    assert data["prob"].shape == (7, 80, 80) and data["planned"].shape[:2] == (7, 3)  # steps 0 to 6
 
 
 @pytest.mark.parametrize("argv", [["run", "--method", "nope"], ["run", "--set", "igafa.n_p=0"], ["run", "--mode", "fast"],
