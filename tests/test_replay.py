@@ -110,12 +110,14 @@ def test_records_that_cannot_be_read(tmp_path):
         Record.load(tmp_path / "old.npz")
 
 
-@given(st.lists(st.floats(0, 1, allow_subnormal=False), min_size=1, max_size=200),
+@given(st.lists(st.one_of(st.floats(0, 1, allow_subnormal=False), st.floats(0, 1e-7), st.just(0.0)),
+                min_size=1, max_size=200),
        st.floats(1e-6, 1e3))
 def test_stored_maps_keep_the_documented_precision(values, top):
     v = np.array(values) * top
     got = decode_map(encode_map(v, top), top, v.shape)
     assert np.all(np.abs(got - v) <= REL_ERROR * np.abs(v) + ABS_ERROR * top * (1 + 1e-9))
+    assert np.array_equal(got == 0, v == 0)  # a stored 0 is an exact 0
 
 
 def _page_data(html: str) -> dict:

@@ -6,8 +6,11 @@ Precision: each map is stored as float16 of value / M, where M is the map's
 largest value over every frame of every record shown (the top of its colour
 scale). float16 keeps 11 significant bits, so a value v >= 6.1e-5 M is kept
 to a relative error of at most 2^-11 (0.049 %), and a smaller one to an
-absolute error of at most 2^-25 M (3.0e-8 M). Positions, plans, alarms and
-locks are exact (cells); target positions are kept to 0.1 m.
+absolute error of at most 2^-24 M (6.0e-8 M). A stored 0 is an exact 0 (a
+nonzero value too small for float16 is stored as its smallest step, 2^-24 M),
+so "never seen" (certainty 0) and "cleared" (p = 0) read as they are.
+Positions, plans, alarms and locks are exact (cells); target positions are
+kept to 0.1 m.
 """
 
 from __future__ import annotations
@@ -26,17 +29,21 @@ from .record import as_record
 #: The bound of the relative error of a stored map value (values >= 2**-14 of
 #: the map's maximum) and of the absolute error below that, as a fraction of the maximum.
 REL_ERROR = 2.0**-11
-ABS_ERROR = 2.0**-25
+ABS_ERROR = 2.0**-24
 PRECISION = ("Maps are stored as float16 of value / M (M: the map's largest value over every frame shown): "
-             "values from 6.1e-5 M up are kept to 0.049 % (relative), smaller ones to 3.0e-8 M (absolute). "
-             "Cells, plans, alarms and locks are exact; target positions are kept to 0.1 m.")
+             "values from 6.1e-5 M up are kept to 0.049 % (relative), smaller ones to 6.0e-8 M (absolute); "
+             "a 0 is an exact 0. Cells, plans, alarms and locks are exact; target positions are kept to 0.1 m.")
 SHORT = {"prob": "p", "certainty": "\u03c7", "response": "\u03c8"}
 
 
 def encode_map(values: np.ndarray, top: float) -> str:
-    """float16 of ``values / top``, little-endian, deflated (zlib), base64."""
-    scaled = values / top if top > 0 else values
-    raw = np.ascontiguousarray(scaled, dtype="<f2").tobytes()
+    """float16 of ``values / top``, little-endian, deflated (zlib), base64.
+    A nonzero value that float16 would round to 0 is stored as its smallest step."""
+    scaled = np.asarray(values / top if top > 0 else values, dtype=np.float64)
+    half = np.ascontiguousarray(scaled, dtype="<f2")
+    tiny = (half == 0) & (scaled != 0)
+    half[tiny] = np.copysign(2.0**-24, scaled[tiny])
+    raw = half.tobytes()
     return base64.b64encode(zlib.compress(raw, 9)).decode("ascii")
 
 

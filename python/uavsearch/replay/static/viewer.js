@@ -258,6 +258,12 @@
     return n;
   }
 
+  /** "= value", or "< bound" for float16's smallest step (a nonzero value too small to store). */
+  function shown(v, key) {
+    const m = DATA.maps.find(x => x.key === key), step = m.hi * Math.pow(2, -24);
+    return v !== 0 && Math.abs(v) === step ? `< ${fmt(1.5 * step)}` : `= ${fmt(v)}`;
+  }
+
   function hover(p, e) {
     const rect = p.canvas.getBoundingClientRect();
     const x = (e.clientX - rect.left) / rect.width * G.width, y = (1 - (e.clientY - rect.top) / rect.height) * G.height;
@@ -280,8 +286,8 @@
       Object.assign(line.dataset, { run: r, step: run.step[i], p, chi, psi, frow: h.frow, fcol: h.fcol,
                                     mrow: h.mrow, mcol: h.mcol });
       line.textContent = `${run.label}, step ${run.step[i]}: x ${h.x.toFixed(0)} m, y ${h.y.toFixed(0)} m | ` +
-        `p = ${fmt(p)} (probability cell row ${h.frow}, col ${h.fcol}) | certainty \u03c7 = ${fmt(chi)} | ` +
-        `response \u03c8 = ${fmt(psi)} (mission cell row ${h.mrow}, col ${h.mcol})`;
+        `p ${shown(p, "prob")} (probability cell row ${h.frow}, col ${h.fcol}) | certainty \u03c7 ${shown(chi, "certainty")} | ` +
+        `response \u03c8 ${shown(psi, "response")} (mission cell row ${h.mrow}, col ${h.mcol})`;
       if (r === h.run) line.style.fontWeight = "600";
       el.append(line);
     });

@@ -1,0 +1,219 @@
+"""The HTML viewer in a real browser (headless Chromium through selenium):
+it loads without console errors, the slider changes the picture, play advances
+the step, the hover readout equals the record, and the comparison page draws
+both records. Screenshots go to build/browser/."""
+
+import io
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavsearch.replay.browser import find_browser
+
+if find_browser() is None:
+    pytest.skip("browser tests skipped: chromium and chromium-driver are not installed "
+                "(make test installs them with apt; see build/apt.log)", allow_module_level=True)
+pytest.importorskip("selenium", reason="browser tests skipped: selenium is not installed (pip install -e .[dev])")
+
+from PIL import Image, ImageChops  # noqa: E402
+from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
+from selenium.webdriver.common.by import By  # noqa: E402
+from selenium.webdriver.common.keys import Keys  # noqa: E402
+from selenium.webdriver.support.ui import Select  # noqa: E402
+
+import uavsearch as us  # noqa: E402
+from uavsearch.replay import Record, write_html  # noqa: E402
+from uavsearch.replay.browser import headless_chrome, open_viewer  # noqa: E402
+from uavsearch.replay.html import ABS_ERROR, REL_ERROR  # noqa: E402
+
+SHOTS = Path(__file__).resolve().parents[1] / "build" / "browser"
+FAST = {"planner.horizon": 6, "igafa.n_p": 12, "igafa.n_it": 6}
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    d = tmp_path_factory.mktemp("viewer")
+    a = us.run_mission(us.Scenario.paper(), "csmtpe", 0, steps=24, options=FAST, record_to=d / "a.npz").record_path
+    b = us.run_mission(us.Scenario.paper(), "greedy", 0, steps=30, record_to=d / "b.npz").record_path
+    return {"a": (Record.load(a), write_html(a, d / "a.html")),
+            "ab": ((Record.load(a), Record.load(b)), write_html([a, b], d / "ab.html"))}
+
+
+@pytest.fixture(scope="module")
+def browser():
+    d = headless_chrome(1100, 1000)
+    yield d
+    d.quit()
+
+
+@pytest.fixture
+def viewer(browser, pages):
+    def load(name):
+        open_viewer(browser, pages[name][1])
+        browser.get_log("browser")  # start each test with an empty console
+        return pages[name][0]
+
+    return load
+
+
+def _png(element) -> Image.Image:
+    return Image.open(io.BytesIO(element.screenshot_as_png)).convert("RGB")
+
+
+def _changed_pixels(a: Image.Image, b: Image.Image) -> int:
+    return int(np.count_nonzero(np.asarray(ImageChops.difference(a, b)).sum(axis=2)))
+
+
+def _step(browser) -> int:
+    return int(browser.execute_script("return window.uavViewer.state.step"))
+
+
+def _errors(browser) -> list:
+    return [e for e in browser.get_log("browser") if e.get("level") == "SEVERE"]
+
+
+def test_the_page_loads_without_console_errors(browser, pages):
+    rec, html = pages["a"]
+    open_viewer(browser, html)
+    assert _errors(browser) == []
+    canvases = browser.find_elements(By.CSS_SELECTOR, "#runs canvas")
+    assert [c.get_attribute("id") for c in canvases] == ["map-0-prob", "map-0-certainty", "map-0-response"]
+    assert browser.find_element(By.ID, "step").get_attribute("max") == str(rec.steps_run)
+    assert "csmtpe on paper, seed 0" in browser.find_element(By.ID, "title").text
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    browser.execute_script("window.uavViewer.setStep(arguments[0])", rec.steps_run)
+    browser.save_screenshot(str(SHOTS / "viewer.png"))
+
+
+def test_moving_the_slider_changes_the_drawn_frame(browser, viewer):
+    viewer("a")
+    canvas = browser.find_element(By.ID, "map-0-certainty")
+    before = _png(canvas)
+    slider = browser.find_element(By.ID, "step")
+    slider.click()  # the middle of the track
+    middle = _step(browser)
+    assert 0 < middle
+    slider.send_keys(Keys.HOME)
+    assert _step(browser) == 0
+    at_start = _png(canvas)
+    assert _changed_pixels(before, at_start) == 0  # back to step 0: the same picture
+    for _ in range(6):
+        slider.send_keys(Keys.ARROW_RIGHT)
+    assert _step(browser) == 6 and browser.find_element(By.ID, "step-label").text.startswith("step 6 /")
+    after = _png(canvas)
+    assert _changed_pixels(at_start, after) > 500
+    after.save(SHOTS / "slider-step6.png")
+    assert _errors(browser) == []
+
+
+def test_play_advances_the_step_and_pause_stops_it(browser, viewer):
+    rec = viewer("a")
+    Select(browser.find_element(By.ID, "speed")).select_by_value("20")
+    play = browser.find_element(By.ID, "play")
+    play.click()
+    assert play.text == "pause"
+    time.sleep(0.6)
+    moving = _step(browser)
+    assert moving >= 3
+    play.click()
+    stopped = _step(browser)
+    time.sleep(0.3)
+    assert _step(browser) == stopped and play.text == "play"
+    # Playing on to the end stops at the last step.
+    browser.execute_script("window.uavViewer.setStep(arguments[0] - 2)", rec.steps_run)
+    play.click()
+    time.sleep(0.6)
+    assert _step(browser) == rec.steps_run and play.text == "play"
+    assert _errors(browser) == []
+
+
+def _hover(browser, canvas, x, y, grid):
+    """Move the mouse over the point (x, y), metres, of a map canvas."""
+    w, h = canvas.size["width"], canvas.size["height"]
+    dx = (x / grid["width"] - 0.5) * w
+    dy = (0.5 - y / grid["height"]) * h
+    ActionChains(browser).move_to_element_with_offset(canvas, int(round(dx)), int(round(dy))).perform()
+
+
+def _close(shown: float, true: float, top: float) -> bool:
+    return abs(shown - true) <= REL_ERROR * abs(true) + ABS_ERROR * top * 1.000001
+
+
+def test_the_hover_readout_equals_the_record(browser, viewer):
+    rec = viewer("a")
+    g, k = rec.grid, 20
+    browser.find_element(By.ID, "step").send_keys(Keys.HOME)
+    for _ in range(k):
+        browser.find_element(By.ID, "step").send_keys(Keys.ARROW_RIGHT)
+    # A cell the search has seen: the most certain mission cell at step k, and the
+    # probability cell of highest p.
+    mrow, mcol = np.unravel_index(np.argmax(rec["certainty"][k]), rec["certainty"][k].shape)
+    frow, fcol = np.unravel_index(np.argmax(rec["prob"][k]), rec["prob"][k].shape)
+    cases = [(rec["prob"], "map-0-prob", (fcol + 0.5) * g["l_t"], (frow + 0.5) * g["l_t"]),
+             (rec["certainty"], "map-0-certainty", (mcol + 0.5) * g["l_u"], (mrow + 0.5) * g["l_u"])]
+    for _, canvas_id, x, y in cases:
+        canvas = browser.find_element(By.ID, canvas_id)
+        _hover(browser, canvas, x, y, g)
+        line = browser.find_element(By.CSS_SELECTOR, "#readout .line")
+        d = {key: line.get_attribute(f"data-{key}") for key in ("step", "frow", "fcol", "mrow", "mcol", "p", "chi", "psi")}
+        fr, fc, mr, mc = int(d["frow"]), int(d["fcol"]), int(d["mrow"]), int(d["mcol"])
+        assert int(d["step"]) == k
+        assert (fr, fc) == (int(y // g["l_t"]), int(x // g["l_t"])) and (mr, mc) == (int(y // g["l_u"]), int(x // g["l_u"]))
+        for key, arr, cell in (("p", "prob", (fr, fc)), ("chi", "certainty", (mr, mc)), ("psi", "response", (mr, mc))):
+            true = float(rec[arr][k][cell])
+            assert _close(float(d[key]), true, float(rec[arr].max())), (key, d[key], true)
+        text = line.text
+        assert f"step {k}" in text and f"probability cell row {fr}, col {fc}" in text
+        sign, number = re.search(r"\bp ([=<]) ([-+.e0-9]+) ", text).groups()
+        true_p, top = float(rec["prob"][k][fr, fc]), float(rec["prob"].max())
+        if sign == "<":  # below float16's smallest step
+            assert 0 < true_p < float(number) * 1.001
+        else:  # four significant digits of the stored value
+            assert abs(float(number) - true_p) <= 1e-3 * true_p + ABS_ERROR * top * 1.000001
+    assert _errors(browser) == []
+
+
+def test_layer_toggles_hide_maps_and_overlays(browser, viewer):
+    viewer("a")
+    browser.execute_script("window.uavViewer.setStep(15)")
+    canvas = browser.find_element(By.ID, "map-0-prob")
+    with_paths = _png(canvas)
+    browser.find_element(By.ID, "layer-paths").click()
+    assert _changed_pixels(with_paths, _png(canvas)) > 50
+    browser.find_element(By.ID, "layer-paths").click()
+    assert _changed_pixels(with_paths, _png(canvas)) == 0
+    browser.find_element(By.ID, "layer-response").click()
+    assert not browser.find_element(By.ID, "map-0-response").is_displayed()
+    assert _errors(browser) == []
+
+
+def test_the_comparison_page_draws_both_records_in_step(browser, viewer):
+    (a, b) = viewer("ab")
+    ids = [c.get_attribute("id") for c in browser.find_elements(By.CSS_SELECTOR, "#runs canvas")]
+    assert ids == [f"map-{r}-{m}" for r in (0, 1) for m in ("prob", "certainty", "response")]
+    last = max(a.steps_run, b.steps_run)
+    assert browser.find_element(By.ID, "step").get_attribute("max") == str(last)
+    browser.execute_script("window.uavViewer.setStep(12)")
+    shots = [_png(browser.find_element(By.ID, f"map-{r}-certainty")) for r in (0, 1)]
+    for s in shots:  # each drawn: many colours, not a blank canvas
+        assert len(s.getcolors(1 << 16) or range(1 << 16)) > 20
+    assert _changed_pixels(*shots) > 500  # two different searches
+    status = [browser.find_element(By.ID, f"status-{r}").text for r in (0, 1)]
+    assert status[0].startswith("step 12:") and status[1].startswith("step 12:")
+    # Beyond the shorter record's end it rests on its last step, and says so.
+    browser.execute_script("window.uavViewer.setStep(arguments[0])", last)
+    short = 0 if a.steps_run < b.steps_run else 1
+    assert f"ended at step {min(a.steps_run, b.steps_run)}" in browser.find_element(By.ID, f"status-{short}").text
+    _hover(browser, browser.find_element(By.ID, "map-1-certainty"), 2025.0, 1525.0, a.grid)
+    lines = browser.find_elements(By.CSS_SELECTOR, "#readout .line")
+    assert [line.get_attribute("data-run") for line in lines] == ["0", "1"]
+    for r, (rec, line) in enumerate(zip((a, b), lines)):
+        i = min(last, rec.steps_run)
+        assert _close(float(line.get_attribute("data-chi")), float(rec["certainty"][i][15, 20]),
+                      max(float(a["certainty"].max()), float(b["certainty"].max())))
+    browser.execute_script("window.uavViewer.setStep(20)")
+    browser.save_screenshot(str(SHOTS / "compare.png"))
+    assert _errors(browser) == []
