@@ -180,7 +180,8 @@ def _write_replays(records, gif, mp4, html, fps: float = 6.0) -> list[str]:
 
 @app.command()
 def replay(
-    records: list[Path] = typer.Argument(..., help="A record (FILE.npz from run --record), or two to compare side by side."),
+    records: list[Path] = typer.Argument(..., metavar="RECORD.npz [RECORD.npz]",
+                                         help="A record (FILE.npz from run --record), or two to compare side by side."),
     gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
     mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
     html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive viewer to FILE.html."),
