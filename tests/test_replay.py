@@ -236,3 +236,23 @@ def test_record_is_a_plain_npz(recorded):
     with zipfile.ZipFile(path) as z:
         assert {"meta.npy", "prob.npy", "found_step.npy"} <= set(z.namelist())
     assert np.load(path)["prob"].shape[1:] == (80, 80)
+
+
+def test_demo_writes_what_the_readme_says(tmp_path):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig8.png", "mission.html", "mission.npz", "mission.png"]
+    assert Record.load(tmp_path / "mission.npz").method == "csmtpe"
+
+
+def test_frame_figure_and_labels_name_what_differs(recorded, tmp_path):
+    from uavsearch.replay import frame_figure
+    from uavsearch.replay.html import payload
+
+    r, path = recorded
+    other = us.run_mission(steps=3, method="greedy", seed=5, record_to=tmp_path / "o.npz").record_path
+    fig = frame_figure([path, other], step=2)
+    assert len([ax for ax in fig.axes if ax.images]) == 6
+    assert "step 2" in fig._suptitle.get_text()
+    labels = [run["label"] for run in payload([path, other])["runs"]]
+    assert labels == ["A: csmtpe (seed 3)", "B: greedy (seed 5)"]
+    assert [run["label"] for run in payload([path])["runs"]] == ["csmtpe"]

@@ -17,7 +17,7 @@ from .record import FORMAT_VERSION, Record, RecordError, RecordWriter, as_record
 
 # The writers need matplotlib; they are imported when first used, so that
 # recording a mission (run_mission(record_to=...)) does not import it.
-_LAZY = {"ReplayError": "animate", "ffmpeg_path": "animate", "write_gif": "animate", "write_mp4": "animate",
+_LAZY = {"ReplayError": "animate", "frame_figure": "animate", "ffmpeg_path": "animate", "write_gif": "animate", "write_mp4": "animate",
          "render_html": "html", "write_html": "html"}
 
 
@@ -28,5 +28,5 @@ def __getattr__(name):
         return getattr(import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["FORMAT_VERSION", "Record", "RecordError", "RecordWriter", "ReplayError", "as_record", "ffmpeg_path",
+__all__ = ["FORMAT_VERSION", "frame_figure", "Record", "RecordError", "RecordWriter", "ReplayError", "as_record", "ffmpeg_path",
            "render_html", "write_gif", "write_html", "write_mp4"]

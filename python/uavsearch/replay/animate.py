@@ -74,6 +74,14 @@ class ReplayFigure:
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
 
 
+def frame_figure(records, step: int | None = None, layers=LAYERS) -> Figure:
+    """One frame of a replay as a figure: step ``step`` (default: the last) of
+    one record, or of several side by side."""
+    rf = ReplayFigure(_as_list(records), layers)
+    rf.show(_frames_of(rf.records)[-1] if step is None else int(step))
+    return rf.fig
+
+
 def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 72, layers=LAYERS, progress=None) -> Path:
     """An animated GIF of one record or of several side by side (rows), in step."""
     from PIL import Image

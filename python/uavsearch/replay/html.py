@@ -74,6 +74,18 @@ def _run(rec, label: str, scales) -> dict:
     }
 
 
+def label_of(rec, i: int, recs) -> str:
+    """A record's name on the page: A/B and the method, with the seed and the
+    scenario where the records differ in them."""
+    text = rec.method
+    extra = [f"seed {rec.seed}" if len({r.seed for r in recs}) > 1 else "",
+             rec.meta["scenario_name"] if len({r.meta["scenario_name"] for r in recs}) > 1 else ""]
+    extra = [e for e in extra if e]
+    if extra:
+        text += f" ({', '.join(extra)})"
+    return text if len(recs) == 1 else f"{chr(ord('A') + i)}: {text}"
+
+
 def payload(records, labels=None, panel: int = 300) -> dict:
     """The data block of the viewer for one or more records."""
     import matplotlib
@@ -83,8 +95,7 @@ def payload(records, labels=None, panel: int = 300) -> dict:
     if len({json.dumps(r.grid, sort_keys=True) for r in recs}) > 1:
         raise ValueError("records on different grids cannot be shown side by side")
     if labels is None:
-        labels = [r.method for r in recs] if len(recs) == 1 else [f"{'AB'[i] if i < 2 else i}: {r.method}"
-                                                                for i, r in enumerate(recs)]
+        labels = [label_of(r, i, recs) for i, r in enumerate(recs)]
     scales = map_scales(*recs)
     cmap = (matplotlib.colormaps[CMAP](np.linspace(0, 1, 256))[:, :3] * 255).round().astype(int)
     title = (f"{recs[0].method} on {recs[0].meta['scenario_name']}, seed {recs[0].seed}" if len(recs) == 1 else

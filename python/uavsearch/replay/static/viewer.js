@@ -370,7 +370,8 @@
     const first = DATA.runs[0].meta;
     document.getElementById("title").textContent = DATA.title;
     document.getElementById("subtitle").textContent =
-      `scenario ${first.scenario_name}, seed ${first.seed}; uavsearch ${first.package_version}. ` +
+      `scenario ${[...new Set(DATA.runs.map(r => r.meta.scenario_name))].join(", ")}, ` +
+      `seed ${[...new Set(DATA.runs.map(r => r.meta.seed))].join(", ")}; uavsearch ${first.package_version}. ` +
       "Colour scales are fixed over all steps" + (DATA.runs.length > 1 ? " and shared by both records." : ".");
     legend();
     about();
