@@ -46,7 +46,7 @@ system-deps:
 	fi
 
 py-test: build system-deps
-	$(PY) -m pytest -rs tests
+	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest
 
 test: build rust-test py-test
 
