@@ -82,9 +82,9 @@ def test_alarms_without_false_alarms_are_on_targets_and_false_locks_add_up(tmp_p
         assert set(cells.tolist()) <= set(target_cells[i].tolist())
         alarms += len(cells)
     assert alarms > 0
-    # A low lock threshold: a single false alarm locks.
-    eager = us.Scenario.paper().replace(**{"sensing.p_thold": 0.01})
-    r = us.run_mission(eager, "greedy", 4, steps=15, record_to=tmp_path / "b.npz")
+    # Frequent false alarms and a low lock threshold: a single false alarm locks.
+    eager = us.Scenario.paper().replace(**{"sensing.p_thold": 0.005, "sensing.p_false": 0.9})
+    r = us.run_mission(eager, "greedy", 1, steps=15, record_to=tmp_path / "b.npz")
     b = Record.load(r.record_path)
     assert r.false_locks > 0 and int((b["false_locks"] >= 0).sum()) == r.false_locks
 

@@ -19,7 +19,7 @@ if find_browser() is None:
 pytest.importorskip("selenium", reason="browser tests skipped: selenium is not installed (pip install -e .[dev])")
 
 from PIL import Image, ImageChops  # noqa: E402
-from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
+from selenium.webdriver.common.actions.action_builder import ActionBuilder  # noqa: E402
 from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import Select  # noqa: E402
@@ -131,11 +131,15 @@ def test_play_advances_the_step_and_pause_stops_it(browser, viewer):
 
 
 def _hover(browser, canvas, x, y, grid):
-    """Move the mouse over the point (x, y), metres, of a map canvas."""
-    w, h = canvas.size["width"], canvas.size["height"]
-    dx = (x / grid["width"] - 0.5) * w
-    dy = (0.5 - y / grid["height"]) * h
-    ActionChains(browser).move_to_element_with_offset(canvas, int(round(dx)), int(round(dy))).perform()
+    """Move the mouse over the point (x, y), metres, of a map canvas (to the
+    nearest viewport pixel: within half a pixel of the point)."""
+    r = browser.execute_script("const r = arguments[0].getBoundingClientRect(); return [r.left, r.top, r.width, r.height];",
+                               canvas)
+    px = r[0] + x / grid["width"] * r[2]
+    py = r[1] + (1 - y / grid["height"]) * r[3]
+    actions = ActionBuilder(browser)
+    actions.pointer_action.move_to_location(int(round(px)), int(round(py)))
+    actions.perform()
 
 
 def _close(shown: float, true: float, top: float) -> bool:
@@ -144,7 +148,7 @@ def _close(shown: float, true: float, top: float) -> bool:
 
 def test_the_hover_readout_equals_the_record(browser, viewer):
     rec = viewer("a")
-    g, k = rec.grid, 20
+    g, k = rec.grid, min(12, rec.steps_run)
     browser.find_element(By.ID, "step").send_keys(Keys.HOME)
     for _ in range(k):
         browser.find_element(By.ID, "step").send_keys(Keys.ARROW_RIGHT)
@@ -153,7 +157,8 @@ def test_the_hover_readout_equals_the_record(browser, viewer):
     mrow, mcol = np.unravel_index(np.argmax(rec["certainty"][k]), rec["certainty"][k].shape)
     frow, fcol = np.unravel_index(np.argmax(rec["prob"][k]), rec["prob"][k].shape)
     cases = [(rec["prob"], "map-0-prob", (fcol + 0.5) * g["l_t"], (frow + 0.5) * g["l_t"]),
-             (rec["certainty"], "map-0-certainty", (mcol + 0.5) * g["l_u"], (mrow + 0.5) * g["l_u"])]
+             # inside a quarter of the mission cell: away from the edges of its probability cells
+             (rec["certainty"], "map-0-certainty", (mcol + 0.25) * g["l_u"], (mrow + 0.25) * g["l_u"])]
     for _, canvas_id, x, y in cases:
         canvas = browser.find_element(By.ID, canvas_id)
         _hover(browser, canvas, x, y, g)

@@ -8,10 +8,12 @@ use uavsearch_core::Scenario;
 #[test]
 fn records_carry_alarms_and_false_locks_that_match_the_result() {
     let mut s = Scenario::paper();
-    // A low lock threshold: a single false alarm locks, so false locks happen within a few steps.
-    s.sensing.p_thold = 0.01;
+    // Frequent false alarms and a low lock threshold: a single false alarm
+    // locks, so false locks happen within a few steps.
+    s.sensing.p_false = 0.9;
+    s.sensing.p_thold = 0.005;
     let p = build("greedy", &s).unwrap();
-    let mut m = Mission::new(&s, p, 4, &MissionOptions { steps: Some(15), record: true }).unwrap();
+    let mut m = Mission::new(&s, p, 1, &MissionOptions { steps: Some(15), record: true }).unwrap();
     let start = m.snapshot();
     assert_eq!(start.step, 0);
     assert!(start.alarms.iter().all(Vec::is_empty) && start.false_locks.iter().all(Option::is_none));
@@ -23,7 +25,7 @@ fn records_carry_alarms_and_false_locks_that_match_the_result() {
     assert_eq!(records.len(), m.result.steps_run);
     let false_locks: usize = records.iter().map(|r| r.false_locks.iter().flatten().count()).sum();
     assert_eq!(false_locks, m.result.false_locks);
-    assert!(false_locks > 0, "p_thold = 0.01 should give false locks in 15 steps");
+    assert!(false_locks > 0, "p_false = 0.9 and p_thold = 0.005 should give false locks in 15 steps");
     let g = &m.world.grid;
     let half = m.world.window.half as i64;
     let mut any_alarm = false;
