@@ -141,7 +141,11 @@ def test_the_page_is_self_contained_and_holds_the_record(recorded):
 
 
 def test_a_100_step_paper_mission_viewer_is_under_5_mb(tmp_path):
-    r = us.run_mission(us.Scenario.paper(), "greedy", 0, record_to=tmp_path / "g.npz")
+    # The first seed on which greedy runs the whole 100 steps (some target never found).
+    for seed in range(20):
+        r = us.run_mission(us.Scenario.paper(), "greedy", seed, record_to=tmp_path / "g.npz")
+        if r.steps_run == 100:
+            break
     assert r.steps_run == 100
     size = write_html(r.record_path, tmp_path / "g.html").stat().st_size
     assert 100_000 < size < 5_000_000
