@@ -193,9 +193,10 @@ def fast(monkeypatch):
 
     real = mission.run_mission
 
-    def quick_mission(scenario=None, method="csmtpe", seed=0, *, steps=None, record=False, options=None, progress=None):
-        s = (scenario or Scenario.paper()).replace(**{"planner.horizon": 2, "igafa.n_p": 4, "igafa.n_it": 1})
-        return real(s, method, seed, steps=min(2, s.steps if steps is None else steps), record=record, progress=progress)
+    def quick_mission(scenario=None, method="csmtpe", seed=0, *, steps=None, options=None, **kw):
+        s = (scenario or Scenario.paper()).replace(**(options or {}))
+        s = s.replace(**{"planner.horizon": 2, "igafa.n_p": 4, "igafa.n_it": 1})
+        return real(s, method, seed, steps=min(2, s.steps if steps is None else steps), **kw)
 
     monkeypatch.setattr(mission, "run_mission", quick_mission)
     monkeypatch.setattr(experiments, "run_experiment", lambda name, cfg: Outputs(name, markdown="| x |\n"))
@@ -235,6 +236,7 @@ COMMANDS = {
     "bench": {"--json": None, "--repeats": "int", "--numpy-repeats": "int", "--plan-repeats": "int",
               "--skip-plan": None, "--skip-rollout": None},
     "demo": {"--out": "path"},
+    "replay": {"_arg": "path", "--gif": "path", "--mp4": "path", "--html": "path", "--fps": "float"},
     "scenario show": {"_arg": "scenario"},
     "scenario list": {},
     "": {"--help": None, "--bogus": None},

@@ -1,4 +1,4 @@
-"""The command line: ``uavsearch demo | run | reproduce | bench | scenario``.
+"""The command line: ``uavsearch demo | run | replay | reproduce | bench | scenario``.
 
 Every error is one line on stderr: exit code 2 for a usage or input error, 1
 for a runtime failure (see ``main``, the one place that maps exceptions to
@@ -116,13 +116,18 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Where to 
 
     _output_dir(out_dir, "--out")
     fig8 = write_fig8(out_dir)
+    from .replay import write_html
+
     with err.status("CSMTPE on the paper scenario (3 UAVs, 2 evasive targets) ..."):
-        result = run_mission(Scenario.paper(), "csmtpe", seed=0, record=True)
-    png = plot_mission(result, out_dir / "mission.png")
+        result = run_mission(Scenario.paper(), "csmtpe", seed=0, record_to=out_dir / "mission.npz")
+    png = out_dir / "mission.png"
+    plot_mission(result.record_path, png)
+    viewer = write_html(result.record_path, out_dir / "mission.html")
     found = ", ".join("-" if f is None else f"step {f}" for f in result.found_step)
     out.print(f"CSMTPE found {result.n_found} of {len(result.found_step)} targets ({found}); "
               f"median planning time {float(np.median(result.planning_ms)):.0f} ms")
     out.print(f"Fig 11-style picture: {png}")
+    out.print(f"interactive replay: {viewer} (record: {result.record_path})")
     out.print(f"Fig 8: {fig8.png}")
 
 
@@ -149,9 +154,12 @@ def run(
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),
     sets: list[str] = typer.Option([], "--set", help="Override a scenario field: KEY=VALUE (repeatable)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
-    record: Optional[Path] = typer.Option(None, "--record", help="Write each step's maps and plans to FILE.npz."),
+    record: Optional[Path] = typer.Option(None, "--record", help="Stream the mission (maps, plans, alarms, metadata) to FILE.npz."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a Fig 11-style picture to FILE.png."),
-    plot_steps: Optional[str] = typer.Option(None, "--plot-steps", help="Steps to draw, e.g. 1,19,40."),
+    plot_steps: Optional[str] = typer.Option(None, "--plot-steps", help="Steps to draw, e.g. 1,19,40 (default: and the last)."),
+    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
+    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive replay viewer to FILE.html."),
 ):
     """Run one mission (Table 2) and summarise it."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -173,11 +181,11 @@ def run(
     if steps is not None:
         steps = _int("steps", steps, "--steps")
     s = load_scenario(scenario)
-    if options:
-        s = s.replace(**options)
-    limit = steps if steps is not None else s.steps
-    keep = record is not None or plot is not None
-    check_resources(s.to_json(), limit if keep else None)
+    from .replay.outputs import check_outputs
+
+    checked = s.replace(**options) if options else s
+    limit = steps if steps is not None else checked.steps
+    check_resources(checked.to_json(), None)  # records stream to disk: memory stays flat
     which = None
     if plot_steps:
         try:
@@ -187,11 +195,19 @@ def run(
         if not which or which[0] < 1 or which[-1] > limit:
             raise CliError(f"--plot-steps {plot_steps!r}: expected step numbers in [1, {limit}] separated by commas, "
                            "e.g. 1,19,40")
-    stem = f"{s.name}-{method}-seed{seed}"
+    stem = f"{checked.name}-{method}-seed{seed}"
     if plot is not None:
         plot = _output_file(plot, "--plot", ".png", PICTURES, f"{stem}.png")
     if record is not None:
         record = _output_file(record, "--record", ".npz", {".npz"}, f"{stem}.npz")
+    gif, mp4, html = _replay_files(gif, mp4, html, stem)
+    check_outputs(gif=gif, mp4=mp4, html=html)
+    scratch = None
+    if record is None and any(x is not None for x in (plot, gif, mp4, html)):
+        import tempfile
+
+        scratch = tempfile.TemporaryDirectory(prefix="uavsearch-")
+    record_to = record if scratch is None else Path(scratch.name) / "mission.npz"
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("found {task.fields[found]}"), TimeRemainingColumn())
     with Progress(*columns, console=err, transient=True) as bar:
@@ -200,15 +216,19 @@ def run(
         def tick(k, limit, found):
             bar.update(task, completed=k, total=limit, found=found)
 
-        result = run_mission(s, method, seed, steps=steps, record=keep, progress=tick)
-    if record is not None:
-        from .plots.mission import save_record
+        result = run_mission(s, method, seed, steps=steps, record_to=record_to, options=options, progress=tick)
+    written = []
+    if record_to is not None and any(x is not None for x in (plot, gif, mp4, html)):
+        from .replay import Record
 
-        save_record(result, record)
-    if plot is not None:
-        from .plots.mission import plot_mission
+        rec = Record.load(record_to)
+        if plot is not None:
+            from .plots.mission import plot_mission
 
-        plot_mission(result, plot, which)
+            plot_mission(rec, plot, which)
+        written = _write_replays([rec], gif, mp4, html)
+    if scratch is not None:
+        scratch.cleanup()
     if as_json:
         print(json.dumps(result.to_json_dict()))
         return
@@ -226,6 +246,56 @@ def run(
         out.print(f"picture: {plot}")
     if record is not None:
         out.print(f"record: {record}")
+    for line in written:
+        out.print(line)
+
+
+def _replay_files(gif, mp4, html, stem: str):
+    """--gif/--mp4/--html checked like every output file (a folder gets STEM.EXT inside)."""
+    return tuple(None if p is None else _output_file(p, f"--{k}", f".{k}", {f".{k}"}, f"{stem}.{k}")
+                 for k, p in (("gif", gif), ("mp4", mp4), ("html", html)))
+
+
+def _write_replays(records, gif, mp4, html, fps: float = 6.0) -> list[str]:
+    """Write --gif/--mp4/--html with a progress bar; the lines to print."""
+    from rich.progress import Progress
+
+    from .replay.outputs import describe, write_outputs
+
+    with Progress(console=err, transient=True) as bar:
+        tasks = {}
+
+        def progress(kind, done, total):
+            if kind not in tasks:
+                tasks[kind] = bar.add_task(f"drawing the {kind} frames", total=total)
+            bar.update(tasks[kind], completed=done)
+
+        files = write_outputs(records, gif=gif, mp4=mp4, html=html, fps=fps, progress=progress)
+    return [describe(kind, path) for kind, path in files]
+
+
+@app.command()
+def replay(
+    records: list[Path] = typer.Argument(..., metavar="RECORD.npz [RECORD.npz]",
+                                         help="A record (FILE.npz from run --record), or two to compare side by side."),
+    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
+    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive viewer to FILE.html."),
+    fps: float = typer.Option(6.0, "--fps", min=0.5, max=60, help="Steps per second of the GIF and MP4."),
+):
+    """Replay recorded missions as a GIF, an MP4 or an interactive HTML viewer (two records: side by side, in step)."""
+    from .replay import Record
+    from .replay.outputs import check_outputs
+
+    if gif is None and mp4 is None and html is None:
+        raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif or --mp4 FILE.mp4")
+    if len(records) > 2:
+        raise CliError(f"replay takes one record or two to compare, not {len(records)}")
+    gif, mp4, html = _replay_files(gif, mp4, html, "replay")
+    check_outputs(gif=gif, mp4=mp4, html=html)
+    loaded = [Record.load(r) for r in records]
+    for line in _write_replays(loaded, gif, mp4, html, fps):
+        out.print(line)
 
 
 @app.command()
@@ -432,6 +502,9 @@ def main(argv: Optional[list[str]] = None) -> int:
     import signal
     import threading
 
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI only writes files; the library itself picks no backend
     command = typer.main.get_command(app)
     previous = None
     if threading.current_thread() is threading.main_thread():
