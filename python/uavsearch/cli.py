@@ -64,7 +64,7 @@ def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str
     elif not path.suffix:
         path = path.with_suffix(default_suffix)
     if path.suffix.lower() not in suffixes:
-        raise CliError(f"{option} {path}: the file must end in one of {', '.join(sorted(suffixes))}")
+        raise CliError(f"{option} {path}: the file name must end in {' or '.join(sorted(suffixes))}")
     if path.exists() and not path.is_file():
         raise CliError(f"{option} {path}: exists and is not a file")
     parent = path.parent
@@ -200,8 +200,8 @@ def run(
         plot = _output_file(plot, "--plot", ".png", PICTURES, f"{stem}.png")
     if record is not None:
         record = _output_file(record, "--record", ".npz", {".npz"}, f"{stem}.npz")
-    gif, mp4, html = _replay_files(gif, mp4, html, stem)
     check_outputs(gif=gif, mp4=mp4, html=html)
+    gif, mp4, html = _replay_files(gif, mp4, html, stem)
     scratch = None
     if record is None and any(x is not None for x in (plot, gif, mp4, html)):
         import tempfile
@@ -291,8 +291,8 @@ def replay(
         raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif or --mp4 FILE.mp4")
     if len(records) > 2:
         raise CliError(f"replay takes one record or two to compare, not {len(records)}")
-    gif, mp4, html = _replay_files(gif, mp4, html, "replay")
     check_outputs(gif=gif, mp4=mp4, html=html)
+    gif, mp4, html = _replay_files(gif, mp4, html, "replay")
     loaded = [Record.load(r) for r in records]
     for line in _write_replays(loaded, gif, mp4, html, fps):
         out.print(line)
