@@ -41,7 +41,7 @@ def test_ablations_write_their_summary(tmp_path):
     text = (tmp_path / "ablations.md").read_text()
     for name in GROUPS["ablations"]:
         assert (tmp_path / name / f"{name}.csv").exists()
-        assert "paired difference" in text
+        assert "(paired)" in text
 
 
 def test_unknown_experiment(capsys):

@@ -111,7 +111,7 @@ def table4(cfg: Config) -> Outputs:
         body.append([P.LABELS[c]] + cells)
     main = markdown_table(["N_U:N_T", *[f"step {k}" for k in _steps(cfg)]], body)
     groups = {P.LABELS[c]: _select(rows, config=c) for c in P.CONFIGS}
-    detail, _ = detail_table(groups, {}, {P.LABELS[c]: _n_targets(cfg, c) for c in P.CONFIGS}, _steps(cfg)[-1], "-")
+    detail, _ = detail_table(groups, {}, {P.LABELS[c]: _n_targets(cfg, c) for c in P.CONFIGS}, _steps(cfg)[-1])
     _finish(cfg, out, "table4", f"Table 4: targets found by CSMTPE, {cfg.runs} runs", main, detail, STAR)
     paper = {P.LABELS[c]: {f"step {k}": _paper_at(k, P.TABLE4[c]) for k in _steps(cfg)} for c in P.CONFIGS}
     out.files.append(save(plot_grouped_bars(bars, "targets found", f"Table 4: CSMTPE, {cfg.runs} runs", paper),
@@ -133,7 +133,7 @@ def fig12(cfg: Config) -> Outputs:
             for k in _steps(cfg)]
     main = markdown_table(["", "targets found (paper)"], body)
     runs = _rows(cfg, res, specs, ("config", "seed"))
-    detail, iv = detail_table({"3:2": runs}, {}, {"3:2": nt}, _steps(cfg)[-1], "-")
+    detail, iv = detail_table({"3:2": runs}, {}, {"3:2": nt}, _steps(cfg)[-1])
     complete = iv["3:2"]["all"]
     note = (f"All targets found by the limit: {complete.fmt(0, percent=True)} (paper {P.FIG12['completion']:.0%}"
             f"{'; *' if complete.differs_from(P.FIG12['completion']) else ''}). " + STAR)

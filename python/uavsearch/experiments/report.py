@@ -76,16 +76,22 @@ def detail_rows(groups: dict[str, list[dict]], baselines: dict[str, str | None],
     return out, intervals
 
 
-DETAIL_HEADER = ["setting", "found by the limit", "paired difference", "mean time to find (censored)",
-                 "paired difference", "all found (Wilson)", "area covered"]
+DETAIL_HEADER = ["setting", "found by the limit", "difference in found (paired)", "mean time to find (censored)",
+                 "difference in time (paired)", "all found (Wilson)", "area covered"]
 
 
 def detail_table(groups: dict[str, list[dict]], baselines: dict[str, str | None], n_targets: dict[str, int],
-                 limit: int, baseline_label: str) -> tuple[str, dict[str, dict[str, Interval]]]:
+                 limit: int, baseline_label: str | None = None) -> tuple[str, dict[str, dict[str, Interval]]]:
+    """The table of detail_rows, and what its columns mean; without baselines, no difference columns."""
     rows, intervals = detail_rows(groups, baselines, n_targets, limit)
-    md = markdown_table(DETAIL_HEADER, rows)
-    md += (f"\nPaired differences are from {baseline_label} on the same seeds (95% t interval of the mean "
-           f"difference; † the interval excludes 0). The time to find is the mean over targets of min(T, {limit}): "
+    paired = any(v is not None for v in baselines.values())
+    keep = range(len(DETAIL_HEADER)) if paired else [0, 1, 3, 5, 6]
+    md = markdown_table([DETAIL_HEADER[i] for i in keep], [[r[i] for i in keep] for r in rows])
+    md += "\n"
+    if paired:
+        md += (f"Paired differences are from {baseline_label} on the same seeds (95% t interval of the mean "
+               f"difference; † the interval excludes 0). ")
+    md += (f"The time to find is the mean over targets of min(T, {limit}): "
            f"a target not found by step {limit} counts as found at {limit}. All found: the share of missions that "
            f"found every target by step {limit}, with its Wilson interval. Area covered: the share of mission "
            f"cells some UAV's window covered by the end of the mission.\n")
