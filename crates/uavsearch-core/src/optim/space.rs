@@ -38,6 +38,9 @@ pub struct SearchSpace {
     pub obstacles: Vec<usize>,
     /// The bounding box of `reachable`, in cell units: [col_lo, col_hi) x [row_lo, row_hi).
     pub bounds: [f64; 4],
+    /// Random motion genomes avoid revisiting their own cells where they can
+    /// (set with `baselines.me_reject_revisits`, whose plans must not revisit).
+    pub self_avoiding: bool,
 }
 
 impl SearchSpace {
@@ -58,7 +61,17 @@ impl SearchSpace {
         if reachable.is_empty() {
             (b0, b1, b2, b3) = (0.0, grid.nx as f64, 0.0, grid.ny as f64);
         }
-        SearchSpace { nx: grid.nx, ny: grid.ny, horizon, uav_cells, n_l, reachable, obstacles, bounds: [b0, b1, b2, b3] }
+        SearchSpace {
+            nx: grid.nx,
+            ny: grid.ny,
+            horizon,
+            uav_cells,
+            n_l,
+            reachable,
+            obstacles,
+            bounds: [b0, b1, b2, b3],
+            self_avoiding: false,
+        }
     }
 
     pub fn n_searching(&self) -> usize {
@@ -113,11 +126,14 @@ impl SearchSpace {
 
     /// A random motion genome whose moves are all legal: each step, each UAV
     /// picks uniformly among the moves (without stay when `with_stay` is false)
-    /// that keep it in the grid and off the other UAVs' cells; a UAV boxed in stays.
+    /// that keep it in the grid and off the other UAVs' cells; a UAV boxed in
+    /// stays. With `self_avoiding`, it picks among those that do not return to
+    /// a cell of its own path, when there are any.
     pub fn random_legal_motion(&self, rng: &mut Pcg64, with_stay: bool) -> Vec<u8> {
         use crate::grid::{CONTROL_STEPS, STAY};
         let (nk, ns) = (self.horizon, self.uav_cells.len());
         let mut cells = self.uav_cells.clone();
+        let mut paths: Vec<Vec<usize>> = cells.iter().map(|&c| vec![c]).collect();
         let mut out = vec![STAY as u8; ns * nk];
         let n_moves = if with_stay { STAY + 1 } else { STAY };
         for q in 0..nk {
@@ -134,9 +150,19 @@ impl SearchSpace {
                         u == STAY || (cells.iter().enumerate().all(|(j, &o)| j == s || o != to) && !self.obstacles.contains(&to))
                     })
                     .collect();
-                let u = if legal.is_empty() { STAY } else { legal[rng.random_range(0..legal.len())] };
-                let (dc, dr) = CONTROL_STEPS[u];
-                cells[s] = ((r + dr as i64) as usize) * self.nx + (c + dc as i64) as usize;
+                let to = |u: usize| {
+                    let (dc, dr) = CONTROL_STEPS[u];
+                    ((r + dr as i64) as usize) * self.nx + (c + dc as i64) as usize
+                };
+                let fresh: Vec<usize> = if self.self_avoiding {
+                    legal.iter().copied().filter(|&u| !paths[s].contains(&to(u))).collect()
+                } else {
+                    Vec::new()
+                };
+                let pick = if fresh.is_empty() { &legal } else { &fresh };
+                let u = if pick.is_empty() { STAY } else { pick[rng.random_range(0..pick.len())] };
+                cells[s] = to(u);
+                paths[s].push(cells[s]);
                 out[s * nk + q] = u as u8;
             }
         }
@@ -157,5 +183,35 @@ impl SearchSpace {
                 ((8.0 * angle / std::f64::consts::TAU + 8.0).round() as i64).rem_euclid(8) as u8
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::encoding::motion::{is_legal, revisits};
+
+    #[test]
+    fn self_avoiding_random_walks_do_not_revisit() {
+        let g = Grid::new(&crate::scenario::AreaParams::default());
+        let cells = vec![g.index(20, 20), g.index(20, 23)];
+        let mut space = SearchSpace::new(&g, cells.clone(), 20, 12);
+        let mut rng = crate::rng::from_seed(5);
+        let (mut plain, mut avoiding) = (0, 0);
+        for _ in 0..50 {
+            let u = space.random_legal_motion(&mut rng, false);
+            assert!(is_legal(&g, &cells, &[0, 1], 20, &u));
+            plain += revisits(&g, &cells, &[0, 1], 20, &u) as usize;
+        }
+        space.self_avoiding = true;
+        for _ in 0..50 {
+            let u = space.random_legal_motion(&mut rng, false);
+            assert!(is_legal(&g, &cells, &[0, 1], 20, &u));
+            avoiding += revisits(&g, &cells, &[0, 1], 20, &u) as usize;
+        }
+        // A plain random walk of 20 moves almost always crosses itself; a
+        // self-avoiding one only when it boxes itself in.
+        assert!(plain >= 40, "{plain}");
+        assert!(avoiding <= 5, "{avoiding}");
     }
 }

@@ -95,7 +95,8 @@ impl Planner for MpcPlanner {
         let pb = PlanProblem::new(s, &w.grid, w.field.clone(), &w.maps, w.poses(), req.searching.to_vec(), driving.as_deref());
         let cells: Vec<usize> = req.searching.iter().map(|&i| w.uav_cells[i]).collect();
         let others: Vec<usize> = (0..w.n_uavs()).filter(|i| !req.searching.contains(i)).map(|i| w.uav_cells[i]).collect();
-        let space = SearchSpace::with_obstacles(&w.grid, cells, others, nk, s.igafa.n_l as usize);
+        let mut space = SearchSpace::with_obstacles(&w.grid, cells, others, nk, s.igafa.n_l as usize);
+        space.self_avoiding = s.baselines.me_reject_revisits;
         let mut rng = sub_stream(req.seed, 0x5EA2_0000 + req.step as u64);
         let mut opt = (self.factory)(s);
         let mut cache: HashMap<Vec<u8>, f64> = HashMap::new();
