@@ -205,7 +205,7 @@ def replay(
 def reproduce(
     name: str = typer.Argument(..., help="An experiment: fig8, table3, fig9-fig15, table4-table8 (Section 6), "
                                "ablation-lambda-r, ablation-lambda-h, ablation-prediction, ablation-false-alarms, "
-                               "ablation-me-pso-revisits, ablation-motion-cost, ablation-rollout, pf-sensitivity; "
+                               "ablation-me-pso-revisits, ablation-motion-cost, ablation-rollout, pf-sensitivity, table3-pf; "
                                "or all (Section 6) or ablations."),
     runs: int = typer.Option(40, "--runs", min=1, help="Monte Carlo runs (seeds 0..N-1) per setting."),
     out_dir: Path = typer.Option(Path("out"), "--out", help="Output folder (the run store lives here too)."),

@@ -110,17 +110,34 @@ def rollout(cfg: Config) -> Outputs:
                      {"shared": ("csmtpe", {}), "rollout": ("csmtpe", {"planner.mode": "rollout"})}, "shared", ("3v2",))
 
 
-PF = (0.0004, 0.002, 0.01, 0.05, 0.1, 0.25)
+#: The p^F grids: per UAV, and per cell (per cell p equals per UAV 25 p in false alarms a step).
+PF = {"per_uav": (0.01, 0.05, 0.1, 0.25, 0.5, 1.0), "per_cell": (0.0004, 0.002, 0.01, 0.05, 0.1)}
+
+
+def _pf_variants(method: str, extra: dict | None = None, label: str = "") -> dict[str, tuple[str, dict]]:
+    return {f"{label}{model.replace('_', ' ')}, p^F = {p}": (method, {"sensing.false_alarm": model, "sensing.p_false": p,
+                                                                    **(extra or {})})
+            for model, grid in PF.items() for p in grid}
 
 
 def pf_sensitivity(cfg: Config) -> Outputs:
     """CSMTPE on 3:2 over p^F, for both false-alarm models."""
-    variants = {f"{model.replace('_', ' ')}, p^F = {p}": ("csmtpe", {"sensing.false_alarm": model, "sensing.p_false": p})
-                for model in ("per_uav", "per_cell") for p in PF}
-    return _ablation(cfg, "pf-sensitivity", "Sensitivity to p^F, both false-alarm models (CSMTPE)", variants,
+    return _ablation(cfg, "pf-sensitivity", "Sensitivity to p^F, both false-alarm models (CSMTPE)", _pf_variants("csmtpe"),
                      "per uav, p^F = 0.01", ("3v2",),
                      "Per UAV, p^F is the chance that a UAV raises one false alarm in its window in a step; per cell, "
-                     "the chance for each window cell (25 of them).")
+                     "the chance for each window cell (25 of them), so per cell 0.0004 raises as many as per UAV 0.01, "
+                     "and per cell 0.01 as many as per UAV 0.25.")
+
+
+def table3_pf(cfg: Config) -> Outputs:
+    """Table 3's lambda_R effect (PE-GA, lambda_H = 0.5) at higher per-UAV false-alarm rates."""
+    variants = {f"lambda_R = {r}, p^F = {p}": ("pe-ga", {"planner.lambda_h": 0.5, "planner.lambda_r": r,
+                                                          "sensing.p_false": p})
+                for p in (0.01, 0.1, 0.3, 1.0) for r in (0.2, 0.8)}
+    return _ablation(cfg, "table3-pf", "Table 3's lambda_R effect against the false-alarm rate (PE-GA, lambda_H = 0.5)",
+                     variants, "lambda_R = 0.8, p^F = 0.01", ("3v2",),
+                     "The paper finds 1.28 targets at lambda_R = 0.2 and 1.68 at 0.8 (lambda_H = 0.5). Per-UAV false "
+                     "alarms; the paired differences are from lambda_R = 0.8 at the default p^F.")
 
 
 ABLATIONS = {
@@ -132,4 +149,5 @@ ABLATIONS = {
     "ablation-motion-cost": (motion_cost, "the old motion cost with a free stay"),
     "ablation-rollout": (rollout, "shared against rollout evaluation (slow: rollout plans in seconds)"),
     "pf-sensitivity": (pf_sensitivity, "p^F for both false-alarm models"),
+    "table3-pf": (table3_pf, "Table 3's lambda_R effect at higher false-alarm rates"),
 }
