@@ -13,6 +13,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // SHA-256 of the core's source (build.rs): part of every stored run's code version.
+    m.add("source_hash", env!("UAVSEARCH_SOURCE_HASH"))?;
     error::register(m)?;
     model::register(m)?;
     world::register(m)?;

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _core
-from ..errors import StoreError
+from ..errors import BackendError, StoreError
 from .backends import get_backend
 from .spec import RunSpec, make_spec
 from .store import Store
@@ -64,6 +64,13 @@ def run_sweep(
             what = "recomputed" if not store.readonly else "missing"
             warn(f"{store.path}: {n} damaged row(s) skipped and {what} ({store.damaged[0][1]}"
                  + (", ..." if n > 1 else "") + ")" + ("" if store.readonly else "; kept in the table damaged_runs"))
+        if warn:
+            stale = store.stale(unique.values())
+            if stale:
+                versions = ", ".join(f"{n} from {v}" for v, n in sorted(stale.items(), key=lambda x: -x[1])[:3])
+                current = next(iter(unique.values())).code_version if unique else ""
+                warn(f"{store.path}: {sum(stale.values())} stored run(s) of this sweep are stale ({versions}; "
+                     f"this code is {current}): kept, not reused")
         total = len(unique)
         if progress:
             progress(len(results), total)
@@ -91,6 +98,11 @@ def run_sweep(
 
             for spec_dict, result in run(claimed(), **kwargs):
                 spec = RunSpec.from_dict(spec_dict)
+                if result.get("code_version") != spec.code_version:
+                    raise BackendError(
+                        f"a worker ran uavsearch {result.get('code_version')}, this sweep is keyed by "
+                        f"{spec.code_version}: install the same build on every node (or give the workers the "
+                        "wheel, see docs/user-guide.md, Ray)")
                 store.put(unique[spec.key], result)
                 results[spec.key] = result
                 if progress:

@@ -1,4 +1,5 @@
-"""A run of a Monte Carlo sweep: (scenario, method, parameters, seed)."""
+"""A run of a Monte Carlo sweep: (scenario, method, parameters, seed), and the
+code version it is computed with."""
 
 from __future__ import annotations
 
@@ -7,11 +8,16 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..provenance import code_version as _code_version
+from ..provenance import scenario_hash
+
 
 @dataclass(frozen=True)
 class RunSpec:
     """One mission to run. Two specs with the same scenario values, method,
-    seed, step limit and detail have the same key, so experiments share runs."""
+    seed, step limit, detail and code version have the same key, so
+    experiments and sweeps share runs; a run from another code version has
+    another key (the same ``run_id``), so it is never reused."""
 
     #: The full scenario as JSON (parameters applied).
     scenario_json: str
@@ -23,9 +29,12 @@ class RunSpec:
     keep_convergence: bool = False
     #: A label for reports: what varies in this experiment (not part of the key).
     label: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
+    #: The code version the run is computed with (uavsearch.provenance).
+    code_version: str = field(default_factory=_code_version)
 
     @property
-    def key(self) -> str:
+    def run_id(self) -> str:
+        """The run's identity without the code version (the key of stores made before it was keyed by)."""
         body = json.dumps(
             {"scenario": json.loads(self.scenario_json), "method": self.method, "seed": self.seed,
              "steps": self.steps, "convergence": self.keep_convergence},
@@ -34,17 +43,44 @@ class RunSpec:
         return hashlib.sha256(body.encode()).hexdigest()[:32]
 
     @property
+    def key(self) -> str:
+        """The store key: the run's identity and the code version."""
+        return hashlib.sha256(f"{self.run_id}|{self.code_version}".encode()).hexdigest()[:32]
+
+    @property
     def scenario_name(self) -> str:
         return json.loads(self.scenario_json)["name"]
 
+    @property
+    def scenario_hash(self) -> str:
+        return scenario_hash(self.scenario_json)
+
     def to_dict(self) -> dict[str, Any]:
+        """The spec as workers receive it."""
         return {"scenario_json": self.scenario_json, "method": self.method, "seed": self.seed, "steps": self.steps,
-                "keep_convergence": self.keep_convergence, "label": self.label}
+                "keep_convergence": self.keep_convergence, "label": self.label, "code_version": self.code_version}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "RunSpec":
         return cls(d["scenario_json"], d["method"], d["seed"], d.get("steps"), d.get("keep_convergence", False),
-                   d.get("label", {}))
+                   d.get("label", {}), d.get("code_version") or _code_version())
+
+    def to_stored(self) -> dict[str, Any]:
+        """The spec as the store keeps it: one JSON object (the scenario is an object in it, not a string)."""
+        return {"scenario": json.loads(self.scenario_json), "method": self.method, "seed": self.seed,
+                "steps": self.steps, "keep_convergence": self.keep_convergence, "label": self.label,
+                "code_version": self.code_version}
+
+    @classmethod
+    def from_stored(cls, d: dict[str, Any], code_version: str | None = None) -> "RunSpec":
+        """A spec from the store's ``spec`` column (also the older form, with the scenario as a JSON string)."""
+        if "scenario" in d:
+            scenario = json.dumps(d["scenario"])
+        else:
+            scenario = d["scenario_json"]
+        version = d.get("code_version") or code_version or "unknown"
+        return cls(scenario, d["method"], int(d["seed"]), d.get("steps"), bool(d.get("keep_convergence", False)),
+                   dict(d.get("label") or {}), version)
 
 
 def make_spec(scenario, method: str, seed: int, *, steps: int | None = None, options: dict | None = None,

@@ -11,6 +11,14 @@ Damage is expected and handled:
 - a store in a read-only directory is opened read-only: complete, it reports;
 - two writers share a sweep through claims (table ``claims``): a run is
   computed by the writer that claimed it; a dead writer's claims are taken over.
+
+Provenance: each row keeps its code version (``code_version``) and its
+identity without it (``run_id``). The key includes the code version, so a run
+stored by another version is never reused; it is kept, and :meth:`Store.stale`
+counts it for the report. A store made before runs were keyed by the code
+version gets the two columns on opening (its rows: ``run_id`` = their old key,
+version unknown). The ``spec`` column is one JSON object (the scenario an
+object inside it; older rows hold it as a JSON string, and both are read).
 """
 
 from __future__ import annotations
@@ -37,12 +45,19 @@ CREATE TABLE IF NOT EXISTS runs (
     spec TEXT NOT NULL,
     result TEXT NOT NULL,
     wall_s REAL,
-    finished_at REAL
+    finished_at REAL,
+    run_id TEXT,
+    code_version TEXT,
+    scenario_hash TEXT
 );
 CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT NOT NULL, host TEXT, pid INTEGER, at REAL);
 CREATE TABLE IF NOT EXISTS damaged_runs (key TEXT, raw BLOB, reason TEXT, at REAL);
 """
 RUN_COLUMNS = {"key", "scenario", "method", "seed", "steps", "spec", "result", "wall_s", "finished_at"}
+#: Added with provenance; a store without them gets them when opened writable.
+PROVENANCE_COLUMNS = {"run_id": "TEXT", "code_version": "TEXT", "scenario_hash": "TEXT"}
+ALL_COLUMNS = ("key", "scenario", "method", "seed", "steps", "spec", "result", "wall_s", "finished_at", "run_id",
+               "code_version", "scenario_hash")
 #: The fields every stored result has, with their types.
 RESULT_FIELDS = {"found_per_step": list, "found_step": list, "false_locks": int, "steps_run": int,
                  "planning_ms": list, "evaluations": list}
@@ -110,6 +125,7 @@ class Store:
         self.salvaged = 0
         self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
         self._db: sqlite3.Connection | None = None
+        self._provenance = False
         parent = self.path.parent
         if parent.exists() and not parent.is_dir():
             raise StoreError(f"{parent} is a file, not a folder: the run store {self.path} cannot live there")
@@ -167,8 +183,18 @@ class Store:
             cols = {(r[1].decode() if isinstance(r[1], bytes) else r[1]) for r in db.execute("PRAGMA table_info(runs)")}
             if not RUN_COLUMNS <= cols:
                 raise sqlite3.DatabaseError(f"its runs table has other columns ({', '.join(sorted(cols))})")
+            if not self.readonly:
+                for name, kind in PROVENANCE_COLUMNS.items():
+                    if name not in cols:
+                        db.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
+                # Rows stored before the key had a code version: their key is their run_id.
+                db.execute("UPDATE runs SET run_id = key WHERE run_id IS NULL")
+                cols |= set(PROVENANCE_COLUMNS)
+            self._provenance = set(PROVENANCE_COLUMNS) <= cols
         if not self.readonly:
             db.executescript(SCHEMA)
+            db.execute("CREATE INDEX IF NOT EXISTS runs_run_id ON runs (run_id)")
+            self._provenance = True
 
     def _rebuild(self) -> None:
         """Move the store aside (never delete it) and copy its readable, valid rows into a new one."""
@@ -184,9 +210,11 @@ class Store:
                 old = sqlite3.connect(f"file:{aside}?mode=ro", uri=True)
                 old.text_factory = bytes
                 (top,) = old.execute("SELECT COALESCE(MAX(rowid), 0) FROM runs").fetchone()
+                have = {(r[1].decode() if isinstance(r[1], bytes) else r[1]) for r in old.execute("PRAGMA table_info(runs)")}
+                cols = [c for c in ALL_COLUMNS if c in have]
                 for lo in range(0, int(top) + 1, 64):
                     try:
-                        rows += old.execute("SELECT key, scenario, method, seed, steps, spec, result, wall_s, finished_at "
+                        rows += old.execute(f"SELECT {', '.join(cols)} "
                                             "FROM runs WHERE rowid BETWEEN ? AND ?", (lo, lo + 63)).fetchall()
                     except sqlite3.DatabaseError:
                         continue
@@ -196,11 +224,12 @@ class Store:
         db = sqlite3.connect(self.path, isolation_level=None)
         db.executescript(SCHEMA)
         for row in rows:
-            if check_result(row[6])[0] is None:
+            if check_result(row[cols.index("result")])[0] is None:
                 continue
             dec = [v.decode("utf-8", "replace") if isinstance(v, bytes) else v for v in row]
-            db.execute("INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", dec)
+            db.execute(f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})", dec)
             self.salvaged += 1
+        db.execute("UPDATE runs SET run_id = key WHERE run_id IS NULL")
         db.close()
 
     # --- context ---------------------------------------------------------------------------
@@ -260,6 +289,36 @@ class Store:
         rows = self._db.execute("SELECT key, scenario, method, seed, steps, result FROM runs ORDER BY key").fetchall()
         return [tuple(v.decode("utf-8", "replace") if isinstance(v, bytes) else v for v in r) for r in rows]
 
+    def stale(self, specs: Iterable[RunSpec]) -> dict[str, int]:
+        """Stored runs of these specs from another code version (kept, never
+        reused): {code version: count}, "unknown" for rows stored before runs
+        carried one."""
+        specs = list(specs)
+        keys = {s.key for s in specs}
+        ids = sorted({s.run_id for s in specs})
+        out: dict[str, int] = {}
+        col = "run_id" if self._provenance else "key"
+        version = "code_version" if self._provenance else "NULL"
+        for i in range(0, len(ids), 500):
+            chunk = ids[i:i + 500]
+            q = f"SELECT key, {version} FROM runs WHERE {col} IN ({','.join('?' * len(chunk))})"
+            for k, v in self._db.execute(q, chunk):
+                k = k.decode() if isinstance(k, bytes) else k
+                if k in keys:
+                    continue
+                v = v.decode() if isinstance(v, bytes) else v
+                out[v or "unknown"] = out.get(v or "unknown", 0) + 1
+        return out
+
+    def stored_spec(self, key: str) -> RunSpec | None:
+        """The spec of a stored run, read back from its ``spec`` column."""
+        row = self._db.execute("SELECT spec, " + ("code_version" if self._provenance else "NULL")
+                               + " FROM runs WHERE key = ?", (key,)).fetchone()
+        if row is None:
+            return None
+        raw, version = [v.decode() if isinstance(v, bytes) else v for v in row]
+        return RunSpec.from_stored(json.loads(raw), version)
+
     # --- writing ---------------------------------------------------------------------------
     def _tx(self):
         store = self
@@ -277,9 +336,10 @@ class Store:
         """Store one finished run (idempotent: a key is stored once) and drop its claim."""
         with self._tx():
             self._db.execute(
-                "INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                (spec.key, spec.scenario_name, spec.method, spec.seed, spec.steps, json.dumps(spec.to_dict()),
-                 json.dumps(result), result.get("wall_s"), time.time()),
+                f"INSERT OR IGNORE INTO runs ({', '.join(ALL_COLUMNS)}) VALUES ({', '.join('?' * len(ALL_COLUMNS))})",
+                (spec.key, spec.scenario_name, spec.method, spec.seed, spec.steps, json.dumps(spec.to_stored()),
+                 json.dumps(result), result.get("wall_s"), time.time(), spec.run_id, spec.code_version,
+                 spec.scenario_hash),
             )
             self._db.execute("DELETE FROM claims WHERE key = ?", (spec.key,))
 

@@ -28,6 +28,7 @@ def window_coverage(trajectories: np.ndarray, scenario) -> np.ndarray:
 def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
     """Run one mission and return its compact, JSON-ready result."""
     from ..mission import run_mission
+    from ..provenance import code_version
     from ..scenario import Scenario
     from .spec import RunSpec
 
@@ -46,6 +47,8 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
         "covered_per_step": [round(float(v), 6) for v in window_coverage(r.trajectories, s)],
         "final_targets": np.round(r.target_trajectories[-1], 3).tolist(),
         "wall_s": time.perf_counter() - t0,
+        # The version of the code that computed this run (a cluster's node may have another installed).
+        "code_version": code_version(),
     }
     if spec.keep_convergence and r.convergence:
         out["convergence"] = [float(v) for v in r.convergence[0]]
