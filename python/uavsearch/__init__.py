@@ -5,6 +5,7 @@ from . import model
 from ._core import ModelError, PlannerError, ScenarioError, UavSearchError, WorldError
 from ._core import __version__
 from .mission import MissionResult, methods, run_mission
+from .montecarlo.sweep import load_results
 from .scenario import (
     AreaParams,
     BaselineParams,
@@ -45,6 +46,7 @@ __all__ = [
     "run_mission",
     "MissionResult",
     "methods",
+    "load_results",
     "CONTROLS",
     "STAY",
 ]

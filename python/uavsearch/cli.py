@@ -36,7 +36,30 @@ scenario_app = typer.Typer(add_completion=False, no_args_is_help=True, help="Lis
 app.add_typer(scenario_app, name="scenario")
 
 err = Console(stderr=True)
-out = Console()
+# Piped or redirected, stdout gets wide lines (tables keep their columns whole); a terminal gets its own width.
+out = Console() if sys.stdout.isatty() else Console(width=int(__import__("os").environ.get("COLUMNS") or 0) or 250)
+
+
+def _version(value: bool) -> None:
+    if value:
+        from .provenance import code_version, git_commit
+
+        commit = git_commit()
+        print(f"uavsearch {__import__('uavsearch').__version__} (code version {code_version()}"
+              + (f", git {commit[:12]}{'+dirty' if commit.endswith('+dirty') else ''}" if commit else "") + ")")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", is_eager=True, callback=_version,
+                                       help="Print the version (and the code version runs are keyed by) and exit.")):
+    """Multi-UAV cooperative search of evasive moving targets (Wang et al. 2023)."""
+
+def _core_methods() -> list[str]:
+    from ._core import methods
+
+    return list(methods())
+
 
 class CliError(Exception):
     """A user-facing error: printed as one line, exit code 2."""
@@ -148,7 +171,7 @@ def _parse_sets(sets: list[str]) -> dict:
 @app.command()
 def run(
     scenario: str = typer.Argument("paper", help="A preset name or a .toml file."),
-    method: str = typer.Option("csmtpe", "--method", help="The search method."),
+    method: str = typer.Option("csmtpe", "--method", help="The search method: " + ", ".join(_core_methods()) + "."),
     seed: int = typer.Option(0, "--seed", help="The run's seed."),
     steps: Optional[int] = typer.Option(None, "--steps", help="Step limit (default: the scenario's)."),
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),
@@ -300,10 +323,7 @@ def replay(
 
 @app.command()
 def reproduce(
-    name: str = typer.Argument(..., help="An experiment: fig8, table3, fig9-fig15, table4-table8 (Section 6), "
-                               "ablation-lambda-r, ablation-lambda-h, ablation-prediction, ablation-false-alarms, "
-                               "ablation-me-pso-revisits, ablation-motion-cost, ablation-rollout, pf-sensitivity, table3-pf; "
-                               "or all (Section 6) or ablations."),
+    name: str = typer.Argument(..., help="An experiment (the list: uavsearch reproduce --help)."),
     runs: int = typer.Option(40, "--runs", help="Monte Carlo runs (seeds 0..N-1) per setting."),
     out_dir: Path = typer.Option(Path("out"), "--out", help="Output folder (the run store lives here too)."),
     backend: str = typer.Option("local", "--backend", help="local (processes) or ray."),
@@ -495,6 +515,18 @@ def _failure(e: BaseException) -> tuple[int, str]:
     return 1, f"internal error ({type(e).__name__}: {e}); set UAVSEARCH_DEBUG=1 for the traceback, and please report it"
 
 
+def _experiment_help(command) -> None:
+    """`reproduce --help` lists every experiment (read from the registry only when help is asked for)."""
+    from .experiments.registry import EXPERIMENTS, GROUPS, SECTION6
+
+    sub = getattr(command, "commands", {}).get("reproduce")
+    for p in getattr(sub, "params", []):
+        if p.name == "name":
+            p.help = (f"An experiment of Section 6: {', '.join(SECTION6)}; an ablation: "
+                      f"{', '.join(n for n in EXPERIMENTS if n not in SECTION6)}; or a group: "
+                      + ", ".join(f"{g} ({len(v)} experiments)" for g, v in GROUPS.items()) + ".")
+
+
 def main(argv: Optional[list[str]] = None) -> int:
     """Entry point: runs the app and turns every error into one line: exit 2
     for a usage or input error, 1 for a runtime failure (never a traceback)."""
@@ -506,6 +538,9 @@ def main(argv: Optional[list[str]] = None) -> int:
 
     matplotlib.use("Agg")  # the CLI only writes files; the library itself picks no backend
     command = typer.main.get_command(app)
+    args = sys.argv[1:] if argv is None else list(argv)
+    if "reproduce" in args and any(a in ("--help", "-h") for a in args):
+        _experiment_help(command)
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
@@ -533,6 +568,8 @@ def main(argv: Optional[list[str]] = None) -> int:
             signal.signal(signal.SIGTERM, previous)
     return 0
 
+
+from . import cli_study  # noqa: E402,F401  (registers sweep and compare on app)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -17,3 +17,9 @@ class BackendError(UavSearchError):
     """A backend that cannot run the sweep (an unreachable Ray cluster, a dead worker pool)."""
 
     exit_code = 1
+
+
+class MissingExtraError(UavSearchError):
+    """A command needs an optional dependency that is not installed (pip install 'uavsearch[EXTRA]')."""
+
+    exit_code = 1

@@ -72,10 +72,21 @@ class MissionResult:
         return np.stack([(cells % nx + 0.5) * a.l_u, (cells // nx + 0.5) * a.l_u], axis=-1)
 
     def to_json_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready values, with what made it: the scenario's
+        full values (options applied) and hash, the options, the code version."""
+        import json
+
+        from .provenance import code_version, scenario_hash
+
         return {
             "method": self.method,
             "seed": self.seed,
             "scenario": self.scenario.name,
+            "scenario_values": json.loads(self.scenario.to_json()),
+            "scenario_hash": scenario_hash(self.scenario.to_json()),
+            "options": dict(self.options),
+            "step_limit": int(len(self.found_per_step) - 1),
+            "code_version": code_version(),
             "found_per_step": self.found_per_step.tolist(),
             "found_step": self.found_step,
             "false_locks": self.false_locks,

@@ -41,16 +41,21 @@ def run_sweep(
     workers: int | None = None,
     address: str | None = None,
     ray_temp_dir: str | Path | None = None,
+    runtime_env: dict[str, Any] | None = None,
     progress: Callable[[int, int], None] | None = None,
     rebuild: bool = False,
     warn: Callable[[str], None] | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run every spec not yet in the store; return {key: result} for all specs.
 
     ``progress(done, total)`` is called as runs finish (runs already stored
     count as done from the start). ``warn`` receives one line about damaged rows
-    that were skipped and recomputed, or a store read read-only. A run another
-    writer has claimed is left to it, and waited for.
+    that were skipped and recomputed, stale runs (stored by another code
+    version: kept, not reused), or a store read read-only; ``note`` one line
+    about where the runs go (Ray). A run another writer has claimed is left to
+    it, and waited for. ``runtime_env`` is Ray's (how workers get the package:
+    ``backends.ray_runtime_env``).
     """
     unique: dict[str, RunSpec] = {}
     for s in specs:
@@ -86,7 +91,7 @@ def run_sweep(
         run = get_backend(backend)
         kwargs: dict[str, Any] = {"workers": workers}
         if backend == "ray":
-            kwargs.update(address=address, temp_dir=ray_temp_dir)
+            kwargs.update(address=address, temp_dir=ray_temp_dir, runtime_env=runtime_env, note=note)
         while missing:
             mine = []
 

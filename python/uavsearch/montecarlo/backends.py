@@ -101,24 +101,97 @@ def _probe(address: str, timeout: float = 5.0) -> None:
         raise BackendError(f"cannot reach a Ray cluster at {address}: {why}") from None
 
 
+#: Ray's longest socket path (AF_UNIX) less what it adds to the temp dir:
+#: /session_YYYY-MM-DD_HH-MM-SS_UUUUUU_PID/sockets/plasma_store.
+RAY_TEMP_MAX = 107 - 66
+
+
+def ray_temp_dir(wanted: str | Path | None) -> tuple[Path | None, str | None]:
+    """The folder a local Ray writes its session files to: ``wanted`` (a
+    sweep's OUT/ray), or a short folder under the system's temp dir when
+    ``wanted`` is too long for Ray's socket paths; and a note saying so."""
+    if wanted is None:
+        return None, None
+    wanted = Path(wanted).resolve()
+    if len(str(wanted)) <= RAY_TEMP_MAX:
+        return wanted, None
+    import hashlib
+    import tempfile
+
+    short = Path(tempfile.gettempdir()) / f"uavsearch-ray-{hashlib.sha256(str(wanted).encode()).hexdigest()[:8]}"
+    return short, f"Ray's files go to {short} ({wanted} is too long for Ray's socket paths)"
+
+
+def _auth_for_local_ray(temp_dir: Path | None) -> dict[str, str]:
+    """Environment for a local Ray started here: unless the user chose Ray's
+    authentication (RAY_AUTH_MODE, RAY_AUTH_TOKEN, RAY_AUTH_TOKEN_PATH), a new
+    token in the temp dir instead of Ray's default ~/.ray/auth_token."""
+    if temp_dir is None or any(os.environ.get(v) for v in ("RAY_AUTH_MODE", "RAY_AUTH_TOKEN", "RAY_AUTH_TOKEN_PATH")):
+        return {}
+    import secrets
+
+    temp_dir.mkdir(parents=True, exist_ok=True)
+    token = temp_dir / "auth_token"
+    if not token.exists() or not token.read_text().strip():
+        fd = os.open(token, os.O_CREAT | os.O_WRONLY | os.O_TRUNC, 0o600)
+        try:
+            os.write(fd, secrets.token_hex(32).encode())
+        finally:
+            os.close(fd)
+    return {"RAY_AUTH_TOKEN_PATH": str(token)}
+
+
+def ray_runtime_env(package: str | Path | None) -> dict[str, Any] | None:
+    """How Ray workers get uavsearch: ``installed`` (None: each node imports its
+    own installed copy), ``ship`` (this installation's package folder, compiled
+    core included, sent through a runtime_env; the nodes need the
+    dependencies and the same Python and platform), or a path to a wheel
+    (sent through a runtime_env and pip-installed on each node, with its
+    dependencies, once per wheel)."""
+    if package in (None, "", "installed"):
+        return None
+    if package == "ship":
+        return {"py_modules": [str(Path(__file__).resolve().parents[1])]}
+    wheel = Path(package)
+    if wheel.suffix != ".whl" or not wheel.is_file():
+        raise ValueError(f"--ray-package {package}: expected installed, ship or an existing .whl file")
+    return {"py_modules": [str(wheel.resolve())]}
+
+
 def ray_backend(specs: Iterable[dict[str, Any]], address: str | None = None, workers: int | None = None,
-                temp_dir: str | Path | None = None) -> Iterator[Result]:
-    """Yield (spec, result) as Ray tasks finish. Without an address, a local Ray starts."""
+                temp_dir: str | Path | None = None, runtime_env: dict[str, Any] | None = None,
+                note: Callable[[str], None] | None = None) -> Iterator[Result]:
+    """Yield (spec, result) as Ray tasks finish.
+
+    Without an address, a local Ray starts with ``workers`` CPUs (all by
+    default) and its files in ``temp_dir``. With an address, this process
+    joins that cluster (its files stay where the cluster keeps them) and
+    ``workers`` caps the runs in flight (default: the cluster's CPUs).
+    """
     try:
         import ray
     except ImportError as e:  # pragma: no cover - depends on the extra
         raise BackendError("the Ray backend needs the extra: pip install 'uavsearch[ray]'") from e
     started = False
+    env_before: dict[str, str | None] = {}
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"ignore_reinit_error": True, "include_dashboard": False, "log_to_driver": False}
+        if runtime_env:
+            kwargs["runtime_env"] = runtime_env
         if address:
             _probe(address)
             kwargs["address"] = address
         else:
             if workers:
                 kwargs["num_cpus"] = workers
-            if temp_dir:
-                kwargs["_temp_dir"] = str(temp_dir)
+            where, why = ray_temp_dir(temp_dir)
+            if why and note:
+                note(why)
+            if where is not None:
+                kwargs["_temp_dir"] = str(where)
+                for k, v in _auth_for_local_ray(where).items():
+                    env_before[k] = os.environ.get(k)
+                    os.environ[k] = v
         try:
             ray.init(**kwargs)
         except Exception as e:  # ray raises ConnectionError, RuntimeError, TimeoutError ...
@@ -126,7 +199,11 @@ def ray_backend(specs: Iterable[dict[str, Any]], address: str | None = None, wor
             raise BackendError(f"cannot start or join a Ray cluster{where}: {' '.join(str(e).split())[:200]}") from None
         started = True
     try:
-        n = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        n = workers or cpus
+        if note:
+            on = f"the Ray cluster at {address}" if address else "a local Ray"
+            note(f"{on}: {n} run(s) at a time ({cpus} CPU(s) in the cluster)")
         remote = ray.remote(num_cpus=1)(execute)
         it = iter(specs)
         refs: dict = {}
@@ -142,11 +219,20 @@ def ray_backend(specs: Iterable[dict[str, Any]], address: str | None = None, wor
         while refs:
             ready, _ = ray.wait(list(refs), num_returns=1)
             for ref in ready:
-                yield refs.pop(ref), ray.get(ref)
+                try:
+                    result = ray.get(ref)
+                except Exception as e:  # a worker that cannot import uavsearch, a dead node ...
+                    raise BackendError(f"a Ray task failed: {' '.join(str(e).split())[:300]}") from None
+                yield refs.pop(ref), result
             fill()
     finally:
         if started:
             ray.shutdown()
+        for k, v in env_before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def get_backend(name: str) -> Callable[..., Iterator[Result]]:

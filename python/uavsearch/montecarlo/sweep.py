@@ -1,0 +1,267 @@
+"""A sweep: scenarios x settings (``--set`` and the product of ``--grid``) x
+methods x seeds, run on the store, written as a tidy table (one row per run)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .. import _core
+from ..scenario import Scenario, load_scenario
+from .spec import RunSpec, make_spec
+
+#: The files a sweep writes in its folder.
+STORE, TABLE, CSV, META = "runs.sqlite", "results.parquet", "results.csv", "sweep.json"
+
+
+def parse_seeds(text: str) -> range:
+    """``A:B`` -> A, A+1, ..., B-1 (the seeds checked against the core's range;
+    their count against the runs per setting)."""
+    a, sep, b = str(text).partition(":")
+    try:
+        lo, hi = int(a), int(b)
+    except ValueError:
+        raise ValueError(f"--seeds {text!r}: expected A:B (seeds A, A+1, ..., B-1), e.g. 0:40") from None
+    if not sep:
+        raise ValueError(f"--seeds {text!r}: expected A:B (seeds A, A+1, ..., B-1), e.g. 0:40")
+    _core.check_int("seed", lo, "--seeds")
+    _core.check_int("seed", hi - 1 if hi > lo else hi, "--seeds")
+    if hi <= lo:
+        raise ValueError(f"--seeds {text!r}: B must exceed A (seeds A, A+1, ..., B-1)")
+    _core.check_int("runs", hi - lo, "--seeds (B - A)")
+    return range(lo, hi)
+
+
+def _value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
+    """``--grid KEY=v1,v2`` (or ``KEY=[v1, v2]`` in JSON): the values of each key;
+    the sweep runs their product."""
+    grid: dict[str, list[Any]] = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"--grid {item!r}: expected KEY=V1,V2, e.g. igafa.n_p=20,40")
+        key, text = (x.strip() for x in item.split("=", 1))
+        if text.startswith("["):
+            values = _value(text)
+            if not isinstance(values, list):
+                raise ValueError(f"--grid {item!r}: {text!r} is not a JSON list")
+        else:
+            values = [_value(v.strip()) for v in text.split(",") if v.strip()]
+        if not values:
+            raise ValueError(f"--grid {item!r}: no values")
+        if key in grid:
+            raise ValueError(f"--grid {key}: given twice (list every value in one --grid)")
+        if len({json.dumps(v, sort_keys=True) for v in values}) < len(values):
+            raise ValueError(f"--grid {item!r}: a value is listed twice")
+        grid[key] = values
+    return grid
+
+
+@dataclass
+class Sweep:
+    """What a sweep runs. ``scenarios`` are preset names or TOML files."""
+
+    scenarios: list[str]
+    methods: list[str]
+    seeds: range
+    steps: int | None = None
+    sets: dict[str, Any] = field(default_factory=dict)
+    grid: dict[str, list[Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from ..mission import methods as known
+
+        if not self.scenarios:
+            raise ValueError("a sweep needs a scenario (a preset name or a .toml file)")
+        if not self.methods:
+            raise ValueError("--methods: give at least one method")
+        for m in self.methods:
+            if m not in known():
+                raise ValueError(f"--methods: {m!r} is not known: choose among {', '.join(known())}")
+        if len(set(self.methods)) < len(self.methods):
+            raise ValueError("--methods: a method is listed twice")
+        both = set(self.sets) & set(self.grid)
+        if both:
+            raise ValueError(f"{sorted(both)[0]}: given with both --set and --grid")
+        if self.steps is not None:
+            self.steps = int(_core.check_int("steps", self.steps, "--steps"))
+        self._base = [load_scenario(s) for s in self.scenarios]
+        # Every setting of every scenario is built now: a bad value fails before any run.
+        self._settings = [(i, opts, base.replace(**opts) if opts else base)
+                          for i, base in enumerate(self._base) for opts in self.settings()]
+
+    def settings(self) -> list[dict[str, Any]]:
+        """The overrides of each setting: ``--set`` and one point of the grid's product."""
+        keys = list(self.grid)
+        return [{**self.sets, **dict(zip(keys, point))} for point in itertools.product(*(self.grid[k] for k in keys))]
+
+    @property
+    def overridden(self) -> list[str]:
+        """The overridden fields, each a column of the table."""
+        return [*self.sets, *self.grid]
+
+    def specs(self) -> list[RunSpec]:
+        out = []
+        for i, opts, s in self._settings:
+            for method in self.methods:
+                for seed in self.seeds:
+                    label = {"source": self.scenarios[i], "overrides": opts}
+                    out.append(make_spec(s, method, seed, steps=self.steps, label=label))
+        return out
+
+    def describe(self) -> dict[str, Any]:
+        """The sweep's definition, for ``sweep.json``: every scenario's full values."""
+        from ..provenance import describe, scenario_hash
+
+        return {
+            "format": "uavsearch-sweep", "format_version": 1,
+            "scenarios": [{"source": src, "name": s.name, "hash": scenario_hash(s.to_json()),
+                           "values": json.loads(s.to_json())} for src, s in zip(self.scenarios, self._base)],
+            "methods": self.methods, "seeds": [self.seeds.start, self.seeds.stop], "steps": self.steps,
+            "set": self.sets, "grid": self.grid, "runs": len(self._settings) * len(self.methods) * len(self.seeds),
+            "provenance": describe(),
+        }
+
+
+# --- the tidy table -------------------------------------------------------------------------
+
+#: Columns whose values depend on the machine, not only on the run.
+TIMING_COLUMNS = ("planning_ms_median", "planning_ms_total", "wall_s")
+
+
+def _cell(v: Any) -> Any:
+    """An override's value as a table cell: lists and tables as JSON text."""
+    return json.dumps(v) if isinstance(v, (list, tuple, dict)) else v
+
+
+def tidy_rows(specs: Sequence[RunSpec], results: dict[str, dict[str, Any]], overridden: Sequence[str]) -> list[dict]:
+    """One flat row per run: the columns of ``load_results`` (see docs/user-guide.md)."""
+    import numpy as np
+
+    from ..experiments.report import run_metrics
+
+    limits = []
+    for s in specs:
+        sc = json.loads(s.scenario_json)
+        limits.append((sc, s.steps if s.steps is not None else int(sc["steps"])))
+    top = max((lim for _, lim in limits), default=0)
+    n_t = max((len(sc["targets"]) for sc, _ in limits), default=0)
+    rows = []
+    for spec, (sc, limit) in zip(specs, limits):
+        r = results[spec.key]
+        opts = spec.label.get("overrides", {})
+        m = run_metrics(r, limit, range(limit + 1))
+        found = {f"found_{k}": m.pop(f"found_{k}") for k in range(limit + 1)}
+        fs = list(r["found_step"])
+        planning = [float(v) for v in r["planning_ms"]]
+        row: dict[str, Any] = {"scenario": sc["name"], "scenario_hash": spec.scenario_hash}
+        row.update({k: _cell(opts.get(k)) for k in overridden})
+        row.update(method=spec.method, seed=spec.seed, step_limit=limit, n_targets=len(fs),
+                   n_found=sum(f is not None for f in fs), all_found=bool(m["all_found"]),
+                   time_to_find=m["time_to_find"], time_to_all=m["time_to_all"],
+                   false_locks=m["false_locks"], steps_run=m["steps_run"], coverage=m["coverage"],
+                   planning_ms_median=float(np.median(planning)) if planning else math.nan,
+                   planning_ms_total=float(sum(planning)),
+                   evaluations=int(sum(r["evaluations"])))
+        row.update({f"found_step_{i}": (fs[i] if i < len(fs) else None) for i in range(n_t)})
+        row.update({f"found_{k}": found.get(f"found_{k}") for k in range(top + 1)})
+        row.update(code_version=spec.code_version, run_key=spec.key, wall_s=r.get("wall_s"))
+        rows.append(row)
+    return rows
+
+
+def frame(rows: list[dict]):
+    """The rows as a DataFrame with nullable integers where a cell may be missing."""
+    import pandas as pd
+
+    df = pd.DataFrame(rows)
+    for c in df.columns:
+        if c.startswith("found_"):
+            df[c] = df[c].astype("Int64")
+    return df
+
+
+def write_table(out: Path, rows: list[dict], meta: dict[str, Any]) -> tuple[Path, Path]:
+    """``results.parquet`` (the sweep's definition in its metadata) and ``results.csv``."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    df = frame(rows)
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}), b"uavsearch": json.dumps(meta).encode()})
+    parquet, csv = out / TABLE, out / CSV
+    for path, write in ((parquet, lambda p: pq.write_table(table, p)), (csv, lambda p: df.to_csv(p, index=False))):
+        tmp = path.with_name(path.name + ".partial")
+        write(tmp)
+        tmp.replace(path)
+    return parquet, csv
+
+
+def load_results(path: str | Path):
+    """A sweep's tidy table as a pandas DataFrame (one row per run).
+
+    ``path`` is the sweep's ``--out`` folder, or its ``results.parquet`` or
+    ``results.csv``. ``df.attrs["sweep"]`` holds the sweep's definition
+    (scenarios with their full values, methods, seeds, overrides, code version).
+    """
+    import pandas as pd
+
+    p = Path(path)
+    if p.is_dir():
+        if (p / TABLE).exists():
+            p = p / TABLE
+        elif (p / CSV).exists():
+            p = p / CSV
+        else:
+            hint = " (its sweep has not finished: run it again to resume)" if (p / STORE).exists() else ""
+            raise FileNotFoundError(f"{path}: no {TABLE} or {CSV} here{hint}; write one with uavsearch sweep --out {path}")
+    if not p.exists():
+        raise FileNotFoundError(f"results not found: {p}")
+    meta: dict[str, Any] = {}
+    if p.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(p)
+        raw = (table.schema.metadata or {}).get(b"uavsearch")
+        meta = json.loads(raw) if raw else {}
+        df = table.to_pandas()
+    elif p.suffix == ".csv":
+        df = frame(pd.read_csv(p).to_dict("records"))
+        side = p.with_name(META)
+        if side.exists():
+            meta = json.loads(side.read_text())
+    else:
+        raise ValueError(f"{p}: expected a sweep folder, a .parquet or a .csv file")
+    df.attrs["sweep"] = meta
+    return df
+
+
+def run(sweep: Sweep, out: Path, *, backend: str = "local", workers: int | None = None, address: str | None = None,
+        runtime_env: dict | None = None, progress: Callable[[int, int], None] | None = None, rebuild: bool = False,
+        warn: Callable[[str], None] | None = None, note: Callable[[str], None] | None = None):
+    """Run a sweep on ``out/runs.sqlite`` (resumable) and write its tidy table;
+    returns the DataFrame."""
+    from . import run_sweep
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = sweep.specs()
+    meta = sweep.describe()
+    (out / META).write_text(json.dumps(meta, indent=1))
+    results = run_sweep(specs, out / STORE, backend=backend, workers=workers, address=address,
+                        ray_temp_dir=out / "ray", runtime_env=runtime_env, progress=progress, rebuild=rebuild,
+                        warn=warn, note=note)
+    rows = tidy_rows(specs, results, sweep.overridden)
+    write_table(out, rows, meta)
+    return frame(rows)
