@@ -3,7 +3,8 @@ SHELL := /bin/bash
 VENV := $(CURDIR)/.venv
 PY := $(VENV)/bin/python
 BUILD := $(CURDIR)/build
-EXTRAS ?= dev,ray
+# The extras `make test` adds (pyproject.toml); `make demo` needs none of them.
+EXTRAS ?= dev,ray,study
 
 export VIRTUAL_ENV := $(VENV)
 export PATH := $(VENV)/bin:$(PATH)
@@ -11,7 +12,7 @@ export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
 
-.PHONY: demo test build bench rust-test py-test system-deps clean
+.PHONY: demo test build test-deps bench rust-test py-test system-deps clean
 
 # Debian packages for the viewer's browser tests (headless chromium and its
 # driver) and for MP4 replays (ffmpeg), installed with apt when missing. If
@@ -23,11 +24,25 @@ $(PY):
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "maturin>=1.16,<2"
 
-# The release build of the extension, installed into .venv with the Python
-# dependencies of pyproject.toml (maturin installs them, with the extras).
-build: $(PY)
+# The release build of the extension, installed (editable) into .venv with the
+# package's own dependencies only: all that `make demo` needs. It runs again
+# only when a Rust source, a manifest or pyproject.toml changed (the stamp).
+CORE_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock pyproject.toml
+$(BUILD)/.built: $(PY) $(CORE_SRC)
 	@mkdir -p $(BUILD)/mpl
-	$(VENV)/bin/maturin develop --release -q --extras $(EXTRAS)
+	$(VENV)/bin/maturin develop --release -q
+	@touch $@
+
+build: $(BUILD)/.built
+
+# What the tests add: the extras $(EXTRAS) of pyproject.toml, read from it.
+$(BUILD)/.test-deps-$(EXTRAS): $(BUILD)/.built pyproject.toml
+	$(PY) -c "import sys, tomllib; x = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']; \
+	print('\n'.join(r for e in sys.argv[1].split(',') for r in x[e]))" $(EXTRAS) > $(BUILD)/test-requirements.txt
+	$(PY) -m pip install -q -r $(BUILD)/test-requirements.txt
+	@touch $@
+
+test-deps: $(BUILD)/.test-deps-$(EXTRAS)
 
 demo: build
 	$(VENV)/bin/uavsearch demo --out $(CURDIR)/out/demo
@@ -45,12 +60,12 @@ system-deps:
 	  else echo "could not install$$missing with apt (see $(BUILD)/apt.log): the tests that need them will be skipped"; fi; \
 	fi
 
-py-test: build system-deps
+py-test: build test-deps system-deps
 	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest
 
-test: build rust-test py-test
+test: build test-deps rust-test py-test
 
-bench: build
+bench: build test-deps
 	$(VENV)/bin/uavsearch bench
 
 clean:

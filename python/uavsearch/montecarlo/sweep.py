@@ -227,7 +227,7 @@ def load_results(path: str | Path):
             hint = " (its sweep has not finished: run it again to resume)" if (p / STORE).exists() else ""
             raise FileNotFoundError(f"{path}: no {TABLE} or {CSV} here{hint}; write one with uavsearch sweep --out {path}")
     if not p.exists():
-        raise FileNotFoundError(f"results not found: {p}")
+        raise FileNotFoundError(f"results not found: {p} (give a sweep's --out folder)")
     meta: dict[str, Any] = {}
     if p.suffix == ".parquet":
         import pyarrow.parquet as pq
