@@ -75,7 +75,7 @@ class RunSpec:
     def from_stored(cls, d: dict[str, Any], code_version: str | None = None) -> "RunSpec":
         """A spec from the store's ``spec`` column (also the older form, with the scenario as a JSON string)."""
         if "scenario" in d:
-            scenario = json.dumps(d["scenario"])
+            scenario = json.dumps(d["scenario"], separators=(",", ":"))
         else:
             scenario = d["scenario_json"]
         version = d.get("code_version") or code_version or "unknown"

@@ -95,8 +95,10 @@ def frame_arrays(rec: dict, n_k: int, window: int, found: int) -> dict[str, np.n
 
 def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int) -> dict[str, Any]:
     from .. import __version__
+    from ..provenance import code_version, scenario_hash
 
     return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
+            "code_version": code_version(), "scenario_hash": scenario_hash(scenario.to_json()),
             "method": method, "seed": int(seed), "options": dict(options or {}),
             "scenario_name": scenario.name, "scenario_toml": scenario.to_toml(), "step_limit": int(limit),
             "grid": _grid(scenario), "n_uavs": scenario.n_uavs, "n_targets": scenario.n_targets,
