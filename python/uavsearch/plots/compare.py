@@ -38,7 +38,7 @@ def plot_comparison(cmp) -> Figure:
         ax.set_ylabel("targets found (mean, 95% CI)")
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper left")
+        ax.legend(fontsize=8, loc="best")
         dx.axhline(0.0, color="0.3", lw=0.8)
         for i, m in enumerate(others):
             ivs = [cmp.diff.get((label, m, k)) for k in ks]
