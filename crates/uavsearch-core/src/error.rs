@@ -101,6 +101,12 @@ impl ModelError {
 pub enum PlannerError {
     #[error("method = {method:?} is not known: must be one of {known}")]
     UnknownMethod { method: String, known: String },
+    /// Controls from outside the core (a Python planner, an env) of the wrong number.
+    #[error("step {step}: expected one control per searching UAV ({expected}: UAVs {searching}), got {got}")]
+    ControlCount { step: usize, expected: usize, got: usize, searching: String },
+    /// A control from outside the core that cannot be applied (the step is not taken).
+    #[error("step {step}: control {control} for UAV {uav} {reason}")]
+    IllegalControl { step: usize, uav: usize, control: i64, reason: String },
     #[error("{field} = {value} is out of range: must be {allowed}")]
     OutOfRange {
         field: String,

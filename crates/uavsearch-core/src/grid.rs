@@ -128,6 +128,21 @@ impl Grid {
         }
     }
 
+    /// The controls UAV `uav` may take given where every UAV stands
+    /// (`cells[i]` is UAV i's mission cell): those that keep it inside the
+    /// grid and off every other UAV's cell; stay is always legal. This is the
+    /// one rule the envs' action masks, Python planners and the resolution of
+    /// outside controls share (a free-cell mask of the grid would join here).
+    pub fn legal_controls(&self, cells: &[usize], uav: usize) -> [bool; N_CONTROLS] {
+        let mut out = [false; N_CONTROLS];
+        for (u, legal) in out.iter_mut().enumerate() {
+            *legal = self
+                .apply(cells[uav], u)
+                .is_some_and(|to| u == STAY || cells.iter().enumerate().all(|(j, &c)| j == uav || c != to));
+        }
+        out
+    }
+
     /// Chebyshev distance between two mission cells: the number of moves between them.
     pub fn moves_between(&self, a: usize, b: usize) -> usize {
         let (ra, ca) = self.row_col(a);
@@ -151,6 +166,17 @@ mod tests {
         assert_eq!((g.nx, g.ny, g.gamma_t, g.mx, g.my), (40, 40, 2, 80, 80));
         assert_eq!(g.cell_of([850.0, 850.0]), (8, 8));
         assert_eq!(g.center(g.index(8, 8)), [850.0, 850.0]);
+    }
+
+    #[test]
+    fn legal_controls_keep_inside_and_off_others() {
+        let g = Grid::new(&AreaParams::default());
+        // UAV 0 in the corner (0, 0), UAV 1 east of it.
+        let cells = [g.index(0, 0), g.index(0, 1)];
+        let legal = g.legal_controls(&cells, 0);
+        let allowed: Vec<usize> = (0..N_CONTROLS).filter(|&u| legal[u]).collect();
+        assert_eq!(allowed, vec![1, 2, STAY]); // NE, N, stay; E is held, the rest leave the grid
+        assert!(g.legal_controls(&cells, 1)[4] == false && g.legal_controls(&cells, 1)[STAY]);
     }
 
     #[test]

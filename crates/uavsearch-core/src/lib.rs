@@ -6,6 +6,7 @@
 
 pub mod api;
 pub mod encoding;
+pub mod env;
 pub mod error;
 pub mod grid;
 pub mod maps;

@@ -4,5 +4,6 @@
 //! and forwards to the equation-level code, so that a binding only converts types.
 
 pub mod bench;
+pub mod bridge;
 pub mod model;
 pub mod plan;

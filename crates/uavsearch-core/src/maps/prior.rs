@@ -76,6 +76,25 @@ pub fn initial_probability(g: &Grid, priors: &[Prior]) -> Result<Vec<f64>, Scena
     Ok(miss.into_iter().map(|m| 1.0 - m).collect())
 }
 
+/// [`initial_probability`], computed once per process for each grid and set
+/// of priors (envs reset a world per episode; the prior does not depend on the seed).
+pub fn initial_probability_shared(g: &Grid, priors: &[Prior]) -> Result<Vec<f64>, ScenarioError> {
+    use std::sync::{Arc, Mutex, OnceLock};
+    type Cache = Mutex<Vec<(Grid, Vec<Prior>, Arc<Vec<f64>>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some((_, _, p)) = cache.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(gg, pp, _)| gg == g && pp == priors) {
+        return Ok(p.as_ref().clone());
+    }
+    let p = initial_probability(g, priors)?;
+    let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if c.len() >= 8 {
+        c.remove(0);
+    }
+    c.push((g.clone(), priors.to_vec(), Arc::new(p.clone())));
+    Ok(p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,6 +110,16 @@ mod tests {
         // Mean [2500, 1500] lies on the corner of fine cells (row 29/30, col 49/50).
         let (r, c) = (imax / g.mx, imax % g.mx);
         assert!((29..=30).contains(&r) && (49..=50).contains(&c));
+    }
+
+    #[test]
+    fn the_shared_prior_is_the_prior() {
+        let g = Grid::new(&AreaParams::default());
+        let t = paper_targets();
+        let direct = initial_probability(&g, &t).unwrap();
+        assert_eq!(initial_probability_shared(&g, &t).unwrap(), direct);
+        assert_eq!(initial_probability_shared(&g, &t).unwrap(), direct);
+        assert_ne!(initial_probability_shared(&g, &t[..1]).unwrap(), direct);
     }
 
     #[test]

@@ -2,7 +2,10 @@
 //! update the maps, lock on targets, until every target is found or the step
 //! limit.
 
+mod external;
 mod lock;
+
+pub use external::resolve_controls;
 
 use crate::encoding::step_towards;
 use crate::grid::STAY;
@@ -66,7 +69,9 @@ pub struct MissionResult {
 /// A mission in progress: Table 2 one step at a time.
 pub struct Mission {
     pub world: World,
-    planner: Box<dyn Planner>,
+    /// The built-in planner; `None` for a mission whose controls come from
+    /// outside each step ([`Mission::external`], [`Mission::step_with`]).
+    planner: Option<Box<dyn Planner>>,
     seed: u64,
     limit: usize,
     record: bool,
@@ -88,7 +93,7 @@ impl Mission {
             tracking: vec![None; world.n_uavs()],
             limit: opts.steps.unwrap_or(scenario.steps as usize),
             record: opts.record,
-            planner,
+            planner: Some(planner),
             seed,
             world,
             result,
@@ -110,26 +115,44 @@ impl Mission {
         &self.tracking
     }
 
-    /// One step of Table 2 (lines 3-14). Returns false if the mission had ended.
+    /// The UAVs that search (the others track found targets), in index order.
+    pub fn searching(&self) -> Vec<usize> {
+        (0..self.world.n_uavs()).filter(|&i| self.tracking[i].is_none()).collect()
+    }
+
+    /// One step of Table 2 (lines 3-14) with the built-in planner. Returns
+    /// false if the mission had ended. A mission made by [`Mission::external`]
+    /// has no planner: step it with [`Mission::step_with`].
     pub fn step(&mut self) -> bool {
         if self.finished() {
             return false;
         }
         let k = self.result.steps_run;
-        let world = &mut self.world;
-        let res = &mut self.result;
-        let searching: Vec<usize> = (0..world.n_uavs()).filter(|&i| self.tracking[i].is_none()).collect();
+        let searching = self.searching();
+        let planner = self.planner.as_mut().expect("Mission::step needs a planner: step an external mission with step_with");
         let t0 = Instant::now();
         let out = if searching.is_empty() {
             crate::planner::PlanOutput::default()
         } else {
-            self.planner.plan(&PlanRequest { world, searching: &searching, step: k, seed: self.seed })
+            planner.plan(&PlanRequest { world: &self.world, searching: &searching, step: k, seed: self.seed })
         };
-        res.planning_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        self.apply(&searching, &out, ms);
+        true
+    }
+
+    /// Lines 5-14 of Table 2 for a plan whose controls are legal: move, update
+    /// the maps, lock, track, record.
+    fn apply(&mut self, searching: &[usize], out: &crate::planner::PlanOutput, planning_ms: f64) {
+        let k = self.result.steps_run;
+        let searching = searching.to_vec();
+        let world = &mut self.world;
+        let res = &mut self.result;
+        res.planning_ms.push(planning_ms);
         res.evaluations.push(out.evaluations);
         res.convergence.push(out.convergence.clone());
         res.convergence_evaluations.push(out.convergence_evaluations.clone());
-        let planned = if self.record { planned_cells(world, &searching, &out) } else { Vec::new() };
+        let planned = if self.record { planned_cells(world, &searching, out) } else { Vec::new() };
         let controls = joint_controls(world, &searching, &out.controls, &self.tracking);
         world.step(&controls).expect("planned and tracking controls are legal");
         lock::after_step(world, &searching, &mut self.tracking, res, k + 1);
@@ -149,7 +172,6 @@ impl Mission {
                 tracking: self.tracking.clone(),
             });
         }
-        true
     }
 
     /// Run to the end and return the result, `found_per_step` carried to the limit.

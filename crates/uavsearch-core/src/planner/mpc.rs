@@ -33,18 +33,7 @@ impl MpcPlanner {
     /// The previous plan shifted by one step (staying at its end), in the
     /// candidate layout for `searching`; `None` if there is none.
     fn driving(&self, searching: &[usize], nk: usize) -> Option<Vec<u8>> {
-        if self.previous.is_empty() {
-            return None;
-        }
-        let mut out = vec![STAY as u8; searching.len() * nk];
-        for (s, uav) in searching.iter().enumerate() {
-            if let Some(rest) = self.previous.get(uav) {
-                for (q, &u) in rest.iter().skip(1).take(nk).enumerate() {
-                    out[s * nk + q] = u;
-                }
-            }
-        }
-        Some(out)
+        shifted_plan(&self.previous, searching, nk)
     }
 
     /// The controls a genome stands for, or None if a motion genome has an
@@ -77,6 +66,25 @@ impl MpcPlanner {
         }
         Some(u)
     }
+}
+
+/// The plan that drives the shared prediction (Section 4, shared mode): the
+/// previous step's best plan of each UAV (`previous[uav]`) shifted by one
+/// step, staying at its end, in the candidate layout for `searching`; `None`
+/// if there is no previous plan.
+pub fn shifted_plan(previous: &HashMap<usize, Vec<u8>>, searching: &[usize], nk: usize) -> Option<Vec<u8>> {
+    if previous.is_empty() {
+        return None;
+    }
+    let mut out = vec![STAY as u8; searching.len() * nk];
+    for (s, uav) in searching.iter().enumerate() {
+        if let Some(rest) = previous.get(uav) {
+            for (q, &u) in rest.iter().skip(1).take(nk).enumerate() {
+                out[s * nk + q] = u;
+            }
+        }
+    }
+    Some(out)
 }
 
 impl Planner for MpcPlanner {

@@ -8,11 +8,12 @@
 //! 5. the maps are updated (Eq 11-18).
 
 pub mod sensing;
+mod state;
 pub mod targets;
 
 use crate::error::{ScenarioError, WorldError};
 use crate::grid::{heading_of, Grid, N_CONTROLS};
-use crate::maps::{predict_with_field, prior::initial_probability, ForceField, Observation, RowScratch, SearchMaps, UavPose};
+use crate::maps::{predict_with_field, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::rng::{stream, Stream};
 use crate::scenario::Scenario;
@@ -59,7 +60,7 @@ impl World {
         scenario.validate()?;
         let grid = Grid::new(&scenario.area);
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
-        let prob = initial_probability(&grid, &scenario.targets)?;
+        let prob = crate::maps::prior::initial_probability_shared(&grid, &scenario.targets)?;
         let uav_cells = scenario.uavs.iter().map(|&p| {
             let (r, c) = grid.cell_of(p);
             grid.index(r, c)

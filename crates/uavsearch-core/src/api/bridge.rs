@@ -1,0 +1,138 @@
+//! The optimizer bridge: the built-in MPC problem of one planning step (the
+//! objective J of Eq 25 in the scenario's mode, the priority decoder of
+//! Section 5.1.1, the shared mode's driving plan) for an optimizer that lives
+//! outside the core. It evaluates batches of candidates in parallel, keeps the
+//! best-so-far, the convergence curve and the count of candidates, as
+//! [`crate::planner::MpcPlanner`] does for the built-in optimizers.
+
+use crate::encoding::decode_priority;
+use crate::error::PlannerError;
+use crate::objective::{EvalScratch, PlanProblem};
+use crate::optim::SearchSpace;
+use crate::planner::mpc::shifted_plan;
+use crate::scenario::EvalMode;
+use crate::world::World;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+pub struct BridgeProblem {
+    pub problem: PlanProblem,
+    pub space: SearchSpace,
+    cells: Vec<usize>,
+    cache: HashMap<Vec<u8>, f64>,
+    pool: Option<rayon::ThreadPool>,
+    /// Candidates evaluated (the budget used), distinct plans computed.
+    pub evaluations: usize,
+    pub objective_calls: usize,
+    /// The best J so far and its plan (`[s * N_K + q]`); the best after each batch.
+    pub best: f64,
+    pub best_plan: Vec<u8>,
+    pub convergence: Vec<f64>,
+    pub convergence_evaluations: Vec<usize>,
+}
+
+impl BridgeProblem {
+    /// The problem of planning for `searching` from the world's state;
+    /// `previous` is the last step's best plan of each UAV (shared mode
+    /// shifts it into the driving plan, as the built-in MPC does).
+    pub fn new(world: &World, searching: &[usize], previous: &HashMap<usize, Vec<u8>>) -> Result<Self, PlannerError> {
+        let s = &world.scenario;
+        let nk = s.planner.horizon as usize;
+        let driving = match s.planner.mode {
+            EvalMode::Shared => shifted_plan(previous, searching, nk),
+            EvalMode::Rollout => None,
+        };
+        let problem = super::plan::problem(world, searching, s.planner.mode, driving.as_deref())?;
+        let cells: Vec<usize> = searching.iter().map(|&i| world.uav_cells[i]).collect();
+        let others: Vec<usize> = (0..world.n_uavs()).filter(|i| !searching.contains(i)).map(|i| world.uav_cells[i]).collect();
+        let space = SearchSpace::with_obstacles(&world.grid, cells, others, nk, s.igafa.n_l as usize);
+        let threads = s.planner.threads.max(0) as usize;
+        let pool = (threads > 0).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool"));
+        Ok(BridgeProblem {
+            problem,
+            space,
+            cells: world.uav_cells.clone(),
+            cache: HashMap::new(),
+            pool,
+            evaluations: 0,
+            objective_calls: 0,
+            best: f64::INFINITY,
+            best_plan: Vec::new(),
+            convergence: Vec::new(),
+            convergence_evaluations: Vec::new(),
+        })
+    }
+
+    /// N_L, the genes of a priority list.
+    pub fn n_genes(&self) -> usize {
+        self.space.n_l
+    }
+
+    /// The plan a priority list decodes to.
+    pub fn decode(&self, genes: &[u32]) -> Vec<u8> {
+        let mut out = Vec::new();
+        let pb = &self.problem;
+        decode_priority(&pb.grid, &self.cells, &pb.searching, pb.horizon, genes, &mut out);
+        out
+    }
+
+    /// J of each priority list (`genes[i * N_L..(i + 1) * N_L]`, mission cells).
+    pub fn evaluate_priority(&mut self, genes: &[u32]) -> Result<Vec<f64>, PlannerError> {
+        let (n_l, n_cells) = (self.n_genes(), self.problem.grid.n_cells());
+        if n_l == 0 || genes.len() % n_l != 0 {
+            return Err(PlannerError::OutOfRange {
+                field: "genes".into(),
+                value: format!("{} values", genes.len()),
+                allowed: format!("rows of N_L = {n_l} cells"),
+            });
+        }
+        if let Some(&g) = genes.iter().find(|&&g| g as usize >= n_cells) {
+            return Err(PlannerError::OutOfRange { field: "genes".into(), value: g.to_string(), allowed: format!("mission cells in [0, {n_cells})") });
+        }
+        let plans: Vec<Vec<u8>> = genes.chunks_exact(n_l).map(|g| self.decode(g)).collect();
+        Ok(self.evaluate_plans(plans))
+    }
+
+    /// J of each real genome (`x[i * 2 N_L..]`: per gene a (column, row)
+    /// position in cell units, rounded to the cell that holds it, the
+    /// relaxation of PE-PSO, PE-DE and PE-ABC).
+    pub fn evaluate_real(&mut self, x: &[f64]) -> Result<Vec<f64>, PlannerError> {
+        let width = 2 * self.n_genes();
+        if width == 0 || x.len() % width != 0 || x.iter().any(|v| !v.is_finite()) {
+            return Err(PlannerError::OutOfRange {
+                field: "x".into(),
+                value: format!("{} values", x.len()),
+                allowed: format!("rows of 2 N_L = {width} finite numbers"),
+            });
+        }
+        let plans: Vec<Vec<u8>> = x.chunks_exact(width).map(|r| self.decode(&self.space.real_to_priority(r))).collect();
+        Ok(self.evaluate_plans(plans))
+    }
+
+    fn evaluate_plans(&mut self, plans: Vec<Vec<u8>>) -> Vec<f64> {
+        let mut todo: Vec<&Vec<u8>> = plans.iter().filter(|c| !self.cache.contains_key(*c)).collect();
+        todo.sort();
+        todo.dedup();
+        let pb = &self.problem;
+        let run = || todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect::<Vec<f64>>();
+        let values = match &self.pool {
+            Some(p) => p.install(run),
+            None => run(),
+        };
+        self.objective_calls += todo.len();
+        for (c, v) in todo.into_iter().zip(values) {
+            self.cache.insert(c.clone(), v);
+        }
+        let fitness: Vec<f64> = plans.iter().map(|c| self.cache[c]).collect();
+        for (c, &f) in plans.iter().zip(&fitness) {
+            if f < self.best {
+                self.best = f;
+                self.best_plan = c.clone();
+            }
+        }
+        self.evaluations += plans.len();
+        self.convergence.push(self.best);
+        self.convergence_evaluations.push(self.evaluations);
+        fitness
+    }
+}

@@ -1,0 +1,102 @@
+//! Many envs stepped together across threads (rayon), for learning: one call
+//! steps every env, the caller (the binding) releases the GIL around it.
+
+use super::{Layout, SearchEnv, StepOutcome};
+use crate::error::PlannerError;
+use crate::world::CreateError;
+use crate::Scenario;
+use rayon::prelude::*;
+
+/// N envs of one scenario and options, each with its own seed.
+pub struct EnvBatch {
+    pub envs: Vec<SearchEnv>,
+    /// Envs whose episode ended at the last step: the next step resets them.
+    pending: Vec<bool>,
+}
+
+/// The seed of an env's next episode after an automatic reset: SplitMix64 of
+/// the previous one (a fixed chain, so a batch's episodes follow from its seeds).
+pub fn next_seed(seed: u64) -> u64 {
+    crate::rng::splitmix(seed)
+}
+
+impl EnvBatch {
+    pub fn new(scenario: &Scenario, options: super::EnvOptions, seeds: &[u64]) -> Result<Self, CreateError> {
+        let envs = seeds
+            .par_iter()
+            .map(|&s| SearchEnv::new(scenario, options.clone(), s))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(EnvBatch { pending: vec![false; envs.len()], envs })
+    }
+
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// Reset every env, env i on `seeds[i]`.
+    pub fn reset(&mut self, seeds: &[u64]) -> Result<(), CreateError> {
+        self.envs.par_iter_mut().zip(seeds).try_for_each(|(e, &s)| e.reset(s))?;
+        self.pending.fill(false);
+        Ok(())
+    }
+
+    /// Step every env, env i with `actions[i * N_U..(i + 1) * N_U]`. An env
+    /// whose episode ended at the previous step is reset instead (its
+    /// actions ignored, the seed [`next_seed`] of its last), Gymnasium's
+    /// next-step autoreset; its entry of the result is `(default, true)`.
+    /// Every env's actions are checked before any env steps: on an error
+    /// (the env's index and the error) nothing has changed.
+    pub fn step(&mut self, actions: &[i64]) -> Result<Vec<(StepOutcome, bool)>, (usize, PlannerError)> {
+        let n_u = self.envs.first().map_or(0, SearchEnv::n_uavs);
+        if actions.len() != n_u * self.envs.len() {
+            let got = actions.len();
+            let expected = n_u * self.envs.len();
+            return Err((0, PlannerError::ControlCount { step: 0, expected, got, searching: format!("{} envs x {n_u} UAVs", self.envs.len()) }));
+        }
+        for (i, e) in self.envs.iter().enumerate() {
+            if !self.pending[i] {
+                e.check(&actions[i * n_u..(i + 1) * n_u]).map_err(|err| (i, err))?;
+            }
+        }
+        let out: Vec<(StepOutcome, bool)> = self
+            .envs
+            .par_iter_mut()
+            .zip(self.pending.par_iter())
+            .zip(actions.par_chunks(n_u.max(1)))
+            .map(|((e, &pending), a)| {
+                if pending {
+                    let s = next_seed(e.seed);
+                    e.reset(s).expect("a scenario that made an env makes another");
+                    (StepOutcome::default(), true)
+                } else {
+                    (e.step(a).expect("checked actions"), false)
+                }
+            })
+            .collect();
+        for (p, (o, reset)) in self.pending.iter_mut().zip(&out) {
+            *p = !reset && (o.terminated || o.truncated);
+        }
+        Ok(out)
+    }
+
+    /// Every env's observation, env after env, into `out`.
+    pub fn observe(&self, layout: Layout, out: &mut [f32]) {
+        let per = self.envs.first().map_or(0, |e| e.obs_len(layout));
+        if per == 0 {
+            return;
+        }
+        self.envs.par_iter().zip(out.par_chunks_mut(per)).for_each(|(e, o)| e.observe(layout, o));
+    }
+
+    /// Every env's action masks, env after env (`N_U * 9` each).
+    pub fn masks(&self, out: &mut [u8]) {
+        let per = self.envs.first().map_or(0, |e| e.n_uavs() * crate::grid::N_CONTROLS);
+        for (e, o) in self.envs.iter().zip(out.chunks_mut(per.max(1))) {
+            e.masks(o);
+        }
+    }
+}

@@ -1,0 +1,184 @@
+//! The search as a learning environment: Table 2 stepped with one requested
+//! control per UAV, with rewards, episode ends, action masks and
+//! observations. The mission underneath is [`crate::mission::Mission`] with
+//! outside controls, so finding, locking, false locks and tracking are the
+//! built-in missions' code (`mission/lock.rs`).
+
+pub mod batch;
+pub mod observe;
+
+use crate::error::PlannerError;
+use crate::grid::{N_CONTROLS, STAY};
+use crate::mission::{resolve_controls, Mission, MissionOptions};
+use crate::planner::PlanOutput;
+use crate::world::CreateError;
+use crate::Scenario;
+
+pub use batch::EnvBatch;
+pub use observe::Layout;
+
+/// What to do with a requested control that its mask forbids.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InvalidAction {
+    /// Resolve in UAV order ([`resolve_controls`]): apply it if legal after
+    /// the earlier UAVs' moves, otherwise stay.
+    #[default]
+    Stay,
+    /// Refuse the step with an error naming the UAV.
+    Raise,
+}
+
+/// The options of an env (rewards, episode length, observation layout).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvOptions {
+    /// Step limit (truncation); default: the scenario's `steps`.
+    pub steps: Option<usize>,
+    /// Half-width r of a local observation window ((2r + 1)^2 cells centred
+    /// on each UAV); None: the whole mission grid.
+    pub window: Option<usize>,
+    /// Reward per newly found target (shared by the team).
+    pub reward_found: f64,
+    /// Penalty per false lock (a lock on a cell with no target).
+    pub false_lock_penalty: f64,
+    /// Penalty per step.
+    pub step_penalty: f64,
+    pub invalid: InvalidAction,
+}
+
+impl Default for EnvOptions {
+    fn default() -> Self {
+        EnvOptions { steps: None, window: None, reward_found: 1.0, false_lock_penalty: 0.0, step_penalty: 0.0, invalid: InvalidAction::Stay }
+    }
+}
+
+/// What one env step gives back besides the observations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// The team's reward for the step.
+    pub reward: f64,
+    /// Targets found this step, and in all.
+    pub new_found: usize,
+    pub found: usize,
+    /// False locks this step, and in all.
+    pub new_false_locks: usize,
+    pub false_locks: usize,
+    /// Every target found.
+    pub terminated: bool,
+    /// The step limit reached first.
+    pub truncated: bool,
+}
+
+/// One env: a mission with outside controls and the env's options.
+pub struct SearchEnv {
+    scenario: Scenario,
+    pub options: EnvOptions,
+    mission: Mission,
+    /// The seed of the current episode.
+    pub seed: u64,
+}
+
+impl SearchEnv {
+    pub fn new(scenario: &Scenario, options: EnvOptions, seed: u64) -> Result<Self, CreateError> {
+        let mission = Self::new_mission(scenario, &options, seed)?;
+        Ok(SearchEnv { scenario: scenario.clone(), options, mission, seed })
+    }
+
+    fn new_mission(scenario: &Scenario, options: &EnvOptions, seed: u64) -> Result<Mission, CreateError> {
+        Mission::external(scenario, seed, &MissionOptions { record: false, steps: options.steps })
+    }
+
+    /// A new episode on `seed` (the world of `World::new(scenario, seed)`).
+    pub fn reset(&mut self, seed: u64) -> Result<(), CreateError> {
+        self.mission = Self::new_mission(&self.scenario, &self.options, seed)?;
+        self.seed = seed;
+        Ok(())
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    pub fn n_uavs(&self) -> usize {
+        self.mission.world.n_uavs()
+    }
+
+    /// The episode has ended (every target found or the step limit).
+    pub fn done(&self) -> bool {
+        self.mission.finished()
+    }
+
+    /// The action masks, `out[uav * 9 + u]`: the legal controls of each
+    /// searching UAV given the others' cells ([`crate::grid::Grid::legal_controls`]);
+    /// a tracking UAV's only entry is stay (the core moves it, its action is ignored).
+    pub fn masks(&self, out: &mut [u8]) {
+        let w = &self.mission.world;
+        let tracking = self.mission.tracking_state();
+        for (uav, m) in out.chunks_exact_mut(N_CONTROLS).enumerate().take(w.n_uavs()) {
+            if tracking[uav].is_some() {
+                m.fill(0);
+                m[STAY] = 1;
+            } else {
+                let legal = w.grid.legal_controls(&w.uav_cells, uav);
+                for (o, &l) in m.iter_mut().zip(&legal) {
+                    *o = l as u8;
+                }
+            }
+        }
+    }
+
+    /// Check one requested control per UAV (`actions[uav]`): one per UAV,
+    /// each in [0, 8] (a tracker's too), and, with [`InvalidAction::Raise`],
+    /// allowed by the searching UAV's mask.
+    pub fn check(&self, actions: &[i64]) -> Result<(), PlannerError> {
+        let k = self.mission.result.steps_run;
+        let n = self.n_uavs();
+        if actions.len() != n {
+            return Err(PlannerError::ControlCount { step: k, expected: n, got: actions.len(), searching: format!("all {n} UAVs") });
+        }
+        let w = &self.mission.world;
+        let tracking = self.mission.tracking_state();
+        for (uav, &u) in actions.iter().enumerate() {
+            let inside = (0..N_CONTROLS as i64).contains(&u);
+            let masked = || tracking[uav].is_none() && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
+            if !inside || (self.options.invalid == InvalidAction::Raise && masked()) {
+                let reason = if inside { "is masked: it leaves the grid or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
+                return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });
+            }
+        }
+        Ok(())
+    }
+
+    /// One step with one requested control per UAV (`actions[uav]`; the
+    /// trackers' are ignored), resolved by [`resolve_controls`]. On an error
+    /// nothing has changed. After the episode's end it changes nothing.
+    pub fn step(&mut self, actions: &[i64]) -> Result<StepOutcome, PlannerError> {
+        self.check(actions)?;
+        let w = &self.mission.world;
+        let searching = self.mission.searching();
+        let controls = resolve_controls(&w.grid, &w.uav_cells, &searching, actions);
+        let (found0, false0) = (self.found(), self.mission.result.false_locks);
+        self.mission.step_with(&controls, PlanOutput::default(), 0.0)?;
+        let (found, false_locks) = (self.found(), self.mission.result.false_locks);
+        let o = &self.options;
+        let (new_found, new_false_locks) = (found - found0, false_locks - false0);
+        let terminated = self.mission.result.found_step.iter().all(Option::is_some);
+        Ok(StepOutcome {
+            reward: o.reward_found * new_found as f64 - o.false_lock_penalty * new_false_locks as f64 - o.step_penalty,
+            new_found,
+            found,
+            new_false_locks,
+            false_locks,
+            terminated,
+            truncated: !terminated && self.mission.finished(),
+        })
+    }
+
+    /// Targets found so far.
+    pub fn found(&self) -> usize {
+        self.mission.result.found_step.iter().filter(|f| f.is_some()).count()
+    }
+}

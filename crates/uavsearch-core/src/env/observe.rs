@@ -1,0 +1,131 @@
+//! Observations laid out for convolutional policies: float32, channels first,
+//! `[channel][row][col]`, row 0 at y = 0 (the grid's convention, see
+//! [`crate::grid`]), one pixel per mission cell.
+//!
+//! Per agent (the PettingZoo env), `C = 5` channels, plus a sixth with a local window:
+//! 0. P(T_rc), the existence probability of the cell (Eq 7);
+//! 1. chi, the certainty map (Eq 14-15);
+//! 2. psi, the detection response map (Eq 16-18);
+//! 3. this UAV: 1 at its cell;
+//! 4. the other UAVs: 1 at each of their cells;
+//! 5. (window only) 1 where the window lies inside the area, 0 outside
+//!    (where every other channel is 0).
+//!
+//! Centralised (the Gymnasium env), `C = 3 + N_U`: the three maps, then one
+//! channel per UAV with 1 at its cell.
+
+use super::SearchEnv;
+
+/// Which observation to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// One observation per UAV, `(N_U, C, H, W)`.
+    Agents,
+    /// One observation of the whole team, `(3 + N_U, N_y, N_x)`.
+    Central,
+}
+
+/// The names of the channels, in order.
+pub fn channel_names(layout: Layout, n_uavs: usize, window: Option<usize>) -> Vec<String> {
+    let mut names: Vec<String> = ["existence", "certainty", "response"].iter().map(|s| s.to_string()).collect();
+    match layout {
+        Layout::Agents => {
+            names.push("self".into());
+            names.push("others".into());
+            if window.is_some() {
+                names.push("inside".into());
+            }
+        }
+        Layout::Central => names.extend((0..n_uavs).map(|i| format!("uav_{i}"))),
+    }
+    names
+}
+
+impl SearchEnv {
+    /// The shape of one observation, (C, H, W).
+    pub fn obs_shape(&self, layout: Layout) -> (usize, usize, usize) {
+        let g = &self.mission().world.grid;
+        let c = channel_names(layout, self.n_uavs(), self.options.window).len();
+        match (layout, self.options.window) {
+            (Layout::Agents, Some(r)) => (c, 2 * r + 1, 2 * r + 1),
+            _ => (c, g.ny, g.nx),
+        }
+    }
+
+    /// The number of f32 values `observe` writes.
+    pub fn obs_len(&self, layout: Layout) -> usize {
+        let (c, h, w) = self.obs_shape(layout);
+        let per = c * h * w;
+        if layout == Layout::Agents {
+            per * self.n_uavs()
+        } else {
+            per
+        }
+    }
+
+    /// Write the observation into `out` (length [`Self::obs_len`]).
+    pub fn observe(&self, layout: Layout, out: &mut [f32]) {
+        let w = &self.mission().world;
+        let g = &w.grid;
+        let existence = w.maps.existence();
+        let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
+        let (c, h, wd) = self.obs_shape(layout);
+        let plane = h * wd;
+        out.fill(0.0);
+        match (layout, self.options.window) {
+            (Layout::Central, _) => {
+                for (ch, m) in maps.iter().enumerate() {
+                    for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                        *o = v as f32;
+                    }
+                }
+                for (i, &cell) in w.uav_cells.iter().enumerate() {
+                    out[(3 + i) * plane + cell] = 1.0;
+                }
+            }
+            (Layout::Agents, None) => {
+                let per = c * plane;
+                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                    for (ch, m) in maps.iter().enumerate() {
+                        for (o, &v) in obs[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                            *o = v as f32;
+                        }
+                    }
+                    for (j, &cell) in w.uav_cells.iter().enumerate() {
+                        obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
+                    }
+                }
+            }
+            (Layout::Agents, Some(r)) => {
+                let per = c * plane;
+                let side = 2 * r + 1;
+                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                    let (ur, uc) = g.row_col(w.uav_cells[i]);
+                    for wr in 0..side {
+                        let row = ur as i64 + wr as i64 - r as i64;
+                        if row < 0 || row >= g.ny as i64 {
+                            continue;
+                        }
+                        for wc in 0..side {
+                            let col = uc as i64 + wc as i64 - r as i64;
+                            if col < 0 || col >= g.nx as i64 {
+                                continue;
+                            }
+                            let cell = g.index(row as usize, col as usize);
+                            let k = wr * side + wc;
+                            for (ch, m) in maps.iter().enumerate() {
+                                obs[ch * plane + k] = m[cell] as f32;
+                            }
+                            obs[5 * plane + k] = 1.0;
+                            for (j, &other) in w.uav_cells.iter().enumerate() {
+                                if other == cell {
+                                    obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
