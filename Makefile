@@ -3,7 +3,7 @@ SHELL := /bin/bash
 VENV := $(CURDIR)/.venv
 PY := $(VENV)/bin/python
 BUILD := $(CURDIR)/build
-EXTRAS ?= dev,ray
+EXTRAS ?= dev,ray,env,pymoo
 
 export VIRTUAL_ENV := $(VENV)
 export PATH := $(VENV)/bin:$(PATH)
@@ -11,7 +11,7 @@ export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
 
-.PHONY: demo test build bench rust-test py-test clean
+.PHONY: demo test build bench peer rust-test py-test clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -35,8 +35,13 @@ py-test: build
 
 test: build rust-test py-test
 
-bench: build
-	$(VENV)/bin/uavsearch bench
+# The peer env that `uavsearch bench` times beside ours: drone-swarm-search
+# (dsse 1.1.9 pins its own matplotlib, so it gets a venv of its own).
+peer:
+	test -x $(BUILD)/peer/bin/python || (python3 -m venv $(BUILD)/peer && $(BUILD)/peer/bin/pip install -q "dsse==1.1.9")
+
+bench: build peer
+	$(VENV)/bin/uavsearch bench --peer-python $(BUILD)/peer/bin/python
 
 clean:
 	rm -rf $(BUILD) out target $(VENV)

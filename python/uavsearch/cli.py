@@ -92,8 +92,9 @@ def run(
     from .mission import methods, run_mission
     from .scenario import load_scenario
 
-    if method not in methods():
-        raise CliError(f"--method {method!r} is not known: choose one of {', '.join(methods())}")
+    if method not in methods() and ":" not in method:
+        raise CliError(f"--method {method!r} is not known: choose one of {', '.join(methods())}, "
+                       "or a Python planner as package.module:Class")
     options = _parse_sets(sets)
     if mode is not None:
         if mode not in ("shared", "rollout"):
@@ -208,6 +209,10 @@ def bench(
     plan_repeats: int = typer.Option(3, min=1, help="Planning steps timed per cell of the grid (shared mode)."),
     skip_plan: bool = typer.Option(False, "--skip-plan", help="Only time Eq 10."),
     skip_rollout: bool = typer.Option(False, "--skip-rollout", help="Time the planner in shared mode only."),
+    skip_env: bool = typer.Option(False, "--skip-env", help="Do not time the envs (uavsearch.env)."),
+    env_steps: int = typer.Option(2000, "--env-steps", min=100, help="Env steps timed per round (5 rounds)."),
+    peer_python: Optional[Path] = typer.Option(None, "--peer-python",
+                                               help="A Python that has dsse 1.1.9 (default: this one, or build/peer from make peer)."),
 ):
     """Time the Rust core against the numpy transcriptions in one run (medians, one core)."""
     from rich.progress import Progress
@@ -222,8 +227,14 @@ def bench(
         with Progress(console=err, transient=True) as bar:
             task = bar.add_task("timing planning steps", total=len(PLAN_GRID) * len(HORIZONS) * len(modes))
             rows = bench_plan(modes=modes, repeats=plan_repeats, progress=lambda: bar.advance(task))
+    envs = None
+    if not skip_env:
+        envs = _bench_envs(env_steps, peer_python)
     if as_json:
-        print(json.dumps({"predict": r, "plan": rows}))
+        figures = {"predict": r, "plan": rows, "env": envs}
+        for key in ("env_steps_per_s", "env_steps_per_s_batched", "world_steps_per_s", "dsse_steps_per_s"):
+            figures[key] = envs[key] if envs else None
+        print(json.dumps(figures))
         return
     t = Table(title=f"{r['case']} (medians; one core)")
     for col in ("implementation", "time per step", "numpy / this"):
@@ -242,6 +253,38 @@ def bench(
                       str(x["objective_calls"]), f"{x['objective_us']:.0f} µs", f"{x['objectives_per_s']:.0f}",
                       f"{x['numpy_objective_us'] / 1e3:.1f} ms", f"{x['ratio_objective']:.0f}x")
         out.print(p)
+    if envs:
+        _print_envs(envs)
+
+
+def _bench_envs(steps: int, peer_python: Optional[Path]) -> Optional[dict]:
+    try:
+        from .bench_envs import bench_envs
+    except ImportError as e:  # the extra uavsearch[env] is not installed
+        err.print(f"env benchmark skipped: {e} (pip install uavsearch[env])")
+        return None
+    from rich.progress import Progress
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("timing envs", total=5)
+        return bench_envs(steps=steps, peer=str(peer_python) if peer_python else None, progress=lambda: bar.advance(task))
+
+
+def _print_envs(e: dict) -> None:
+    t = Table(title=f"Env steps per second, {e['case']} (medians of {len(e['rounds']['env'])} rounds, one run)")
+    for col in ("what", "steps/s", "ratio"):
+        t.add_column(col)
+    one = e["env_steps_per_s"]
+    t.add_row("World.step alone (same moves, no env)", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x the env")
+    t.add_row("one env (PettingZoo, observations, masks, rewards)", f"{one:.0f}", "1.00x")
+    t.add_row(f"batched: {e['batch']} envs in Rust, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
+              f"{e['ratio_batched']:.2f}x the env")
+    if e["dsse_steps_per_s"]:
+        t.add_row("dsse 1.1.9 (3 drones, 40 x 40, random actions)", f"{e['dsse_steps_per_s']:.0f}",
+                  f"{e['ratio_dsse_to_env']:.2f}x the env")
+    else:
+        t.add_row("dsse 1.1.9", "not installed (make peer)", "-")
+    out.print(t)
 
 
 @scenario_app.command("list")

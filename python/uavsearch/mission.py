@@ -82,18 +82,34 @@ def run_mission(
     record: bool = False,
     options: dict[str, Any] | None = None,
     progress: Callable[[int, int, int], None] | None = None,
+    planner: Any = None,
 ) -> MissionResult:
     """Run the complete search process (Table 2).
 
     ``options`` override scenario fields by dotted name, e.g.
     ``{"igafa.n_p": 20, "planner.mode": "rollout"}``. ``progress`` is called
     after each step with ``(steps_run, limit, targets_found)``.
+
+    ``planner`` is a Python planner (an object with ``plan(view)``, see
+    :mod:`uavsearch.planners`) used instead of ``method``; ``method`` may also
+    name one as ``"package.module:Class"``. It runs the same Table 2 process
+    as the built-in methods.
     """
+    from . import planners as py_planners
+
     s = scenario if scenario is not None else Scenario.paper()
     if options:
         s = s.replace(**options)
-    m = _core.Mission(s.to_json(), method, int(seed), steps, record)
-    while m.step():
+    if planner is None and py_planners.is_planner_spec(method):
+        planner = py_planners.load_planner(method, s)
+    if planner is not None:
+        method = py_planners.planner_name(planner)
+        m = py_planners.external_mission(s, planner, seed, steps, record)
+        step = lambda: py_planners.plan_step(m, planner, s, seed, method)  # noqa: E731
+    else:
+        m = _core.Mission(s.to_json(), method, int(seed), steps, record)
+        step = m.step
+    while step():
         if progress is not None:
             progress(m.steps_run, m.limit, m.found)
     r = m.result()

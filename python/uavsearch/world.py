@@ -29,6 +29,33 @@ class World:
         self._w = _core.World(self.scenario.to_json(), int(seed))
         self.seed = int(seed)
 
+    @classmethod
+    def _wrap(cls, core, scenario: Scenario, seed: int) -> "World":
+        """A World around a core world (a copy the core made)."""
+        w = cls.__new__(cls)
+        w.scenario, w._w, w.seed = scenario, core, int(seed)
+        return w
+
+    def clone(self) -> "World":
+        """An independent copy: same maps, positions and random streams, so it
+        steps exactly as this world would (for rollouts)."""
+        return World._wrap(self._w.clone(), self.scenario, self.seed)
+
+    def __copy__(self) -> "World":
+        return self.clone()
+
+    def __deepcopy__(self, memo) -> "World":
+        return self.clone()
+
+    def __getstate__(self) -> dict:
+        # The whole state (floats by their bits), so an unpickled world steps
+        # exactly as this one: for multiprocessing.
+        return {"scenario": self.scenario, "seed": self.seed, "state": self._w.to_state()}
+
+    def __setstate__(self, state: dict) -> None:
+        self.scenario, self.seed = state["scenario"], int(state["seed"])
+        self._w = _core.World.from_state(state["state"])
+
     def step(self, controls) -> "World":
         """Apply one control (0..8) per UAV. Returns ``self``."""
         self._w.step([int(u) for u in np.asarray(controls).reshape(-1)])

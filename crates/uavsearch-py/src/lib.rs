@@ -3,8 +3,10 @@
 
 mod bench;
 mod convert;
+mod env;
 mod error;
 mod mission;
+mod planning;
 mod model;
 mod world;
 
@@ -18,5 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     world::register(m)?;
     bench::register(m)?;
     mission::register(m)?;
+    env::register(m)?;
+    planning::register(m)?;
     Ok(())
 }

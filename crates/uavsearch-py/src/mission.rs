@@ -30,9 +30,12 @@ impl PyMission {
     }
 
     /// One step; False once the mission has ended.
-    fn step(&mut self, py: Python<'_>) -> bool {
+    fn step(&mut self, py: Python<'_>) -> PyResult<bool> {
+        if !self.inner.has_planner() {
+            return Err(crate::error::PlannerError::new_err("this mission has no built-in planner: step it with step_with(controls)"));
+        }
         let m = &mut self.inner;
-        py.detach(|| m.step())
+        Ok(py.detach(|| m.step()))
     }
 
     #[getter]
@@ -61,6 +64,106 @@ impl PyMission {
         let last = *r.found_per_step.last().unwrap_or(&0);
         r.found_per_step.resize(self.inner.limit() + 1, last);
         result_dict(py, &r, self.n_fine, self.n_cells)
+    }
+
+    /// A mission whose searching UAVs' controls come from outside each step
+    /// (`step_with`): Python planners. Everything else is Table 2 as built in.
+    #[staticmethod]
+    #[pyo3(signature = (scenario_json, seed, steps=None, record=false))]
+    fn external(py: Python<'_>, scenario_json: &str, seed: u64, steps: Option<usize>, record: bool) -> PyResult<Self> {
+        let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
+        let opts = MissionOptions { record, steps };
+        let inner = py.detach(|| Mission::external(&s, seed, &opts)).map_err(PyUavSearchErr::from)?;
+        let g = &inner.world.grid;
+        let (n_fine, n_cells) = ((g.my, g.mx), (g.ny, g.nx));
+        Ok(PyMission { inner, n_fine, n_cells })
+    }
+
+    /// One step with one control per searching UAV (in `searching` order),
+    /// and what the planner reports: its planning time, candidates evaluated,
+    /// convergence and whole plan (`plan[s * horizon + q]`, for records).
+    /// False once the mission has ended; PlannerError (naming the step, UAV
+    /// and control) if the controls cannot be applied, with nothing changed.
+    #[pyo3(signature = (controls, planning_ms=0.0, evaluations=0, convergence=None, convergence_evaluations=None, plan=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step_with(
+        &mut self,
+        py: Python<'_>,
+        controls: Vec<i64>,
+        planning_ms: f64,
+        evaluations: usize,
+        convergence: Option<Vec<f64>>,
+        convergence_evaluations: Option<Vec<usize>>,
+        plan: Option<Vec<i64>>,
+    ) -> PyResult<bool> {
+        let n_s = self.inner.searching().len();
+        let plan = plan.unwrap_or_default();
+        if plan.iter().any(|&u| !(0..=8).contains(&u)) || (n_s > 0 && plan.len() % n_s != 0) {
+            return Err(crate::error::PlannerError::new_err(format!(
+                "step {}: plan: expected controls in [0, 8], {} rows (one per searching UAV) of the horizon, got {} values",
+                self.inner.result.steps_run,
+                n_s,
+                plan.len()
+            )));
+        }
+        let report = uavsearch_core::planner::PlanOutput {
+            horizon: if n_s > 0 { plan.len() / n_s } else { 0 },
+            plan: plan.into_iter().map(|u| u as u8).collect(),
+            evaluations,
+            convergence: convergence.unwrap_or_default(),
+            convergence_evaluations: convergence_evaluations.unwrap_or_default(),
+            ..Default::default()
+        };
+        let m = &mut self.inner;
+        Ok(py.detach(|| m.step_with(&controls, report, planning_ms)).map_err(PyUavSearchErr::from)?)
+    }
+
+    /// The UAVs that search at this step (the others track found targets).
+    #[getter]
+    fn searching(&self) -> Vec<usize> {
+        self.inner.searching()
+    }
+
+    /// Which target each UAV tracks (None: it searches).
+    #[getter]
+    fn tracking(&self) -> Vec<Option<usize>> {
+        self.inner.tracking_state().to_vec()
+    }
+
+    /// A copy of the world as it stands.
+    fn world(&self) -> crate::world::PyWorld {
+        crate::world::PyWorld { inner: self.inner.world.clone() }
+    }
+
+    /// The legal controls of UAV `uav` given where every UAV stands (`cells`,
+    /// default: now), by the core's one rule (Grid::legal_controls).
+    #[pyo3(signature = (uav, cells=None))]
+    fn legal_controls(&self, uav: usize, cells: Option<Vec<usize>>) -> PyResult<Vec<usize>> {
+        let w = &self.inner.world;
+        let cells = cells.unwrap_or_else(|| w.uav_cells.clone());
+        if uav >= w.n_uavs() || cells.len() != w.n_uavs() || cells.iter().any(|&c| c >= w.grid.n_cells()) {
+            return Err(crate::error::PlannerError::new_err(format!(
+                "legal_controls: uav must be in [0, {}) and cells one mission cell in [0, {}) per UAV",
+                w.n_uavs(),
+                w.grid.n_cells()
+            )));
+        }
+        let legal = w.grid.legal_controls(&cells, uav);
+        Ok((0..legal.len()).filter(|&u| legal[u]).collect())
+    }
+
+    /// The built-in MPC's problem of this step for an outside optimizer
+    /// (objective, decoder, shared mode's driving plan from `previous`:
+    /// {uav: that UAV's best plan of the last step}).
+    #[pyo3(signature = (previous=None))]
+    fn bridge(&self, py: Python<'_>, previous: Option<std::collections::HashMap<usize, Vec<u8>>>) -> PyResult<crate::planning::PyBridge> {
+        let w = &self.inner.world;
+        let searching = self.inner.searching();
+        let previous = previous.unwrap_or_default();
+        let b = py
+            .detach(|| uavsearch_core::api::bridge::BridgeProblem::new(w, &searching, &previous))
+            .map_err(PyUavSearchErr::from)?;
+        Ok(crate::planning::PyBridge { inner: b })
     }
 }
 

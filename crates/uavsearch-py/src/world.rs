@@ -125,6 +125,23 @@ impl PyWorld {
     fn scenario_json(&self) -> String {
         self.inner.scenario.to_json()
     }
+
+    /// An independent copy (maps, positions, random streams): it steps as this one would.
+    fn clone(&self) -> PyWorld {
+        PyWorld { inner: self.inner.clone() }
+    }
+
+    /// The whole state as text (for pickling); `World.from_state` restores it.
+    fn to_state(&self, py: Python<'_>) -> String {
+        let w = &self.inner;
+        py.detach(|| w.to_state())
+    }
+
+    #[staticmethod]
+    fn from_state(py: Python<'_>, state: &str) -> PyResult<PyWorld> {
+        let inner = py.detach(|| World::from_state(state)).map_err(PyUavSearchErr::from)?;
+        Ok(PyWorld { inner })
+    }
 }
 
 pub fn parse_mode(mode: &str) -> PyResult<EvalMode> {

@@ -4,9 +4,14 @@
 pub fn cell_existence(p: &[f64], fine_rows: usize, fine_cols: usize, gamma_t: usize) -> Vec<f64> {
     let (ny, nx) = (fine_rows / gamma_t, fine_cols / gamma_t);
     let mut out = vec![1.0; ny * nx];
-    for r in 0..ny * gamma_t {
-        for c in 0..nx * gamma_t {
-            out[(r / gamma_t) * nx + c / gamma_t] *= 1.0 - p[r * fine_cols + c];
+    // Row by row of fine cells, gamma_t of them into each mission cell (the
+    // same order of products per cell as existence_of, without divisions).
+    for (r, row) in p.chunks_exact(fine_cols).take(ny * gamma_t).enumerate() {
+        let cells = &mut out[(r / gamma_t) * nx..(r / gamma_t + 1) * nx];
+        for (o, fine) in cells.iter_mut().zip(row.chunks_exact(gamma_t)) {
+            for &v in fine {
+                *o *= 1.0 - v;
+            }
         }
     }
     for v in &mut out {

@@ -77,6 +77,12 @@ impl Mission {
         Ok(true)
     }
 
+    /// Whether the mission has a built-in planner ([`Mission::step`]) or
+    /// takes its controls from outside ([`Mission::step_with`]).
+    pub fn has_planner(&self) -> bool {
+        self.planner.is_some()
+    }
+
     /// Which target each UAV tracks (None: it searches), as a slice.
     pub fn tracking_state(&self) -> &[Option<usize>] {
         &self.tracking

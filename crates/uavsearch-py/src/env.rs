@@ -1,0 +1,337 @@
+//! Bindings of the env core and of batched envs (`uavsearch.env`): one call
+//! per step, the GIL released around the core's work.
+
+use crate::convert::vecn;
+use crate::error::PyUavSearchErr;
+use numpy::{PyArray1, PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use uavsearch_core::env::observe::channel_names;
+use uavsearch_core::env::{EnvBatch, EnvOptions, InvalidAction, Layout, SearchEnv, StepOutcome};
+use uavsearch_core::grid::N_CONTROLS;
+use uavsearch_core::Scenario;
+
+fn parse_layout(layout: &str) -> PyResult<Layout> {
+    match layout {
+        "agents" => Ok(Layout::Agents),
+        "central" => Ok(Layout::Central),
+        other => Err(crate::error::PlannerError::new_err(format!("layout = {other:?} is not known: must be \"agents\" or \"central\""))),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn options(steps: Option<usize>, window: Option<usize>, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str) -> PyResult<EnvOptions> {
+    let invalid = match invalid {
+        "stay" => InvalidAction::Stay,
+        "raise" => InvalidAction::Raise,
+        other => return Err(crate::error::PlannerError::new_err(format!("invalid_action = {other:?} is not known: must be \"stay\" or \"raise\""))),
+    };
+    for (field, v) in [("reward_found", reward_found), ("false_lock_penalty", false_lock_penalty), ("step_penalty", step_penalty)] {
+        if !v.is_finite() {
+            return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));
+        }
+    }
+    Ok(EnvOptions { steps, window, reward_found, false_lock_penalty, step_penalty, invalid })
+}
+
+fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
+    (o.reward, o.new_found, o.found, o.new_false_locks, o.false_locks, o.terminated, o.truncated)
+}
+
+fn actions_vec(a: &PyReadonlyArrayDyn<'_, i64>) -> Vec<i64> {
+    a.as_array().iter().copied().collect()
+}
+
+#[pyclass(name = "SearchEnvCore", module = "uavsearch._core")]
+pub struct PyEnvCore {
+    inner: SearchEnv,
+    layout: Layout,
+}
+
+#[pymethods]
+impl PyEnvCore {
+    #[new]
+    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario_json: &str,
+        seed: u64,
+        layout: &str,
+        steps: Option<usize>,
+        window: Option<usize>,
+        reward_found: f64,
+        false_lock_penalty: f64,
+        step_penalty: f64,
+        invalid_action: &str,
+    ) -> PyResult<Self> {
+        let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
+        let layout = parse_layout(layout)?;
+        let o = options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let inner = py.detach(|| SearchEnv::new(&s, o, seed)).map_err(PyUavSearchErr::from)?;
+        Ok(PyEnvCore { inner, layout })
+    }
+
+    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+        let e = &mut self.inner;
+        py.detach(|| e.reset(seed)).map_err(PyUavSearchErr::from)?;
+        Ok(())
+    }
+
+    /// One step: (reward, new_found, found, new_false_locks, false_locks, terminated, truncated).
+    fn step(&mut self, py: Python<'_>, actions: PyReadonlyArrayDyn<'_, i64>) -> PyResult<(f64, usize, usize, usize, usize, bool, bool)> {
+        let a = actions_vec(&actions);
+        let e = &mut self.inner;
+        let o = py.detach(|| e.step(&a)).map_err(PyUavSearchErr::from)?;
+        Ok(outcome(&o))
+    }
+
+    /// The observation, float32 of shape (N_U, C, H, W) ("agents") or (C, H,
+    /// W) ("central"); `layout` defaults to the env's.
+    #[pyo3(signature = (layout=None))]
+    fn observe<'py>(&self, py: Python<'py>, layout: Option<&str>) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+        let layout = match layout {
+            Some(l) => parse_layout(l)?,
+            None => self.layout,
+        };
+        let e = &self.inner;
+        let (c, h, w) = e.obs_shape(layout);
+        let mut out = vec![0f32; e.obs_len(layout)];
+        py.detach(|| e.observe(layout, &mut out));
+        let shape: Vec<usize> = if layout == Layout::Agents { vec![e.n_uavs(), c, h, w] } else { vec![c, h, w] };
+        Ok(vecn(py, out, &shape))
+    }
+
+    /// One step, then the observation and masks, in one call (the envs' hot
+    /// path): (observation, int8 masks (N_U, 9), reward, found, false_locks,
+    /// terminated, truncated).
+    #[allow(clippy::type_complexity)]
+    fn step_observe<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, i64>,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, Bound<'py, PyArrayDyn<i8>>, f64, usize, usize, bool, bool)> {
+        let a = actions_vec(&actions);
+        let layout = self.layout;
+        let e = &mut self.inner;
+        let mut obs = vec![0f32; e.obs_len(layout)];
+        let mut masks = vec![0u8; e.n_uavs() * N_CONTROLS];
+        let o = py
+            .detach(|| {
+                let o = e.step(&a)?;
+                e.observe(layout, &mut obs);
+                e.masks(&mut masks);
+                Ok::<_, uavsearch_core::PlannerError>(o)
+            })
+            .map_err(PyUavSearchErr::from)?;
+        let (c, h, w) = e.obs_shape(layout);
+        let shape: Vec<usize> = if layout == Layout::Agents { vec![e.n_uavs(), c, h, w] } else { vec![c, h, w] };
+        let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[e.n_uavs(), N_CONTROLS]);
+        Ok((vecn(py, obs, &shape), masks, o.reward, o.found, o.false_locks, o.terminated, o.truncated))
+    }
+
+    /// The action masks as int8 (N_U, 9), as the spaces' `sample(mask=...)` wants them.
+    fn masks_i8<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i8>> {
+        let n = self.inner.n_uavs();
+        let mut m = vec![0u8; n * N_CONTROLS];
+        self.inner.masks(&mut m);
+        vecn(py, m.into_iter().map(|v| v as i8).collect(), &[n, N_CONTROLS])
+    }
+
+    /// The action masks, bool of shape (N_U, 9).
+    fn masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        let n = self.inner.n_uavs();
+        let mut m = vec![0u8; n * N_CONTROLS];
+        self.inner.masks(&mut m);
+        vecn(py, m.into_iter().map(|v| v != 0).collect(), &[n, N_CONTROLS])
+    }
+
+    #[getter]
+    fn obs_shape(&self) -> (usize, usize, usize) {
+        self.inner.obs_shape(self.layout)
+    }
+
+    #[getter]
+    fn channels(&self) -> Vec<String> {
+        channel_names(self.layout, self.inner.n_uavs(), self.inner.options.window)
+    }
+
+    #[getter]
+    fn n_uavs(&self) -> usize {
+        self.inner.n_uavs()
+    }
+
+    #[getter]
+    fn n_targets(&self) -> usize {
+        self.inner.mission().world.targets.len()
+    }
+
+    #[getter]
+    fn steps_run(&self) -> usize {
+        self.inner.mission().result.steps_run
+    }
+
+    #[getter]
+    fn limit(&self) -> usize {
+        self.inner.mission().limit()
+    }
+
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed
+    }
+
+    #[getter]
+    fn found(&self) -> usize {
+        self.inner.found()
+    }
+
+    #[getter]
+    fn false_locks(&self) -> usize {
+        self.inner.mission().result.false_locks
+    }
+
+    #[getter]
+    fn done(&self) -> bool {
+        self.inner.done()
+    }
+
+    /// Which target each UAV tracks (None: it searches), Table 2's state.
+    #[getter]
+    fn tracking(&self) -> Vec<Option<usize>> {
+        self.inner.mission().tracking_state().to_vec()
+    }
+
+    #[getter]
+    fn found_step(&self) -> Vec<Option<usize>> {
+        self.inner.mission().result.found_step.clone()
+    }
+
+    /// Targets found after each step run, index 0 the start.
+    #[getter]
+    fn found_per_step<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        crate::convert::vec1(py, self.inner.mission().result.found_per_step.iter().map(|&v| v as i64).collect())
+    }
+
+    /// The world as it stands (a copy).
+    fn world(&self) -> crate::world::PyWorld {
+        crate::world::PyWorld { inner: self.inner.mission().world.clone() }
+    }
+}
+
+#[pyclass(name = "EnvBatch", module = "uavsearch._core")]
+pub struct PyEnvBatch {
+    inner: EnvBatch,
+    layout: Layout,
+}
+
+#[pymethods]
+impl PyEnvBatch {
+    #[new]
+    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario_json: &str,
+        seeds: Vec<u64>,
+        layout: &str,
+        steps: Option<usize>,
+        window: Option<usize>,
+        reward_found: f64,
+        false_lock_penalty: f64,
+        step_penalty: f64,
+        invalid_action: &str,
+    ) -> PyResult<Self> {
+        if seeds.is_empty() {
+            return Err(crate::error::PlannerError::new_err("seeds: expected at least one env (one seed per env), got none"));
+        }
+        let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
+        let layout = parse_layout(layout)?;
+        let o = options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?;
+        Ok(PyEnvBatch { inner, layout })
+    }
+
+    fn reset(&mut self, py: Python<'_>, seeds: Vec<u64>) -> PyResult<()> {
+        if seeds.len() != self.inner.len() {
+            return Err(crate::error::PlannerError::new_err(format!("seeds: expected one per env ({}), got {}", self.inner.len(), seeds.len())));
+        }
+        let b = &mut self.inner;
+        py.detach(|| b.reset(&seeds)).map_err(PyUavSearchErr::from)?;
+        Ok(())
+    }
+
+    /// Step every env (actions of shape (N, N_U)); returns float64 rewards
+    /// and bool terminated, truncated and reset (next-step autoreset) of shape (N,),
+    /// and int64 found and false locks.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, i64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
+        let a = actions_vec(&actions);
+        let b = &mut self.inner;
+        let out = py.detach(|| b.step(&a)).map_err(|(i, e)| crate::error::PlannerError::new_err(format!("env {i}: {e}")))?;
+        use crate::convert::vec1;
+        let flags = |f: fn(&(StepOutcome, bool)) -> bool| vec1(py, out.iter().map(f).collect::<Vec<bool>>());
+        Ok((
+            vec1(py, out.iter().map(|o| o.0.reward).collect::<Vec<f64>>()),
+            flags(|o| o.0.terminated),
+            flags(|o| o.0.truncated),
+            flags(|o| o.1),
+            vec1(py, out.iter().map(|o| o.0.found as i64).collect::<Vec<i64>>()),
+            vec1(py, out.iter().map(|o| o.0.false_locks as i64).collect::<Vec<i64>>()),
+        ))
+    }
+
+    /// Every env's observation, float32 of shape (N, ...).
+    fn observe<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f32>> {
+        let b = &self.inner;
+        let e = &b.envs[0];
+        let (c, h, w) = e.obs_shape(self.layout);
+        let mut out = vec![0f32; e.obs_len(self.layout) * b.len()];
+        py.detach(|| b.observe(self.layout, &mut out));
+        let shape: Vec<usize> =
+            if self.layout == Layout::Agents { vec![b.len(), e.n_uavs(), c, h, w] } else { vec![b.len(), c, h, w] };
+        vecn(py, out, &shape)
+    }
+
+    /// Every env's action masks, bool of shape (N, N_U, 9).
+    fn masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        let n_u = self.inner.envs[0].n_uavs();
+        let mut m = vec![0u8; self.inner.len() * n_u * N_CONTROLS];
+        self.inner.masks(&mut m);
+        vecn(py, m.into_iter().map(|v| v != 0).collect(), &[self.inner.len(), n_u, N_CONTROLS])
+    }
+
+    #[getter]
+    fn seeds(&self) -> Vec<u64> {
+        self.inner.envs.iter().map(|e| e.seed).collect()
+    }
+
+    #[getter]
+    fn obs_shape(&self) -> (usize, usize, usize) {
+        self.inner.envs[0].obs_shape(self.layout)
+    }
+
+    #[getter]
+    fn n_uavs(&self) -> usize {
+        self.inner.envs[0].n_uavs()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Env i's tracking state (which target each UAV tracks).
+    fn tracking(&self, i: usize) -> PyResult<Vec<Option<usize>>> {
+        let e = self.inner.envs.get(i).ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("env {i}: only {} envs", self.inner.len())))?;
+        Ok(e.mission().tracking_state().to_vec())
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyEnvCore>()?;
+    m.add_class::<PyEnvBatch>()?;
+    Ok(())
+}

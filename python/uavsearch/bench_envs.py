@@ -1,0 +1,150 @@
+"""Env throughput for `uavsearch bench`: one PettingZoo env (observations,
+masks, rewards and infos included), 16 envs batched in Rust, World.step alone
+on the same moves, and the peer drone-swarm-search (PyPI ``dsse`` 1.1.9, 3
+drones on 40 x 40, random actions) when it is installed, all in one run.
+
+Random actions are drawn before timing (the envs' own cost is timed, not the
+sampling); episodes end at the step limit (100) or when every target is found,
+and the resets are timed with the steps. Rounds alternate between the envs so
+that the machine's load falls on all alike; the medians are reported."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from statistics import median
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario
+
+PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
+
+
+def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[list[int]]:
+    """The controls an env actually applied for `actions` (legal for World.step),
+    with None where an episode ended and the world restarts."""
+    env = _core.SearchEnvCore(scenario.to_json(), seed, "agents")
+    nx = int(round(scenario.area.width / scenario.area.l_u))
+    steps = {(dc, dr): u for u, (dc, dr) in enumerate(((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (0, 0)))}
+    moves, k = [], seed
+    for a in actions:
+        if env.done:
+            k += 1
+            env.reset(k)
+            moves.append(None)
+        before = env.world().uav_cells
+        env.step(np.ascontiguousarray(a, dtype=np.int64))
+        after = env.world().uav_cells
+        moves.append([steps[(int(b % nx - a0 % nx), int(b // nx - a0 // nx))] for a0, b in zip(before, after)])
+    return moves
+
+
+def _time_parallel(env, agents, actions) -> float:
+    t = time.perf_counter()
+    for a in actions:
+        if not env.agents:
+            env.reset()
+        env.step(dict(zip(agents, a)))
+    return time.perf_counter() - t
+
+
+def _time_world(scenario_json: str, moves) -> float:
+    w = _core.World(scenario_json, 0)
+    k = 0
+    t = time.perf_counter()
+    for m in moves:
+        if m is None:
+            k += 1
+            w = _core.World(scenario_json, k)
+            continue
+        w.step(m)
+    return time.perf_counter() - t
+
+
+def _time_vector(vec, actions) -> float:
+    t = time.perf_counter()
+    for a in actions:
+        vec.step(a)
+    return time.perf_counter() - t
+
+
+def peer_python(explicit: str | None = None) -> str | None:
+    """The interpreter that has ``dsse``: this one, or ``explicit``, or
+    ``$UAVSEARCH_PEER_PYTHON``, or ``build/peer/bin/python`` (``make peer``)."""
+    try:
+        import DSSE  # noqa: F401
+
+        return sys.executable
+    except Exception:
+        pass
+    here = Path(__file__).resolve().parents[2] / "build" / "peer" / "bin" / "python"  # a source checkout
+    for cand in (explicit, os.environ.get("UAVSEARCH_PEER_PYTHON"), str(Path.cwd() / "build" / "peer" / "bin" / "python"), str(here)):
+        if cand and Path(cand).exists():
+            return cand
+    return None
+
+
+def _time_peer(python: str, steps: int) -> float | None:
+    """Seconds for `steps` dsse steps, in its interpreter (None if it fails)."""
+    try:
+        out = subprocess.run([python, str(PEER_SCRIPT), str(steps)], capture_output=True, text=True, timeout=600)
+        return float(json.loads(out.stdout.strip().splitlines()[-1])["seconds"])
+    except Exception:
+        return None
+
+
+def bench_envs(steps: int = 2000, rounds: int = 5, batch: int = 16, peer: str | None = None, progress=None) -> dict:
+    """Env steps per second (medians over `rounds`), and their ratios."""
+    from .env import VectorSearchEnv, parallel_env
+
+    s = Scenario.paper()
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, 9, size=(steps, s.n_uavs))
+    listed = actions.tolist()
+    moves = _world_moves(s, actions, seed=0)
+    n_world = sum(m is not None for m in moves)
+    env = parallel_env(s)
+    agents = env.possible_agents
+    vec = VectorSearchEnv(batch, s)
+    vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
+    python = peer_python(peer)
+    one, world, many, dsse = [], [], [], []
+    # Warm-up (tables, caches), not timed.
+    env.reset(seed=0)
+    _time_parallel(env, agents, listed[:50])
+    vec.reset(seed=0)
+    _time_vector(vec, vec_actions[:3])
+    for r in range(rounds):
+        env.reset(seed=r)
+        one.append(steps / _time_parallel(env, agents, listed))
+        world.append(n_world / _time_world(s.to_json(), moves))
+        vec.reset(seed=r)
+        many.append(vec_actions.shape[0] * batch / _time_vector(vec, vec_actions))
+        if python is not None:
+            sec = _time_peer(python, steps)
+            if sec:
+                dsse.append(steps / sec)
+        if progress:
+            progress()
+    one_m, world_m, many_m = median(one), median(world), median(many)
+    dsse_m = median(dsse) if dsse else None
+    return {
+        "case": f"paper scenario ({s.n_uavs} UAVs, 40 x 40 cells, 80 x 80 probability cells), random actions",
+        "env_steps_per_s": one_m,
+        "env_steps_per_s_batched": many_m,
+        "world_steps_per_s": world_m,
+        "dsse_steps_per_s": dsse_m,
+        "batch": batch,
+        "threads": os.cpu_count(),
+        "ratio_batched": many_m / one_m,
+        "ratio_env_to_world": one_m / world_m,
+        "ratio_dsse_to_env": dsse_m / one_m if dsse_m else None,
+        "rounds": {"env": one, "batched": many, "world": world, "dsse": dsse},
+        "steps": steps,
+    }

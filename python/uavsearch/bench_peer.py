@@ -1,0 +1,43 @@
+"""Times the peer env, drone-swarm-search (PyPI ``dsse`` 1.1.9): 3 drones on a
+40 x 40 grid, random actions drawn before timing, episodes of 100 steps.
+Run by `uavsearch bench` in an interpreter that has ``dsse`` (it imports
+nothing of uavsearch); prints one JSON line: {"seconds": ..., "steps": ...}.
+"""
+
+import contextlib
+import io
+import json
+import sys
+import time
+
+import numpy as np
+
+with contextlib.redirect_stdout(io.StringIO()):
+    from DSSE import DroneSwarmSearch
+
+
+def main(steps: int) -> None:
+    with contextlib.redirect_stdout(io.StringIO()):  # dsse prints on creation and reset
+        env = DroneSwarmSearch(grid_size=40, render_mode="ansi", drone_amount=3, timestep_limit=100,
+                               person_initial_position=(20, 20), pre_render_time=0)
+        env.reset(seed=0)
+    actions = np.random.default_rng(0).integers(0, 9, size=(steps, 3)).tolist()
+    agents = list(env.possible_agents)
+    sink = io.StringIO()
+    with contextlib.redirect_stdout(sink):
+        for a in actions[:50]:  # warm-up
+            if not env.agents:
+                env.reset()
+            env.step(dict(zip(agents, a)))
+        env.reset(seed=1)
+        t = time.perf_counter()
+        for a in actions:
+            if not env.agents:
+                env.reset()
+            env.step(dict(zip(agents, a)))
+        dt = time.perf_counter() - t
+    print(json.dumps({"seconds": dt, "steps": steps}))
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000)

@@ -1,0 +1,102 @@
+"""The centralised Gymnasium env: one agent moves every UAV (see :mod:`uavsearch.env.spaces`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .. import _core
+from ..scenario import Scenario
+from .parallel import _SEED_BOUND, action_value
+from .render import render_world
+from .spaces import EnvError, check_options, core_kwargs, scenario_of
+
+
+def central_observation(core) -> np.ndarray:
+    return core.observe("central")
+
+
+class SearchEnv(gym.Env):
+    """The search of a scenario as a ``gymnasium.Env`` with
+    ``MultiDiscrete([9] * N_U)`` actions and a (3 + N_U, N_y, N_x) float32
+    observation. Options as :class:`uavsearch.env.SearchParallelEnv`.
+    ``gymnasium.make("uavsearch/Search-v0", scenario="3v2")`` makes one."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
+
+    def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
+                 reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
+                 invalid_action: str = "stay", render_mode: str | None = None):
+        check_options(steps, None)
+        if render_mode not in (None, "rgb_array"):
+            raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
+        self.scenario = scenario_of(scenario, options)
+        self.render_mode = render_mode
+        self.invalid_action = invalid_action
+        kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action)
+        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "central", **kw)
+        n = self._core.n_uavs
+        self.n_uavs = n
+        self.channels = tuple(self._core.channels)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=self._core.obs_shape, dtype=np.float32)
+        self.action_space = spaces.MultiDiscrete([9] * n)
+        self._masks = np.zeros((n, 9), dtype=np.int8)
+
+    @property
+    def world_seed(self) -> int:
+        """The seed of the current episode's world (``World(scenario, seed)``)."""
+        return self._core.seed
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """A new episode: on world seed ``seed`` if given, else on one drawn
+        from ``self.np_random`` (seeded by the last ``reset(seed=...)``)."""
+        super().reset(seed=seed)
+        if seed is not None and seed < 0:
+            raise EnvError(f"seed = {seed!r} is out of range: must be an integer >= 0")
+        world_seed = int(seed) if seed is not None else int(self.np_random.integers(_SEED_BOUND))
+        self._core.reset(world_seed)
+        return self._observe(), self._info()
+
+    def _observe(self) -> np.ndarray:
+        self._masks = self._core.masks_i8()
+        return self._core.observe()
+
+    def _info(self, found: int | None = None, false_locks: int | None = None) -> dict[str, Any]:
+        c = self._core
+        if found is None:
+            found, false_locks = c.found, c.false_locks
+        return {"found": found, "false_locks": false_locks, "step": c.steps_run,
+                "tracking": np.array([-1 if t is None else t for t in c.tracking], dtype=np.int64),
+                "action_mask": self._masks}
+
+    def action_masks(self) -> np.ndarray:
+        """The legal controls of every UAV, flat bool (N_U * 9) (sb3-contrib's MaskablePPO reads this)."""
+        return self._masks.reshape(-1).astype(bool)
+
+    def _actions(self, action) -> np.ndarray:
+        if isinstance(action, (str, bytes, dict)):
+            raise EnvError(f"action: expected {self.n_uavs} integer controls, got {type(action).__name__}")
+        a = np.asarray(action)
+        if a.shape != (self.n_uavs,):
+            raise EnvError(f"action: expected shape ({self.n_uavs},), one control per UAV, got shape {a.shape}")
+        out = np.array([action_value(v, f"uav_{i}") for i, v in enumerate(a.tolist())], dtype=np.int64) \
+            if a.dtype.kind not in "iu" or a.min() < 0 or a.max() > 8 else a.astype(np.int64)
+        if self.invalid_action == "raise":
+            for i, u in enumerate(out):
+                if not self._masks[i, u]:
+                    raise EnvError(f"uav_{i}: action {u} is masked: it leaves the grid or enters another UAV's cell")
+        return out
+
+    def step(self, action):
+        if self._core.done:
+            raise EnvError("step: the episode has ended; call reset() first")
+        obs, self._masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(self._actions(action))
+        return obs, reward, terminated, truncated, self._info(found, false_locks)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u)

@@ -1,0 +1,168 @@
+"""The PettingZoo ParallelEnv: one agent per UAV (see :mod:`uavsearch.env.spaces`)."""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from .. import _core
+from ..scenario import Scenario
+from .render import render_world
+from .spaces import EnvError, check_options, core_kwargs, scenario_of
+
+_SEED_BOUND = 2**63
+
+
+def action_value(a: Any, who: str) -> int:
+    """One agent's action as an int in [0, 8], or an error naming the agent."""
+    if isinstance(a, np.ndarray) and a.shape == ():
+        a = a.item()
+    if isinstance(a, (bool, np.bool_)) or not isinstance(a, numbers.Integral):
+        raise EnvError(f"{who}: action {a!r} ({type(a).__name__}) is not an integer control in [0, 8]")
+    a = int(a)
+    if not 0 <= a <= 8:
+        raise EnvError(f"{who}: action {a} is out of range: must be an integer control in [0, 8]")
+    return a
+
+
+class SearchParallelEnv(ParallelEnv):
+    """The search of a scenario as a PettingZoo ParallelEnv.
+
+    ``scenario`` is a preset name, a .toml file or a :class:`~uavsearch.Scenario`;
+    ``options`` override scenario fields by dotted name. ``steps`` is the
+    step limit (truncation), ``window`` the half-width of a local view (None:
+    the whole grid). Rewards, penalties, masks and the observation layout are
+    described in :mod:`uavsearch.env.spaces`.
+    """
+
+    metadata = {"name": "uavsearch_v0", "render_modes": ["rgb_array"], "render_fps": 5, "is_parallelizable": True}
+
+    def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
+                 window: int | None = None, reward_found: float = 1.0, false_lock_penalty: float = 0.0,
+                 step_penalty: float = 0.0, invalid_action: str = "stay", render_mode: str | None = None):
+        check_options(steps, window)
+        if render_mode not in (None, "rgb_array"):
+            raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
+        self.scenario = scenario_of(scenario, options)
+        self.render_mode = render_mode
+        self.invalid_action = invalid_action
+        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)
+        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "agents", **kw)
+        n = self._core.n_uavs
+        self.possible_agents = [f"uav_{i}" for i in range(n)]
+        self.agents: list[str] = []
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        #: The channel names of an observation, in order.
+        self.channels = tuple(self._core.channels)
+        obs = spaces.Dict({
+            "observation": spaces.Box(0.0, 1.0, shape=self._core.obs_shape, dtype=np.float32),
+            "action_mask": spaces.Box(0, 1, shape=(9,), dtype=np.int8),
+        })
+        self.observation_spaces = {a: obs if i == 0 else _copy_space(obs) for i, a in enumerate(self.possible_agents)}
+        self.action_spaces = {a: spaces.Discrete(9) for a in self.possible_agents}
+        self._np_random: np.random.Generator | None = None
+        self._masks = np.zeros((n, 9), dtype=np.int8)
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[agent]
+
+    @property
+    def world_seed(self) -> int:
+        """The seed of the current episode's world (``World(scenario, seed)``)."""
+        return self._core.seed
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """A new episode: on world seed ``seed`` if given, else on one drawn
+        from the env's generator (seeded by the last ``reset(seed=...)``)."""
+        if seed is not None:
+            self._np_random, _ = seeding.np_random(seed)
+            world_seed = int(seed)
+        else:
+            if self._np_random is None:
+                self._np_random, _ = seeding.np_random(None)
+            world_seed = int(self._np_random.integers(_SEED_BOUND))
+        if world_seed < 0:
+            raise EnvError(f"seed = {seed!r} is out of range: must be an integer >= 0")
+        self._core.reset(world_seed)
+        self.agents = self.possible_agents[:]
+        return self._observations(), self._infos()
+
+    def _observations(self, obs=None, masks=None) -> dict:
+        if obs is None:
+            obs, masks = self._core.observe(), self._core.masks_i8()
+        self._masks = masks
+        return {a: {"observation": obs[i], "action_mask": masks[i]} for i, a in enumerate(self.possible_agents)}
+
+    def _infos_of(self, found: int, false_locks: int) -> dict:
+        c = self._core
+        step = c.steps_run
+        return {a: {"found": found, "false_locks": false_locks, "tracking": -1 if t is None else t,
+                    "state": "searching" if t is None else "tracking", "step": step}
+                for a, t in zip(self.possible_agents, c.tracking)}
+
+    def _infos(self) -> dict:
+        return self._infos_of(self._core.found, self._core.false_locks)
+
+    def _actions(self, actions: dict) -> np.ndarray:
+        if not isinstance(actions, dict):
+            raise EnvError(f"actions: expected a dict {{agent: control}}, got {type(actions).__name__}")
+        out = [8] * len(self.possible_agents)
+        index, raise_masked = self._index, self.invalid_action == "raise"
+        for agent, a in actions.items():
+            i = index.get(agent)
+            if i is None:
+                raise EnvError(f"actions: unknown agent {agent!r}: the agents are {', '.join(self.possible_agents)}")
+            if type(a) is not int or not 0 <= a <= 8:  # the fast path takes plain ints
+                a = action_value(a, agent)
+            out[i] = a
+            if raise_masked and not self._masks[i, a]:
+                raise EnvError(f"{agent}: action {a} is masked: it leaves the grid or enters another UAV's cell")
+        if len(actions) != len(self.agents):
+            missing = [a for a in self.agents if a not in actions]
+            raise EnvError(f"actions: no action for {', '.join(missing)}: give one for every live agent")
+        return np.array(out, dtype=np.int64)
+
+    def step(self, actions: dict):
+        if not self.agents:
+            raise EnvError("step: the episode has ended; call reset() first")
+        a = self._actions(actions)
+        obs, masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(a)
+        obs, infos = self._observations(obs, masks), self._infos_of(found, false_locks)
+        agents = self.agents
+        rewards = dict.fromkeys(agents, reward)
+        terminations = dict.fromkeys(agents, terminated)
+        truncations = dict.fromkeys(agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        return obs, rewards, terminations, truncations, infos
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u)
+
+    def close(self):
+        pass
+
+    def state(self) -> np.ndarray:
+        """The whole team's view, (3 + N_U, N_y, N_x): the centralised observation."""
+        from .gym import central_observation
+
+        return central_observation(self._core)
+
+
+def _copy_space(s: spaces.Dict) -> spaces.Dict:
+    return spaces.Dict({k: spaces.Box(v.low, v.high, shape=v.shape, dtype=v.dtype) for k, v in s.spaces.items()})
+
+
+def parallel_env(scenario: str | Scenario | None = "paper", **kwargs) -> SearchParallelEnv:
+    """A PettingZoo ParallelEnv of the search (see :class:`SearchParallelEnv`)."""
+    return SearchParallelEnv(scenario, **kwargs)

@@ -1,0 +1,78 @@
+"""What the envs share: options, observation layout, rewards and episode ends.
+
+**Observations** are float32, channels first, ``(C, H, W)``, one pixel per
+mission cell, row 0 at y = 0 (``row = y // L_U``, ``col = x // L_U``; draw
+with ``origin="lower"``). Values lie in [0, 1].
+
+Per agent (:func:`uavsearch.env.parallel_env`), ``observation`` has C = 5
+channels over the whole mission grid (H, W = N_y, N_x):
+
+====  =========  ======================================================
+ ch   name       content
+====  =========  ======================================================
+ 0    existence  P(T_rc), the probability that the cell holds a target (Eq 7)
+ 1    certainty  chi, the certainty map (Eq 14-15)
+ 2    response   psi, the detection response map (Eq 16-18)
+ 3    self       1 at this UAV's cell
+ 4    others     1 at each other UAV's cell
+====  =========  ======================================================
+
+With ``window=r`` each agent sees the (2r + 1) x (2r + 1) cells centred on
+it, and a sixth channel ``inside`` (1 inside the area, 0 outside, where the
+other channels are 0). Beside ``observation`` is ``action_mask`` (int8, 9).
+
+Centralised (:class:`uavsearch.env.SearchEnv`): C = 3 + N_U channels, the
+three maps and then one per UAV with 1 at its cell; the masks are in
+``info["action_mask"]`` (N_U, 9) and ``env.action_masks()``.
+
+**Actions**: the nine controls of :mod:`uavsearch.world`. The mask marks the
+legal ones: inside the grid and off the cells other UAVs hold now (the
+core's ``Grid::legal_controls``). Requests are resolved UAV after UAV: a
+request is applied if it is legal after the earlier UAVs' moves, otherwise
+the UAV stays (``invalid_action="stay"``, the default); with
+``invalid_action="raise"`` a masked request is an error naming the agent. A
+tracking UAV (one that has found a target) follows its target as Table 2
+says: its mask is stay alone and its action is ignored.
+
+**Rewards** (the team's, every agent gets it): ``reward_found`` (1) per
+target found in the step, minus ``false_lock_penalty`` (0) per false lock,
+minus ``step_penalty`` (0) per step. **Termination**: every target found.
+**Truncation**: the step limit (``steps``, default the scenario's 100).
+
+**info**: ``found`` and ``false_locks`` (totals), ``tracking`` (the target a UAV
+tracks, or -1: it searches), ``state`` ("searching" or "tracking") per agent,
+``step``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..scenario import Scenario, load_scenario
+
+AGENT_CHANNELS = ("existence", "certainty", "response", "self", "others")
+
+
+def scenario_of(scenario: str | Scenario | None, options: dict[str, Any] | None) -> Scenario:
+    s = load_scenario(scenario) if isinstance(scenario, (str, type(None))) else scenario
+    if not isinstance(s, Scenario):
+        raise TypeError(f"scenario: expected a preset name, a .toml file or a Scenario, got {type(s).__name__}")
+    return s.replace(**options) if options else s
+
+
+def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action) -> dict:
+    return dict(steps=steps, window=window, reward_found=float(reward_found), false_lock_penalty=float(false_lock_penalty),
+                step_penalty=float(step_penalty), invalid_action=invalid_action)
+
+
+from .._core import UavSearchError  # noqa: E402
+
+
+class EnvError(UavSearchError, ValueError):
+    """A bad argument to an env (an action, an option), naming the agent or the option."""
+
+
+def check_options(steps, window) -> None:
+    for name, v, lo in (("steps", steps, 0), ("window", window, 0)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
+            raise EnvError(f"{name} = {v!r} is out of range: must be an integer >= {lo} or None")

@@ -1,0 +1,227 @@
+"""Planners written in Python, run under the same rules as the built-in methods.
+
+A planner is any object with ``plan(view)``: each step it is handed a
+read-only :class:`MissionView` of the mission and returns one control (0..8)
+for each UAV in ``view.searching``, in that order (or a :class:`PlanResult`
+that also reports its plan, budget and convergence). The mission is the core's
+Table 2 with outside controls: the trackers' moves, the world's step, the lock
+rule, the bookkeeping and the records are the built-in missions' code, so a
+Python planner's results compare with CSMTPE's.
+
+``uavsearch.run_mission(scenario, planner=obj)`` runs one; on the command line,
+``uavsearch run --method package.module:Class``. Optional hooks: ``reset(scenario,
+seed)`` is called before the first step, ``name`` names the method in results.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import numbers
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Protocol
+
+import numpy as np
+
+from . import _core
+from ._core import PlannerError
+from .scenario import Scenario
+from .world import World
+
+
+@dataclass
+class PlanResult:
+    """What ``plan(view)`` may return instead of a bare list of controls."""
+
+    #: The next control of each searching UAV, in ``view.searching`` order.
+    controls: Sequence[int]
+    #: The whole plan over the horizon, shape (N_S, N_K), for records (optional).
+    plan: Any = None
+    #: Candidates evaluated this step (the optimizer's budget used).
+    evaluations: int = 0
+    #: The best objective after each iteration, and the candidates up to each.
+    convergence: Sequence[float] = ()
+    convergence_evaluations: Sequence[int] = ()
+
+
+class Planner(Protocol):
+    def plan(self, view: "MissionView") -> Sequence[int] | PlanResult: ...
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+class MissionView:
+    """The mission at one step, read-only: what a planner may look at.
+
+    Maps and positions are copies made for this step; ``world`` is a copy of
+    the whole world (stepping it changes nothing in the mission, so it serves
+    rollouts). ``objective``, ``decode_priority`` and ``problem`` are the
+    built-in MPC's objective (Eq 25), priority decoder (Section 5.1.1) and
+    batched problem (see :mod:`uavsearch.optimize`).
+    """
+
+    def __init__(self, mission, scenario: Scenario, seed: int):
+        self._m = mission
+        self.scenario = scenario
+        self.seed = int(seed)
+        #: The step k being planned (0-based): the mission has run k steps.
+        self.step: int = mission.steps_run
+        #: The UAVs that search this step, in the order controls are expected.
+        self.searching: tuple[int, ...] = tuple(mission.searching)
+        #: Which target each UAV tracks (None: it searches), Table 2's state.
+        self.tracking: tuple[int | None, ...] = tuple(mission.tracking)
+        self.limit: int = mission.limit
+
+    @cached_property
+    def world(self) -> World:
+        """A copy of the world at this step."""
+        return World._wrap(self._m.world(), self.scenario, self.seed)
+
+    @property
+    def probability(self) -> np.ndarray:
+        """p on the fine grid, (M_y, M_x)."""
+        return _readonly(self.world.probability)
+
+    @property
+    def existence(self) -> np.ndarray:
+        """P(T_rc) of Eq 7 on the mission grid, (N_y, N_x)."""
+        return _readonly(self.world.existence)
+
+    @property
+    def certainty(self) -> np.ndarray:
+        """chi on the mission grid, (N_y, N_x)."""
+        return _readonly(self.world.certainty)
+
+    @property
+    def response(self) -> np.ndarray:
+        """psi on the mission grid, (N_y, N_x)."""
+        return _readonly(self.world.response)
+
+    @property
+    def uav_cells(self) -> np.ndarray:
+        """Every UAV's mission cell (``row * N_x + col``), (N_U,)."""
+        return _readonly(self.world.uav_cells)
+
+    @property
+    def uav_positions(self) -> np.ndarray:
+        """Every UAV's position (cell centre), (N_U, 2), metres."""
+        return _readonly(self.world.uav_positions)
+
+    @property
+    def last_controls(self) -> list[int]:
+        return self.world.last_controls
+
+    def legal_controls(self, uav: int, cells=None) -> list[int]:
+        """The legal controls of UAV ``uav`` given where the UAVs stand
+        (``cells``: every UAV's cell, default: now): inside the grid and off
+        the others' cells, by the core's one rule. A planner that moves UAVs
+        one after the other passes the cells with the earlier moves made; two
+        UAVs may not end in one cell."""
+        return list(self._m.legal_controls(int(uav), None if cells is None else [int(c) for c in cells]))
+
+    def objective(self, plan, *, mode: str | None = None, driving=None) -> float:
+        """J (Eq 25) of a plan for the searching UAVs, shape (N_S, N_K)."""
+        return self.world.objective(plan, searching=self.searching, mode=mode, driving=driving)
+
+    def decode_priority(self, genes) -> np.ndarray:
+        """The plan (N_S, N_K) a priority list of mission cells decodes to."""
+        return self.world.decode_priority(genes, searching=self.searching)
+
+    def problem(self, previous: dict[int, Sequence[int]] | None = None):
+        """The built-in MPC's problem of this step, for batches of candidates
+        (``uavsearch._core.BridgeProblem``). ``previous`` ({uav: last step's
+        best plan}) drives the shared mode's prediction, as in the built-in MPC."""
+        prev = None if previous is None else {int(k): [int(u) for u in v] for k, v in previous.items()}
+        return self._m.bridge(prev)
+
+    @property
+    def budget(self) -> int:
+        """The candidates every built-in optimizer gets per step (IGAFA's budget, Table 1)."""
+        return _core.evaluation_budget(self.scenario.to_json())
+
+
+def planner_name(planner: Any) -> str:
+    return str(getattr(planner, "name", None) or type(planner).__name__)
+
+
+def _controls(out: Any, view: MissionView, name: str) -> tuple[list[int], PlanResult]:
+    """The controls a planner returned, checked for type (the core checks the
+    count, the range and the moves, naming the step, the UAV and the control)."""
+    res = out if isinstance(out, PlanResult) else PlanResult(controls=out)
+    c = res.controls
+    if isinstance(c, np.ndarray):
+        c = c.reshape(-1).tolist() if c.ndim <= 1 else None
+    if isinstance(c, (str, bytes)) or not isinstance(c, Sequence):
+        raise PlannerError(f"step {view.step}: planner {name} returned {type(res.controls).__name__}: "
+                           f"expected one control per searching UAV {list(view.searching)}")
+    out_c = []
+    for i, u in enumerate(c):
+        uav = view.searching[i] if i < len(view.searching) else i
+        if isinstance(u, (bool, np.bool_)) or not isinstance(u, numbers.Integral):
+            raise PlannerError(f"step {view.step}: control {u!r} for UAV {uav} is not an integer: must be an integer in [0, 8]")
+        out_c.append(int(u))
+    return out_c, res
+
+
+def _plan_values(res: PlanResult, view: MissionView) -> list[int] | None:
+    if res.plan is None:
+        return None
+    p = np.asarray(res.plan)
+    if p.ndim != 2 or p.shape[0] != len(view.searching) or not np.issubdtype(p.dtype, np.integer):
+        raise PlannerError(f"step {view.step}: plan: expected integers of shape (N_S, N_K) = ({len(view.searching)}, N_K), "
+                           f"got {p.dtype} of shape {p.shape}")
+    return p.reshape(-1).tolist()
+
+
+def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -> bool:
+    """One step of an external core mission with a Python planner. False once it has ended."""
+    if mission.finished:
+        return False
+    view = MissionView(mission, scenario, seed)
+    t0 = time.perf_counter()
+    out = planner.plan(view) if view.searching else []
+    ms = (time.perf_counter() - t0) * 1e3
+    controls, res = _controls(out, view, name)
+    return mission.step_with(controls, ms, int(res.evaluations), [float(v) for v in res.convergence],
+                             [int(v) for v in res.convergence_evaluations], _plan_values(res, view))
+
+
+def external_mission(scenario: Scenario, planner: Any, seed: int, steps: int | None, record: bool):
+    """The core mission for a Python planner, with its ``reset`` hook called."""
+    m = _core.Mission.external(scenario.to_json(), int(seed), steps, record)
+    if hasattr(planner, "reset"):
+        planner.reset(scenario, int(seed))
+    return m
+
+
+def load_planner(spec: str, scenario: Scenario | None = None) -> Any:
+    """A planner from ``package.module:Class`` (or ``package.module:function``
+    returning one): called with ``scenario=`` if it takes it, else with nothing."""
+    if ":" not in spec:
+        raise PlannerError(f"method {spec!r}: a Python planner is given as package.module:Class")
+    mod_name, _, attr = spec.partition(":")
+    try:
+        mod = importlib.import_module(mod_name)
+    except ImportError as e:
+        raise PlannerError(f"method {spec!r}: cannot import module {mod_name!r}: {e}") from None
+    target = getattr(mod, attr, None)
+    if target is None:
+        raise PlannerError(f"method {spec!r}: module {mod_name!r} has no attribute {attr!r}")
+    try:
+        params = inspect.signature(target).parameters
+    except (TypeError, ValueError):
+        params = {}
+    obj = target(scenario=scenario) if "scenario" in params else target()
+    if not callable(getattr(obj, "plan", None)):
+        raise PlannerError(f"method {spec!r}: {attr} gives a {type(obj).__name__} without a plan(view) method")
+    return obj
+
+
+def is_planner_spec(method: str) -> bool:
+    return ":" in method
