@@ -75,8 +75,11 @@ def _time_vector(vec, actions) -> float:
 
 
 def peer_python(explicit: str | None = None) -> str | None:
-    """The interpreter that has ``dsse``: this one, or ``explicit``, or
-    ``$UAVSEARCH_PEER_PYTHON``, or ``build/peer/bin/python`` (``make peer``)."""
+    """The interpreter that has ``dsse``: ``explicit`` if given (None if it does
+    not exist), else this one, ``$UAVSEARCH_PEER_PYTHON``, or
+    ``build/peer/bin/python`` (``make peer``)."""
+    if explicit:
+        return explicit if Path(explicit).exists() else None
     try:
         import DSSE  # noqa: F401
 
@@ -84,7 +87,7 @@ def peer_python(explicit: str | None = None) -> str | None:
     except Exception:
         pass
     here = Path(__file__).resolve().parents[2] / "build" / "peer" / "bin" / "python"  # a source checkout
-    for cand in (explicit, os.environ.get("UAVSEARCH_PEER_PYTHON"), str(Path.cwd() / "build" / "peer" / "bin" / "python"), str(here)):
+    for cand in (os.environ.get("UAVSEARCH_PEER_PYTHON"), str(Path.cwd() / "build" / "peer" / "bin" / "python"), str(here)):
         if cand and Path(cand).exists():
             return cand
     return None

@@ -82,8 +82,11 @@ class SearchEnv(gym.Env):
         a = np.asarray(action)
         if a.shape != (self.n_uavs,):
             raise EnvError(f"action: expected shape ({self.n_uavs},), one control per UAV, got shape {a.shape}")
-        out = np.array([action_value(v, f"uav_{i}") for i, v in enumerate(a.tolist())], dtype=np.int64) \
-            if a.dtype.kind not in "iu" or a.min() < 0 or a.max() > 8 else a.astype(np.int64)
+        if a.dtype.kind not in "iu" or a.min() < 0 or a.max() > 8:
+            values = action if isinstance(action, (list, tuple)) else list(a)
+            out = np.array([action_value(v, f"uav_{i}") for i, v in enumerate(values)], dtype=np.int64)
+        else:
+            out = a.astype(np.int64)
         if self.invalid_action == "raise":
             for i, u in enumerate(out):
                 if not self._masks[i, u]:
