@@ -123,3 +123,26 @@ def test_bad_batches_name_the_step(ask, match):
         run_mission(Scenario.paper().replace(**FAST), planner=OptimizerPlanner(Bad), steps=2)
     with pytest.raises(PlannerError, match="encoding"):
         OptimizerPlanner(Bad, encoding="binary")
+
+
+def test_a_shifted_plan_the_uavs_can_no_longer_follow_drives_as_in_the_built_in_mpc():
+    """Seed 1, step 9: the last step's best plan, shifted, moves a UAV into a
+    cell another now holds; the built-in MPC makes such a move a stay, and so
+    does the bridge (it used to refuse the plan)."""
+    s = Scenario.paper().replace(**{"igafa.n_p": 12})
+    illegal = []
+
+    class Probe(OptimizerPlanner):
+        def plan(self, view):
+            if self._previous:
+                shifted = np.full((len(view.searching), s.planner.horizon), 8)
+                for i, uav in enumerate(view.searching):
+                    shifted[i, :-1] = self._previous[uav][1:]
+                try:
+                    view.world.objective(shifted, searching=view.searching, driving=shifted)
+                except PlannerError:
+                    illegal.append(view.step)
+            return super().plan(view)
+
+    r = run_mission(s, planner=Probe(CrossEntropy, budget=48), seed=1, steps=12)
+    assert 9 in illegal and r.steps_run == 12

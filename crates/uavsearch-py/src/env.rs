@@ -108,9 +108,9 @@ impl PyEnvCore {
     fn step_observe<'py>(
         &mut self,
         py: Python<'py>,
-        actions: PyReadonlyArrayDyn<'py, i64>,
+        actions: Vec<i64>,
     ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, Bound<'py, PyArrayDyn<i8>>, f64, usize, usize, bool, bool)> {
-        let a = actions_vec(&actions);
+        let a = actions;
         let layout = self.layout;
         let e = &mut self.inner;
         let mut obs = vec![0f32; e.obs_len(layout)];

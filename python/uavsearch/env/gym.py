@@ -96,7 +96,7 @@ class SearchEnv(gym.Env):
     def step(self, action):
         if self._core.done:
             raise EnvError("step: the episode has ended; call reset() first")
-        obs, self._masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(self._actions(action))
+        obs, self._masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(self._actions(action).tolist())
         return obs, reward, terminated, truncated, self._info(found, false_locks)
 
     def render(self):

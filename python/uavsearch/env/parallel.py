@@ -104,8 +104,9 @@ class SearchParallelEnv(ParallelEnv):
     def _infos_of(self, found: int, false_locks: int) -> dict:
         c = self._core
         step = c.steps_run
-        return {a: {"found": found, "false_locks": false_locks, "tracking": -1 if t is None else t,
-                    "state": "searching" if t is None else "tracking", "step": step}
+        return {a: {"found": found, "false_locks": false_locks, "tracking": -1, "state": "searching", "step": step}
+                if t is None else
+                {"found": found, "false_locks": false_locks, "tracking": t, "state": "tracking", "step": step}
                 for a, t in zip(self.possible_agents, c.tracking)}
 
     def _infos(self) -> dict:
@@ -128,7 +129,7 @@ class SearchParallelEnv(ParallelEnv):
         if len(actions) != len(self.agents):
             missing = [a for a in self.agents if a not in actions]
             raise EnvError(f"actions: no action for {', '.join(missing)}: give one for every live agent")
-        return np.array(out, dtype=np.int64)
+        return out
 
     def step(self, actions: dict):
         if not self.agents:

@@ -42,7 +42,17 @@ impl BridgeProblem {
             EvalMode::Shared => shifted_plan(previous, searching, nk),
             EvalMode::Rollout => None,
         };
-        let problem = super::plan::problem(world, searching, s.planner.mode, driving.as_deref())?;
+        if let Some((uav, _)) = previous.iter().find(|(_, p)| p.iter().any(|&u| u as usize >= crate::grid::N_CONTROLS)) {
+            return Err(PlannerError::OutOfRange {
+                field: format!("previous[{uav}]"),
+                value: "a plan with a control > 8".into(),
+                allowed: "controls in [0, 8]".into(),
+            });
+        }
+        // As the built-in MPC: the driving plan is the last step's, shifted;
+        // a move it can no longer make (another UAV stands there) is a stay.
+        super::plan::check_searching(world, searching)?;
+        let problem = PlanProblem::new(s, &world.grid, world.field.clone(), &world.maps, world.poses(), searching.to_vec(), driving.as_deref());
         let cells: Vec<usize> = searching.iter().map(|&i| world.uav_cells[i]).collect();
         let others: Vec<usize> = (0..world.n_uavs()).filter(|i| !searching.contains(i)).map(|i| world.uav_cells[i]).collect();
         let space = SearchSpace::with_obstacles(&world.grid, cells, others, nk, s.igafa.n_l as usize);

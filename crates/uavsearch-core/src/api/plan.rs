@@ -8,7 +8,7 @@ use crate::objective::{EvalScratch, PlanProblem};
 use crate::scenario::EvalMode;
 use crate::world::World;
 
-fn check_searching(world: &World, searching: &[usize]) -> Result<(), PlannerError> {
+pub(crate) fn check_searching(world: &World, searching: &[usize]) -> Result<(), PlannerError> {
     for (i, &s) in searching.iter().enumerate() {
         if s >= world.n_uavs() || searching[..i].contains(&s) {
             return Err(PlannerError::OutOfRange {

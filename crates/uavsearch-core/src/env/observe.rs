@@ -71,9 +71,9 @@ impl SearchEnv {
         let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
         let (c, h, wd) = self.obs_shape(layout);
         let plane = h * wd;
-        out.fill(0.0);
         match (layout, self.options.window) {
             (Layout::Central, _) => {
+                out[3 * plane..].fill(0.0);
                 for (ch, m) in maps.iter().enumerate() {
                     for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
                         *o = v as f32;
@@ -85,18 +85,25 @@ impl SearchEnv {
             }
             (Layout::Agents, None) => {
                 let per = c * plane;
-                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                    for (ch, m) in maps.iter().enumerate() {
-                        for (o, &v) in obs[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
-                            *o = v as f32;
-                        }
+                let mut chunks = out.chunks_exact_mut(per);
+                let first = chunks.next().expect("at least one UAV");
+                for (ch, m) in maps.iter().enumerate() {
+                    for (o, &v) in first[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                        *o = v as f32;
                     }
+                }
+                for obs in chunks {
+                    obs[..3 * plane].copy_from_slice(&first[..3 * plane]);
+                }
+                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                    obs[3 * plane..].fill(0.0);
                     for (j, &cell) in w.uav_cells.iter().enumerate() {
                         obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
                     }
                 }
             }
             (Layout::Agents, Some(r)) => {
+                out.fill(0.0);
                 let per = c * plane;
                 let side = 2 * r + 1;
                 for (i, obs) in out.chunks_exact_mut(per).enumerate() {

@@ -8,6 +8,13 @@ pub fn cell_existence(p: &[f64], fine_rows: usize, fine_cols: usize, gamma_t: us
     // same order of products per cell as existence_of, without divisions).
     for (r, row) in p.chunks_exact(fine_cols).take(ny * gamma_t).enumerate() {
         let cells = &mut out[(r / gamma_t) * nx..(r / gamma_t + 1) * nx];
+        if gamma_t == 2 {
+            // The paper's gamma_T, with the inner loop unrolled.
+            for (o, fine) in cells.iter_mut().zip(row.chunks_exact(2)) {
+                *o = *o * (1.0 - fine[0]) * (1.0 - fine[1]);
+            }
+            continue;
+        }
         for (o, fine) in cells.iter_mut().zip(row.chunks_exact(gamma_t)) {
             for &v in fine {
                 *o *= 1.0 - v;
