@@ -36,7 +36,7 @@ def test_gymnasium_check_env_and_registration():
     check_env(env.unwrapped)
     assert env.action_space == gymnasium.spaces.MultiDiscrete([9] * 3)
     assert env.observation_space.shape == (6, 40, 40)
-    check_env(E.SearchEnv("6v2", steps=20))
+    check_env(gymnasium.make("uavsearch/Search-v0", scenario="6v2", steps=20).unwrapped)
 
 
 @pytest.mark.parametrize("method,seed", [("csmtpe", 3), ("greedy", 1), ("parallel", 2)])
