@@ -289,3 +289,26 @@ def test_bench_json_has_the_env_figures(capsys):
         assert out[key] > 0
     assert {"predict", "plan", "env", "dsse_steps_per_s"} <= set(out)
     assert out["env"]["ratio_batched"] == pytest.approx(out["env_steps_per_s_batched"] / out["env_steps_per_s"])
+
+
+def test_the_fast_and_the_checked_paths_give_the_same_step():
+    """Plain ints take the core's path (dicts made in Rust); numpy integers the
+    Python one: the same observations, masks, rewards and infos."""
+    a, b = E.parallel_env("paper", window=None), E.parallel_env("paper")
+    oa, _ = a.reset(seed=6)
+    ob, _ = b.reset(seed=6)
+    rng = np.random.default_rng(3)
+    for _ in range(25):
+        act = {ag: int(rng.integers(9)) for ag in a.agents}
+        ra = a.step(act)
+        rb = b.step({ag: np.int64(u) for ag, u in act.items()})
+        for x, y in zip(ra, rb):
+            assert x.keys() == y.keys()
+            for k in x:
+                if isinstance(x[k], dict):
+                    assert x[k].keys() == y[k].keys()
+                    for kk in x[k]:
+                        np.testing.assert_array_equal(x[k][kk], y[k][kk])
+                        assert type(x[k][kk]) is type(y[k][kk])
+                else:
+                    assert x[k] == y[k]

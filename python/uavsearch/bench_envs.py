@@ -45,26 +45,26 @@ def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[lis
     return moves
 
 
-def _time_parallel(env, agents, actions) -> float:
-    t = time.perf_counter()
+def _time_parallel(env, agents, actions) -> tuple[float, float]:
+    t, c = time.perf_counter(), time.thread_time()
     for a in actions:
         if not env.agents:
             env.reset()
         env.step(dict(zip(agents, a)))
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.thread_time() - c
 
 
-def _time_world(scenario_json: str, moves) -> float:
+def _time_world(scenario_json: str, moves) -> tuple[float, float]:
     w = _core.World(scenario_json, 0)
     k = 0
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.thread_time()
     for m in moves:
         if m is None:
             k += 1
             w = _core.World(scenario_json, k)
             continue
         w.step(m)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.thread_time() - c
 
 
 def _time_vector(vec, actions) -> float:
@@ -93,17 +93,20 @@ def peer_python(explicit: str | None = None) -> str | None:
     return None
 
 
-def _time_peer(python: str, steps: int) -> float | None:
-    """Seconds for `steps` dsse steps, in its interpreter (None if it fails)."""
+def _time_peer(python: str, steps: int) -> tuple[float, float] | None:
+    """Wall and CPU seconds for `steps` dsse steps, in its interpreter (None if it fails)."""
     try:
         out = subprocess.run([python, str(PEER_SCRIPT), str(steps)], capture_output=True, text=True, timeout=600)
-        return float(json.loads(out.stdout.strip().splitlines()[-1])["seconds"])
+        d = json.loads(out.stdout.strip().splitlines()[-1])
+        return float(d["seconds"]), float(d["cpu_seconds"])
     except Exception:
         return None
 
 
-def bench_envs(steps: int = 2000, rounds: int = 5, batch: int = 16, peer: str | None = None, progress=None) -> dict:
-    """Env steps per second (medians over `rounds`), and their ratios."""
+def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | None = None, progress=None) -> dict:
+    """Env steps per second (medians over `rounds`), and their ratios. The
+    single-threaded loops are also timed in CPU time (steps per CPU second),
+    which a busy machine disturbs less than the wall clock."""
     from .env import VectorSearchEnv, parallel_env
 
     s = Scenario.paper()
@@ -117,7 +120,8 @@ def bench_envs(steps: int = 2000, rounds: int = 5, batch: int = 16, peer: str | 
     vec = VectorSearchEnv(batch, s)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    one, world, many, dsse = [], [], [], []
+    wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
+    cpu: dict[str, list[float]] = {"env": [], "world": [], "dsse": []}
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
@@ -125,29 +129,41 @@ def bench_envs(steps: int = 2000, rounds: int = 5, batch: int = 16, peer: str | 
     _time_vector(vec, vec_actions[:3])
     for r in range(rounds):
         env.reset(seed=r)
-        one.append(steps / _time_parallel(env, agents, listed))
-        world.append(n_world / _time_world(s.to_json(), moves))
+        w, c = _time_parallel(env, agents, listed)
+        wall["env"].append(steps / w)
+        cpu["env"].append(steps / c)
+        w, c = _time_world(s.to_json(), moves)
+        wall["world"].append(n_world / w)
+        cpu["world"].append(n_world / c)
         vec.reset(seed=r)
-        many.append(vec_actions.shape[0] * batch / _time_vector(vec, vec_actions))
+        wall["batched"].append(vec_actions.shape[0] * batch / _time_vector(vec, vec_actions))
         if python is not None:
-            sec = _time_peer(python, steps)
-            if sec:
-                dsse.append(steps / sec)
+            t = _time_peer(python, steps)
+            if t:
+                wall["dsse"].append(steps / t[0])
+                cpu["dsse"].append(steps / t[1])
         if progress:
             progress()
-    one_m, world_m, many_m = median(one), median(world), median(many)
-    dsse_m = median(dsse) if dsse else None
+    m = {k: (median(v) if v else None) for k, v in wall.items()}
+    mc = {k: (median(v) if v else None) for k, v in cpu.items()}
+    one = m["env"]
     return {
         "case": f"paper scenario ({s.n_uavs} UAVs, 40 x 40 cells, 80 x 80 probability cells), random actions",
-        "env_steps_per_s": one_m,
-        "env_steps_per_s_batched": many_m,
-        "world_steps_per_s": world_m,
-        "dsse_steps_per_s": dsse_m,
+        "env_steps_per_s": one,
+        "env_steps_per_s_batched": m["batched"],
+        "world_steps_per_s": m["world"],
+        "dsse_steps_per_s": m["dsse"],
+        "env_steps_per_cpu_s": mc["env"],
+        "world_steps_per_cpu_s": mc["world"],
+        "dsse_steps_per_cpu_s": mc["dsse"],
         "batch": batch,
         "threads": os.cpu_count(),
-        "ratio_batched": many_m / one_m,
-        "ratio_env_to_world": one_m / world_m,
-        "ratio_dsse_to_env": dsse_m / one_m if dsse_m else None,
-        "rounds": {"env": one, "batched": many, "world": world, "dsse": dsse},
+        "ratio_batched": m["batched"] / one,
+        "ratio_env_to_world": one / m["world"],
+        "ratio_env_to_world_cpu": mc["env"] / mc["world"],
+        "ratio_dsse_to_env": m["dsse"] / one if m["dsse"] else None,
+        "ratio_dsse_to_env_cpu": mc["dsse"] / mc["env"] if mc["dsse"] else None,
+        "rounds": wall,
+        "rounds_cpu": cpu,
         "steps": steps,
     }

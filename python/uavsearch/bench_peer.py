@@ -1,7 +1,7 @@
 """Times the peer env, drone-swarm-search (PyPI ``dsse`` 1.1.9): 3 drones on a
 40 x 40 grid, random actions drawn before timing, episodes of 100 steps.
 Run by `uavsearch bench` in an interpreter that has ``dsse`` (it imports
-nothing of uavsearch); prints one JSON line: {"seconds": ..., "steps": ...}.
+nothing of uavsearch); prints one JSON line: {"seconds": ..., "cpu_seconds": ..., "steps": ...}.
 """
 
 import contextlib
@@ -30,13 +30,13 @@ def main(steps: int) -> None:
                 env.reset()
             env.step(dict(zip(agents, a)))
         env.reset(seed=1)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.thread_time()
         for a in actions:
             if not env.agents:
                 env.reset()
             env.step(dict(zip(agents, a)))
-        dt = time.perf_counter() - t
-    print(json.dumps({"seconds": dt, "steps": steps}))
+        dt, dc = time.perf_counter() - t, time.thread_time() - c
+    print(json.dumps({"seconds": dt, "cpu_seconds": dc, "steps": steps}))
 
 
 if __name__ == "__main__":

@@ -273,7 +273,7 @@ def bench(
     skip_plan: bool = typer.Option(False, "--skip-plan", help="Only time Eq 10."),
     skip_rollout: bool = typer.Option(False, "--skip-rollout", help="Time the planner in shared mode only."),
     skip_env: bool = typer.Option(False, "--skip-env", help="Do not time the envs (uavsearch.env)."),
-    env_steps: int = typer.Option(2000, "--env-steps", min=100, help="Env steps timed per round (5 rounds)."),
+    env_steps: int = typer.Option(1000, "--env-steps", min=100, help="Env steps timed per round (7 rounds)."),
     peer_python: Optional[Path] = typer.Option(None, "--peer-python",
                                                help="A Python that has dsse 1.1.9 (default: this one, or build/peer from make peer)."),
 ):
@@ -295,7 +295,8 @@ def bench(
         envs = _bench_envs(env_steps, peer_python)
     if as_json:
         figures = {"predict": r, "plan": rows, "env": envs}
-        for key in ("env_steps_per_s", "env_steps_per_s_batched", "world_steps_per_s", "dsse_steps_per_s"):
+        for key in ("env_steps_per_s", "env_steps_per_s_batched", "world_steps_per_s", "dsse_steps_per_s",
+                    "env_steps_per_cpu_s", "world_steps_per_cpu_s"):
             figures[key] = envs[key] if envs else None
         print(json.dumps(figures))
         return
@@ -329,24 +330,27 @@ def _bench_envs(steps: int, peer_python: Optional[Path]) -> Optional[dict]:
     from rich.progress import Progress
 
     with Progress(console=err, transient=True) as bar:
-        task = bar.add_task("timing envs", total=5)
+        task = bar.add_task("timing envs", total=7)
         return bench_envs(steps=steps, peer=str(peer_python) if peer_python else None, progress=lambda: bar.advance(task))
 
 
 def _print_envs(e: dict) -> None:
-    t = Table(title=f"Env steps per second, {e['case']} (medians of {len(e['rounds']['env'])} rounds, one run)")
-    for col in ("what", "steps/s", "ratio"):
+    t = Table(title=f"Env steps per second, {e['case']} (medians of {len(e['rounds']['env'])} rounds, one run)",
+              caption="one env: PettingZoo steps with observations, masks, rewards and infos; World.step: the same "
+                      "moves without the env; CPU: steps per second of the thread's CPU time")
+    for col in ("", "steps/s", "ratio", "CPU steps/s", "CPU ratio"):
         t.add_column(col)
-    one = e["env_steps_per_s"]
-    t.add_row("World.step alone (same moves, no env)", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x the env")
-    t.add_row("one env (PettingZoo, observations, masks, rewards)", f"{one:.0f}", "1.00x")
-    t.add_row(f"batched: {e['batch']} envs in Rust, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
-              f"{e['ratio_batched']:.2f}x the env")
+    one, one_cpu = e["env_steps_per_s"], e["env_steps_per_cpu_s"]
+    t.add_row("World.step alone", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x",
+              f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
+    t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
+    t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
+              f"{e['ratio_batched']:.2f}x", "-", "-")
     if e["dsse_steps_per_s"]:
-        t.add_row("dsse 1.1.9 (3 drones, 40 x 40, random actions)", f"{e['dsse_steps_per_s']:.0f}",
-                  f"{e['ratio_dsse_to_env']:.2f}x the env")
+        t.add_row("dsse 1.1.9, 3 drones, 40 x 40", f"{e['dsse_steps_per_s']:.0f}",
+                  f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
     else:
-        t.add_row("dsse 1.1.9", "not installed (make peer)", "-")
+        t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
     out.print(t)
 
 

@@ -5,6 +5,8 @@ use crate::convert::vecn;
 use crate::error::PyUavSearchErr;
 use numpy::{PyArray1, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
+use pyo3::intern;
+use pyo3::types::{PyDict, PyInt, PyString};
 use uavsearch_core::env::observe::channel_names;
 use uavsearch_core::env::{EnvBatch, EnvOptions, InvalidAction, Layout, SearchEnv, StepOutcome};
 use uavsearch_core::grid::N_CONTROLS;
@@ -35,6 +37,27 @@ fn options(steps: Option<usize>, window: Option<usize>, reward_found: f64, false
 
 fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
     (o.reward, o.new_found, o.found, o.new_false_locks, o.false_locks, o.terminated, o.truncated)
+}
+
+/// {"uav_i": plain int in [0, 8]} for every one of `n` agents, as controls; None otherwise.
+fn agent_actions(actions: &Bound<'_, PyDict>, n: usize) -> Option<Vec<i64>> {
+    if actions.len() != n {
+        return None;
+    }
+    let mut out = vec![-1i64; n];
+    for (k, v) in actions.iter() {
+        let key = k.cast::<PyString>().ok()?;
+        let i: usize = key.to_str().ok()?.strip_prefix("uav_")?.parse().ok()?;
+        if i >= n || out[i] >= 0 || !v.is_exact_instance_of::<PyInt>() {
+            return None;
+        }
+        let u: i64 = v.extract().ok()?;
+        if !(0..N_CONTROLS as i64).contains(&u) {
+            return None;
+        }
+        out[i] = u;
+    }
+    out.iter().all(|&u| u >= 0).then_some(out)
 }
 
 fn actions_vec(a: &PyReadonlyArrayDyn<'_, i64>) -> Vec<i64> {
@@ -127,6 +150,59 @@ impl PyEnvCore {
         let shape: Vec<usize> = if layout == Layout::Agents { vec![e.n_uavs(), c, h, w] } else { vec![c, h, w] };
         let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[e.n_uavs(), N_CONTROLS]);
         Ok((vecn(py, obs, &shape), masks, o.reward, o.found, o.false_locks, o.terminated, o.truncated))
+    }
+
+    /// The PettingZoo step in one call, for the common case: `actions` maps
+    /// each agent ("uav_i") to a plain int in [0, 8]. Returns (observations,
+    /// int8 masks, reward, terminated, truncated, infos) as the ParallelEnv
+    /// hands them out, or None, with nothing changed, when an agent is unknown
+    /// or missing, a value is not a plain int in [0, 8], or (with
+    /// invalid_action="raise") a request is masked: the Python side then names
+    /// the problem (one source of messages).
+    #[allow(clippy::type_complexity)]
+    fn step_agents<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyDict>,
+    ) -> PyResult<Option<(Bound<'py, PyDict>, Bound<'py, PyArrayDyn<i8>>, f64, bool, bool, Bound<'py, PyDict>)>> {
+        let n = self.inner.n_uavs();
+        let Some(a) = agent_actions(actions, n) else { return Ok(None) };
+        if self.inner.check(&a).is_err() {
+            return Ok(None);
+        }
+        let layout = self.layout;
+        let e = &mut self.inner;
+        let mut obs = vec![0f32; e.obs_len(layout)];
+        let mut masks = vec![0u8; n * N_CONTROLS];
+        let o = py
+            .detach(|| {
+                let o = e.step(&a)?;
+                e.observe(layout, &mut obs);
+                e.masks(&mut masks);
+                Ok::<_, uavsearch_core::PlannerError>(o)
+            })
+            .map_err(PyUavSearchErr::from)?;
+        let (c, h, w) = e.obs_shape(layout);
+        let obs = vecn(py, obs, &[n, c, h, w]);
+        let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[n, N_CONTROLS]);
+        let (observations, infos) = (PyDict::new(py), PyDict::new(py));
+        let tracking = e.mission().tracking_state();
+        let step = e.mission().result.steps_run;
+        for i in 0..n {
+            let name = format!("uav_{i}");
+            let entry = PyDict::new(py);
+            entry.set_item(intern!(py, "observation"), obs.get_item(i)?)?;
+            entry.set_item(intern!(py, "action_mask"), masks.get_item(i)?)?;
+            observations.set_item(&name, entry)?;
+            let info = PyDict::new(py);
+            info.set_item(intern!(py, "found"), o.found)?;
+            info.set_item(intern!(py, "false_locks"), o.false_locks)?;
+            info.set_item(intern!(py, "tracking"), tracking[i].map_or(-1, |t| t as i64))?;
+            info.set_item(intern!(py, "state"), if tracking[i].is_some() { intern!(py, "tracking") } else { intern!(py, "searching") })?;
+            info.set_item(intern!(py, "step"), step)?;
+            infos.set_item(name, info)?;
+        }
+        Ok(Some((observations, masks, o.reward, o.terminated, o.truncated, infos)))
     }
 
     /// The action masks as int8 (N_U, 9), as the spaces' `sample(mask=...)` wants them.

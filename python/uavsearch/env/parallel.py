@@ -134,9 +134,13 @@ class SearchParallelEnv(ParallelEnv):
     def step(self, actions: dict):
         if not self.agents:
             raise EnvError("step: the episode has ended; call reset() first")
-        a = self._actions(actions)
-        obs, masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(a)
-        obs, infos = self._observations(obs, masks), self._infos_of(found, false_locks)
+        fast = self._core.step_agents(actions) if type(actions) is dict else None
+        if fast is not None:  # plain ints for every agent: dicts made in the core
+            obs, self._masks, reward, terminated, truncated, infos = fast
+        else:  # anything else is checked here, and refused naming the agent
+            a = self._actions(actions)
+            obs, masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(a)
+            obs, infos = self._observations(obs, masks), self._infos_of(found, false_locks)
         agents = self.agents
         rewards = dict.fromkeys(agents, reward)
         terminations = dict.fromkeys(agents, terminated)

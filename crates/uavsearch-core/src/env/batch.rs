@@ -83,7 +83,7 @@ impl EnvBatch {
         Ok(out)
     }
 
-    /// Every env's observation, env after env, into `out`.
+    /// Every env's observation, env after env, into `out` (all zeros on entry).
     pub fn observe(&self, layout: Layout, out: &mut [f32]) {
         let per = self.envs.first().map_or(0, |e| e.obs_len(layout));
         if per == 0 {

@@ -63,7 +63,8 @@ impl SearchEnv {
         }
     }
 
-    /// Write the observation into `out` (length [`Self::obs_len`]).
+    /// Write the observation into `out` (length [`Self::obs_len`]), which
+    /// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
     pub fn observe(&self, layout: Layout, out: &mut [f32]) {
         let w = &self.mission().world;
         let g = &w.grid;
@@ -73,7 +74,6 @@ impl SearchEnv {
         let plane = h * wd;
         match (layout, self.options.window) {
             (Layout::Central, _) => {
-                out[3 * plane..].fill(0.0);
                 for (ch, m) in maps.iter().enumerate() {
                     for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
                         *o = v as f32;
@@ -96,14 +96,12 @@ impl SearchEnv {
                     obs[..3 * plane].copy_from_slice(&first[..3 * plane]);
                 }
                 for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                    obs[3 * plane..].fill(0.0);
                     for (j, &cell) in w.uav_cells.iter().enumerate() {
                         obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
                     }
                 }
             }
             (Layout::Agents, Some(r)) => {
-                out.fill(0.0);
                 let per = c * plane;
                 let side = 2 * r + 1;
                 for (i, obs) in out.chunks_exact_mut(per).enumerate() {
