@@ -122,6 +122,7 @@ fn a_batch_steps_as_its_envs_do_alone_and_resets_itself() {
     let opts = EnvOptions { steps: Some(12), ..EnvOptions::default() };
     let seeds = [5u64, 6, 7];
     let mut batch = EnvBatch::new(&s, opts.clone(), &seeds).unwrap();
+    let mut fused = EnvBatch::new(&s, opts.clone(), &seeds).unwrap();
     let mut alone: Vec<SearchEnv> = seeds.iter().map(|&k| SearchEnv::new(&s, opts.clone(), k).unwrap()).collect();
     let per = alone[0].obs_len(uavsearch_core::env::Layout::Agents);
     for t in 0..12 {
@@ -132,6 +133,11 @@ fn a_batch_steps_as_its_envs_do_alone_and_resets_itself() {
         }
         let mut obs = vec![0f32; 3 * per];
         batch.observe(uavsearch_core::env::Layout::Agents, &mut obs);
+        // Stepping and observing in one pass gives the same.
+        let mut obs2 = vec![0f32; 3 * per];
+        let out2 = fused.step_observe(&actions, Some((uavsearch_core::env::Layout::Agents, &mut obs2))).unwrap();
+        assert_eq!(out2, out);
+        assert_eq!(obs2, obs);
         let mut one = vec![0f32; per];
         alone[2].observe(uavsearch_core::env::Layout::Agents, &mut one);
         assert_eq!(&obs[2 * per..], &one[..]);

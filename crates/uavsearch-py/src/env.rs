@@ -348,16 +348,28 @@ impl PyEnvBatch {
         let a = actions_vec(&actions);
         let b = &mut self.inner;
         let out = py.detach(|| b.step(&a)).map_err(|(i, e)| crate::error::PlannerError::new_err(format!("env {i}: {e}")))?;
-        use crate::convert::vec1;
-        let flags = |f: fn(&(StepOutcome, bool)) -> bool| vec1(py, out.iter().map(f).collect::<Vec<bool>>());
-        Ok((
-            vec1(py, out.iter().map(|o| o.0.reward).collect::<Vec<f64>>()),
-            flags(|o| o.0.terminated),
-            flags(|o| o.0.truncated),
-            flags(|o| o.1),
-            vec1(py, out.iter().map(|o| o.0.found as i64).collect::<Vec<i64>>()),
-            vec1(py, out.iter().map(|o| o.0.false_locks as i64).collect::<Vec<i64>>()),
-        ))
+        Ok(batch_outcomes(py, &out))
+    }
+
+    /// `step`, and every env's observation (as `observe`) made by the thread
+    /// that stepped it: (observations, rewards, terminated, truncated, reset, found, false_locks).
+    #[allow(clippy::type_complexity)]
+    fn step_observe<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, i64>,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>))> {
+        let a = actions_vec(&actions);
+        let layout = self.layout;
+        let b = &mut self.inner;
+        let e = &b.envs[0];
+        let (c, h, w) = e.obs_shape(layout);
+        let shape: Vec<usize> = if layout == Layout::Agents { vec![b.len(), e.n_uavs(), c, h, w] } else { vec![b.len(), c, h, w] };
+        let mut obs = vec![0f32; e.obs_len(layout) * b.len()];
+        let out = py
+            .detach(|| b.step_observe(&a, Some((layout, &mut obs))))
+            .map_err(|(i, e)| crate::error::PlannerError::new_err(format!("env {i}: {e}")))?;
+        Ok((vecn(py, obs, &shape), batch_outcomes(py, &out)))
     }
 
     /// Every env's observation, float32 of shape (N, ...).
@@ -404,6 +416,23 @@ impl PyEnvBatch {
         let e = self.inner.envs.get(i).ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("env {i}: only {} envs", self.inner.len())))?;
         Ok(e.mission().tracking_state().to_vec())
     }
+}
+
+#[allow(clippy::type_complexity)]
+fn batch_outcomes<'py>(
+    py: Python<'py>,
+    out: &[(StepOutcome, bool)],
+) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>) {
+    use crate::convert::vec1;
+    let flags = |f: fn(&(StepOutcome, bool)) -> bool| vec1(py, out.iter().map(f).collect::<Vec<bool>>());
+    (
+        vec1(py, out.iter().map(|o| o.0.reward).collect::<Vec<f64>>()),
+        flags(|o| o.0.terminated),
+        flags(|o| o.0.truncated),
+        flags(|o| o.1),
+        vec1(py, out.iter().map(|o| o.0.found as i64).collect::<Vec<i64>>()),
+        vec1(py, out.iter().map(|o| o.0.false_locks as i64).collect::<Vec<i64>>()),
+    )
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

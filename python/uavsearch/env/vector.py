@@ -72,8 +72,9 @@ class VectorSearchEnv(VectorEnv):
         if a.size and (a.min() < 0 or a.max() > 8):
             env, uav = map(int, np.argwhere((a < 0) | (a > 8))[0])
             raise EnvError(f"env {env}, uav_{uav}: action {int(a[env, uav])} is out of range: must be an integer control in [0, 8]")
-        rewards, terminated, truncated, _, found, false_locks = self._batch.step(np.ascontiguousarray(a, dtype=np.int64))
-        return self._batch.observe(), rewards, terminated, truncated, self._infos(found, false_locks)
+        obs, (rewards, terminated, truncated, _, found, false_locks) = self._batch.step_observe(
+            np.ascontiguousarray(a, dtype=np.int64))
+        return obs, rewards, terminated, truncated, self._infos(found, false_locks)
 
     @property
     def seeds(self) -> list[int]:

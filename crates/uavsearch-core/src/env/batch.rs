@@ -51,6 +51,13 @@ impl EnvBatch {
     /// Every env's actions are checked before any env steps: on an error
     /// (the env's index and the error) nothing has changed.
     pub fn step(&mut self, actions: &[i64]) -> Result<Vec<(StepOutcome, bool)>, (usize, PlannerError)> {
+        self.step_observe(actions, None)
+    }
+
+    /// [`Self::step`], and with `observe = Some((layout, out))` each env's
+    /// observation written into its part of `out` (all zeros on entry) by the
+    /// thread that stepped it, while its maps are in that core's cache.
+    pub fn step_observe(&mut self, actions: &[i64], observe: Option<(Layout, &mut [f32])>) -> Result<Vec<(StepOutcome, bool)>, (usize, PlannerError)> {
         let n_u = self.envs.first().map_or(0, SearchEnv::n_uavs);
         if actions.len() != n_u * self.envs.len() {
             let got = actions.len();
@@ -62,21 +69,29 @@ impl EnvBatch {
                 e.check(&actions[i * n_u..(i + 1) * n_u]).map_err(|err| (i, err))?;
             }
         }
-        let out: Vec<(StepOutcome, bool)> = self
-            .envs
-            .par_iter_mut()
-            .zip(self.pending.par_iter())
-            .zip(actions.par_chunks(n_u.max(1)))
-            .map(|((e, &pending), a)| {
-                if pending {
-                    let s = next_seed(e.seed);
-                    e.reset(s).expect("a scenario that made an env makes another");
-                    (StepOutcome::default(), true)
-                } else {
-                    (e.step(a).expect("checked actions"), false)
-                }
-            })
-            .collect();
+        let one = |e: &mut SearchEnv, pending: bool, a: &[i64]| {
+            if pending {
+                let s = next_seed(e.seed);
+                e.reset(s).expect("a scenario that made an env makes another");
+                (StepOutcome::default(), true)
+            } else {
+                (e.step(a).expect("checked actions"), false)
+            }
+        };
+        let per = self.envs.first().map_or(1, |e| observe.as_ref().map_or(1, |(l, _)| e.obs_len(*l))).max(1);
+        let work = self.envs.par_iter_mut().zip(self.pending.par_iter()).zip(actions.par_chunks(n_u.max(1)));
+        let out: Vec<(StepOutcome, bool)> = match observe {
+            None => work.map(|((e, &p), a)| one(e, p, a)).collect(),
+            Some((layout, obs)) => {
+                work.zip(obs.par_chunks_mut(per))
+                    .map(|(((e, &p), a), o)| {
+                        let r = one(e, p, a);
+                        e.observe(layout, o);
+                        r
+                    })
+                    .collect()
+            }
+        };
         for (p, (o, reset)) in self.pending.iter_mut().zip(&out) {
             *p = !reset && (o.terminated || o.truncated);
         }
