@@ -67,11 +67,12 @@ def _time_world(scenario_json: str, moves) -> tuple[float, float]:
     return time.perf_counter() - t, time.thread_time() - c
 
 
-def _time_vector(vec, actions) -> float:
-    t = time.perf_counter()
+def _time_vector(vec, actions) -> tuple[float, float]:
+    """Wall seconds, and CPU seconds of the whole process (every thread)."""
+    t, c = time.perf_counter(), time.process_time()
     for a in actions:
         vec.step(a)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
 def peer_python(explicit: str | None = None) -> str | None:
@@ -121,7 +122,7 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
     wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
-    cpu: dict[str, list[float]] = {"env": [], "world": [], "dsse": []}
+    cpu: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
@@ -136,7 +137,9 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         wall["world"].append(n_world / w)
         cpu["world"].append(n_world / c)
         vec.reset(seed=r)
-        wall["batched"].append(vec_actions.shape[0] * batch / _time_vector(vec, vec_actions))
+        w, c = _time_vector(vec, vec_actions)
+        wall["batched"].append(vec_actions.shape[0] * batch / w)
+        cpu["batched"].append(vec_actions.shape[0] * batch / c)
         if python is not None:
             t = _time_peer(python, steps)
             if t:
@@ -154,6 +157,11 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "world_steps_per_s": m["world"],
         "dsse_steps_per_s": m["dsse"],
         "env_steps_per_cpu_s": mc["env"],
+        # Batched steps per second of CPU time over all threads: the work a step
+        # costs when batched; on an idle machine the wall-clock gain is about
+        # threads x env_steps_per_cpu_s_batched / env_steps_per_cpu_s.
+        "env_steps_per_cpu_s_batched": mc["batched"],
+        "batch_cpu_efficiency": mc["batched"] / mc["env"],
         "world_steps_per_cpu_s": mc["world"],
         "dsse_steps_per_cpu_s": mc["dsse"],
         "batch": batch,

@@ -337,7 +337,8 @@ def _bench_envs(steps: int, peer_python: Optional[Path]) -> Optional[dict]:
 def _print_envs(e: dict) -> None:
     t = Table(title=f"Env steps per second, {e['case']} (medians of {len(e['rounds']['env'])} rounds, one run)",
               caption="one env: PettingZoo steps with observations, masks, rewards and infos; World.step: the same "
-                      "moves without the env; CPU: steps per second of the thread's CPU time")
+                      "moves without the env; CPU: steps per second of CPU time (batched: of all threads), which "
+                      "a busy machine disturbs less")
     for col in ("", "steps/s", "ratio", "CPU steps/s", "CPU ratio"):
         t.add_column(col)
     one, one_cpu = e["env_steps_per_s"], e["env_steps_per_cpu_s"]
@@ -345,7 +346,7 @@ def _print_envs(e: dict) -> None:
               f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
     t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
     t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
-              f"{e['ratio_batched']:.2f}x", "-", "-")
+              f"{e['ratio_batched']:.2f}x", f"{e['env_steps_per_cpu_s_batched']:.0f}", f"{e['batch_cpu_efficiency']:.2f}x")
     if e["dsse_steps_per_s"]:
         t.add_row("dsse 1.1.9, 3 drones, 40 x 40", f"{e['dsse_steps_per_s']:.0f}",
                   f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
