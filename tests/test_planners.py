@@ -197,3 +197,28 @@ def test_a_python_planner_beats_staying_still():
     moving = sum(run_mission(s, planner=Frontier(), seed=k, steps=60).n_found for k in range(4))
     still = sum(run_mission(s, planner=Still(), seed=k, steps=60).n_found for k in range(4))
     assert moving > still
+
+
+def test_a_python_planners_record_streams_and_a_failed_mission_leaves_none(tmp_path):
+    from uavsearch.examples.planners import Frontier
+    from uavsearch.replay import Record
+
+    class Short:
+        def plan(self, view):
+            plan = np.full((len(view.searching), 4), 8)
+            return PlanResult(controls=plan[:, 0], plan=plan)
+
+    for planner in (Frontier(), Short()):
+        path = tmp_path / f"{type(planner).__name__}.npz"
+        r = run_mission(Scenario.paper(), planner=planner, seed=2, steps=6, record_to=path)
+        rec = Record.load(path)
+        assert rec.method == r.method and len(rec) == r.steps_run + 1
+
+    class Breaks:
+        def plan(self, view):
+            return [8, 8, 8] if view.step < 3 else [8, 8]
+
+    path = tmp_path / "broken.npz"
+    with pytest.raises(PlannerError, match="step 3"):
+        run_mission(Scenario.paper(), planner=Breaks(), seed=2, steps=6, record_to=path)
+    assert list(tmp_path.glob("broken*")) == [] and list(tmp_path.glob(".broken*")) == []
