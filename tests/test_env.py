@@ -312,3 +312,22 @@ def test_the_fast_and_the_checked_paths_give_the_same_step():
                         assert type(x[k][kk]) is type(y[k][kk])
                 else:
                     assert x[k] == y[k]
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, True])
+def test_bad_seeds_are_refused(seed):
+    with pytest.raises(EnvError, match="seed"):
+        E.parallel_env("paper").reset(seed=seed)
+    with pytest.raises(EnvError, match="seed"):
+        E.SearchEnv("paper").reset(seed=seed)
+    with pytest.raises(EnvError, match="seed"):
+        E.VectorSearchEnv(2, "paper").reset(seed=[0, seed])
+
+
+def test_the_state_is_the_central_observation():
+    env = E.parallel_env("paper", window=3)
+    env.reset(seed=9)
+    g = E.SearchEnv("paper")
+    o, _ = g.reset(seed=9)
+    assert env.state_space.shape == o.shape
+    np.testing.assert_array_equal(env.state(), o)

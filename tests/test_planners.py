@@ -222,3 +222,13 @@ def test_a_python_planners_record_streams_and_a_failed_mission_leaves_none(tmp_p
     with pytest.raises(PlannerError, match="step 3"):
         run_mission(Scenario.paper(), planner=Breaks(), seed=2, steps=6, record_to=path)
     assert list(tmp_path.glob("broken*")) == [] and list(tmp_path.glob(".broken*")) == []
+
+
+@pytest.mark.parametrize("kwargs", [{"seed": -1}, {"seed": 1.5}, {"steps": -2}])
+def test_bad_seeds_and_steps_for_a_python_planner(kwargs):
+    class Stay:
+        def plan(self, view):
+            return [8] * len(view.searching)
+
+    with pytest.raises(us.ScenarioError, match=next(iter(kwargs))):
+        run_mission(Scenario.paper(), planner=Stay(), **kwargs)

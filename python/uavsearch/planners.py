@@ -27,7 +27,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from . import _core
-from ._core import PlannerError
+from ._core import PlannerError, ScenarioError
 from .scenario import Scenario
 from .world import World
 
@@ -194,6 +194,10 @@ def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -
 
 def external_mission(scenario: Scenario, planner: Any, seed: int, steps: int | None, record: bool):
     """The core mission for a Python planner, with its ``reset`` hook called."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+        raise ScenarioError(f"seed = {seed!r} is out of range: must be an integer in [0, 2^64)")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0):
+        raise ScenarioError(f"steps = {steps!r} is out of range: must be an integer >= 0 or None")
     m = _core.Mission.external(scenario.to_json(), int(seed), steps, record)
     if hasattr(planner, "reset"):
         planner.reset(scenario, int(seed))

@@ -12,7 +12,7 @@ from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
 from .render import render_world
-from .spaces import EnvError, check_options, core_kwargs, scenario_of
+from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
 
 
 def central_observation(core) -> np.ndarray:
@@ -53,9 +53,9 @@ class SearchEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new episode: on world seed ``seed`` if given, else on one drawn
         from ``self.np_random`` (seeded by the last ``reset(seed=...)``)."""
+        if seed is not None:
+            check_seed(seed)
         super().reset(seed=seed)
-        if seed is not None and seed < 0:
-            raise EnvError(f"seed = {seed!r} is out of range: must be an integer >= 0")
         world_seed = int(seed) if seed is not None else int(self.np_random.integers(_SEED_BOUND))
         self._core.reset(world_seed)
         return self._observe(), self._info()

@@ -13,7 +13,7 @@ from pettingzoo import ParallelEnv
 from .. import _core
 from ..scenario import Scenario
 from .render import render_world
-from .spaces import EnvError, check_options, core_kwargs, scenario_of
+from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
 
 _SEED_BOUND = 2**63
 
@@ -65,6 +65,8 @@ class SearchParallelEnv(ParallelEnv):
         })
         self.observation_spaces = {a: obs if i == 0 else _copy_space(obs) for i, a in enumerate(self.possible_agents)}
         self.action_spaces = {a: spaces.Discrete(9) for a in self.possible_agents}
+        #: The space of :meth:`state`, the whole team's view.
+        self.state_space = spaces.Box(0.0, 1.0, shape=tuple(self._core.observe("central").shape), dtype=np.float32)
         self._np_random: np.random.Generator | None = None
         self._masks = np.zeros((n, 9), dtype=np.int8)
 
@@ -83,14 +85,12 @@ class SearchParallelEnv(ParallelEnv):
         """A new episode: on world seed ``seed`` if given, else on one drawn
         from the env's generator (seeded by the last ``reset(seed=...)``)."""
         if seed is not None:
-            self._np_random, _ = seeding.np_random(seed)
-            world_seed = int(seed)
+            world_seed = check_seed(seed)
+            self._np_random, _ = seeding.np_random(world_seed)
         else:
             if self._np_random is None:
                 self._np_random, _ = seeding.np_random(None)
             world_seed = int(self._np_random.integers(_SEED_BOUND))
-        if world_seed < 0:
-            raise EnvError(f"seed = {seed!r} is out of range: must be an integer >= 0")
         self._core.reset(world_seed)
         self.agents = self.possible_agents[:]
         return self._observations(), self._infos()

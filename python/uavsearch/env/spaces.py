@@ -48,6 +48,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from ..scenario import Scenario, load_scenario
 
 AGENT_CHANNELS = ("existence", "certainty", "response", "self", "others")
@@ -70,6 +72,13 @@ from .._core import UavSearchError  # noqa: E402
 
 class EnvError(UavSearchError, ValueError):
     """A bad argument to an env (an action, an option), naming the agent or the option."""
+
+
+def check_seed(seed) -> int:
+    """A world seed: an integer in [0, 2^64)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+        raise EnvError(f"seed = {seed!r} is out of range: must be an integer in [0, 2^64)")
+    return int(seed)
 
 
 def check_options(steps, window) -> None:

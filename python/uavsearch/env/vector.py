@@ -12,7 +12,7 @@ from gymnasium.vector.utils import batch_space
 from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND
-from .spaces import EnvError, check_options, core_kwargs, scenario_of
+from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
 
 
 class VectorSearchEnv(VectorEnv):
@@ -45,15 +45,14 @@ class VectorSearchEnv(VectorEnv):
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         if seed is None:
             seeds = [int(s) for s in self._np_random.integers(_SEED_BOUND, size=self.num_envs)]
-        elif isinstance(seed, int):
-            self._np_random, _ = seeding.np_random(seed)
-            seeds = [seed + i for i in range(self.num_envs)]
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            self._np_random, _ = seeding.np_random(check_seed(seed))
+            seeds = [int(seed) + i for i in range(self.num_envs)]
         else:
-            seeds = [int(s) for s in seed]
+            seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise EnvError(f"seed: expected one seed per env ({self.num_envs}), got {len(seeds)}")
-        if min(seeds) < 0:
-            raise EnvError(f"seed = {seed!r} is out of range: seeds must be integers >= 0")
+        seeds = [check_seed(s) for s in seeds]
         self._batch.reset(seeds)
         return self._batch.observe(), self._infos(None, None)
 
