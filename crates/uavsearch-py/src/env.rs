@@ -188,7 +188,7 @@ impl PyEnvCore {
         let (observations, infos) = (PyDict::new(py), PyDict::new(py));
         let tracking = e.mission().tracking_state();
         let step = e.mission().result.steps_run;
-        for i in 0..n {
+        for (i, t) in tracking.iter().enumerate() {
             let name = format!("uav_{i}");
             let entry = PyDict::new(py);
             entry.set_item(intern!(py, "observation"), obs.get_item(i)?)?;
@@ -197,8 +197,8 @@ impl PyEnvCore {
             let info = PyDict::new(py);
             info.set_item(intern!(py, "found"), o.found)?;
             info.set_item(intern!(py, "false_locks"), o.false_locks)?;
-            info.set_item(intern!(py, "tracking"), tracking[i].map_or(-1, |t| t as i64))?;
-            info.set_item(intern!(py, "state"), if tracking[i].is_some() { intern!(py, "tracking") } else { intern!(py, "searching") })?;
+            info.set_item(intern!(py, "tracking"), t.map_or(-1, |t| t as i64))?;
+            info.set_item(intern!(py, "state"), if t.is_some() { intern!(py, "tracking") } else { intern!(py, "searching") })?;
             info.set_item(intern!(py, "step"), step)?;
             infos.set_item(name, info)?;
         }

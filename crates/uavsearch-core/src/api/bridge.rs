@@ -89,7 +89,7 @@ impl BridgeProblem {
     /// J of each priority list (`genes[i * N_L..(i + 1) * N_L]`, mission cells).
     pub fn evaluate_priority(&mut self, genes: &[u32]) -> Result<Vec<f64>, PlannerError> {
         let (n_l, n_cells) = (self.n_genes(), self.problem.grid.n_cells());
-        if n_l == 0 || genes.len() % n_l != 0 {
+        if n_l == 0 || !genes.len().is_multiple_of(n_l) {
             return Err(PlannerError::OutOfRange {
                 field: "genes".into(),
                 value: format!("{} values", genes.len()),
@@ -108,7 +108,7 @@ impl BridgeProblem {
     /// relaxation of PE-PSO, PE-DE and PE-ABC).
     pub fn evaluate_real(&mut self, x: &[f64]) -> Result<Vec<f64>, PlannerError> {
         let width = 2 * self.n_genes();
-        if width == 0 || x.len() % width != 0 || x.iter().any(|v| !v.is_finite()) {
+        if width == 0 || !x.len().is_multiple_of(width) || x.iter().any(|v| !v.is_finite()) {
             return Err(PlannerError::OutOfRange {
                 field: "x".into(),
                 value: format!("{} values", x.len()),
