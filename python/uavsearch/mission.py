@@ -129,7 +129,7 @@ def run_mission(
         m = py_planners.external_mission(s, planner, seed, steps, keep)
         step = lambda: py_planners.plan_step(m, planner, s, seed, method)  # noqa: E731
     else:
-        m = _core.Mission(s.to_json(), method, int(seed), steps, keep)
+        m = _core.Mission(s.to_json(), method, seed, steps, keep)
         step = m.step
     records: list[dict] = []
     start = m.snapshot() if keep else None
