@@ -232,3 +232,17 @@ def test_bad_seeds_and_steps_for_a_python_planner(kwargs):
 
     with pytest.raises(us.ScenarioError, match=next(iter(kwargs))):
         run_mission(Scenario.paper(), planner=Stay(), **kwargs)
+
+
+def test_a_planner_in_a_file_beside_the_user_runs_from_the_command_line(tmp_path, monkeypatch, capsys):
+    (tmp_path / "my_planner.py").write_text(
+        "class Still:\n"
+        "    name = 'still'\n"
+        "    def __init__(self, scenario):\n"
+        "        self.n = scenario.n_uavs\n"
+        "    def plan(self, view):\n"
+        "        return [8] * len(view.searching)\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "paper", "--method", "my_planner:Still", "--steps", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "still" and out["trajectories"][0] == out["trajectories"][-1]

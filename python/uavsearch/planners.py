@@ -202,10 +202,16 @@ def external_mission(scenario: Scenario, planner: Any, seed: int, steps: int | N
 
 def load_planner(spec: str, scenario: Scenario | None = None) -> Any:
     """A planner from ``package.module:Class`` (or ``package.module:function``
-    returning one): called with ``scenario=`` if it takes it, else with nothing."""
+    returning one), importable from the current folder too: called with
+    ``scenario=`` if it takes it, else with nothing."""
     if ":" not in spec:
         raise PlannerError(f"method {spec!r}: a Python planner is given as package.module:Class")
     mod_name, _, attr = spec.partition(":")
+    import os
+    import sys
+
+    if os.getcwd() not in sys.path and "" not in sys.path:  # a module beside the user, as `python -m` finds it
+        sys.path.insert(0, os.getcwd())
     try:
         mod = importlib.import_module(mod_name)
     except ImportError as e:
