@@ -47,3 +47,17 @@ def test_ablations_write_their_summary(tmp_path):
 def test_unknown_experiment(capsys):
     assert main(["reproduce", "fig99"]) == 2
     assert "unknown experiment" in capsys.readouterr().err
+
+
+def test_the_docs_are_assembled_from_the_outputs(tmp_path):
+    from uavsearch.experiments.assemble import assemble
+
+    out = tmp_path / "out"
+    assert main(["reproduce", "table4", "--out", str(out)] + TINY) == 0
+    template = tmp_path / "r.in.md"
+    template.write_text("# title\n\nprose\n\n{{table4}}\n\nmore prose\n")
+    text = assemble(out, template, tmp_path / "docs" / "r.md")
+    table = (out / "table4" / "table4.md").read_text()
+    assert "prose" in text and "more prose" in text and "{{" not in text
+    assert table.splitlines()[2] in text  # the command's own table, verbatim
+    assert "![table4](r/table4.png)" in text and (tmp_path / "docs" / "r" / "table4.png").exists()
