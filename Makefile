@@ -4,7 +4,7 @@ VENV := $(CURDIR)/.venv
 PY := $(VENV)/bin/python
 BUILD := $(CURDIR)/build
 # The extras `make test` adds (pyproject.toml); `make demo` needs none of them.
-EXTRAS ?= dev,ray,study
+EXTRAS ?= dev,ray,study,env,pymoo
 
 export VIRTUAL_ENV := $(VENV)
 export PATH := $(VENV)/bin:$(PATH)
@@ -12,7 +12,7 @@ export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
 
-.PHONY: demo test build test-deps bench rust-test py-test system-deps clean
+.PHONY: demo test build test-deps bench peer rust-test py-test system-deps clean
 
 # Debian packages for the viewer's browser tests (headless chromium and its
 # driver) and for MP4 replays (ffmpeg), installed with apt when missing. If
@@ -65,8 +65,13 @@ py-test: build test-deps system-deps
 
 test: build test-deps rust-test py-test
 
-bench: build test-deps
-	$(VENV)/bin/uavsearch bench
+# The peer env that `uavsearch bench` times beside ours: drone-swarm-search
+# (dsse 1.1.9 pins its own matplotlib, so it gets a venv of its own).
+peer:
+	test -x $(BUILD)/peer/bin/python || (python3 -m venv $(BUILD)/peer && $(BUILD)/peer/bin/pip install -q "dsse==1.1.9")
+
+bench: build test-deps peer
+	$(VENV)/bin/uavsearch bench --peer-python $(BUILD)/peer/bin/python
 
 clean:
 	rm -rf $(BUILD) out target $(VENV)

@@ -108,6 +108,7 @@ def run_mission(
     record_to: str | Path | None = None,
     options: dict[str, Any] | None = None,
     progress: Callable[[int, int, int], None] | None = None,
+    planner: Any = None,
 ) -> MissionResult:
     """Run the complete search process (Table 2).
 
@@ -119,21 +120,35 @@ def run_mission(
     a step on the paper's grid); ``record_to=PATH`` instead streams them, step
     by step, to a record file (``.npz`` with the scenario, method, seed and
     options; see :mod:`uavsearch.replay`) and keeps none in memory.
+
+    ``planner`` is a Python planner (an object with ``plan(view)``, see
+    :mod:`uavsearch.planners`) used instead of ``method``; ``method`` may also
+    name one as ``"package.module:Class"``. It runs the same Table 2 process
+    as the built-in methods.
     """
+    from . import planners as py_planners
     from .replay.record import RecordWriter
 
     s = scenario if scenario is not None else Scenario.paper()
     if options:
         s = s.replace(**options)
     keep = record or record_to is not None
-    m = _core.Mission(s.to_json(), method, seed, steps, keep)
+    if planner is None and py_planners.is_planner_spec(method):
+        planner = py_planners.load_planner(method, s)
+    if planner is not None:
+        method = py_planners.planner_name(planner)
+        m = py_planners.external_mission(s, planner, seed, steps, keep)
+        step = lambda: py_planners.plan_step(m, planner, s, seed, method)  # noqa: E731
+    else:
+        m = _core.Mission(s.to_json(), method, seed, steps, keep)
+        step = m.step
     records: list[dict] = []
     start = m.snapshot() if keep else None
     writer = RecordWriter(record_to, s, method, seed, options, m.limit) if record_to is not None else None
     try:
         if writer is not None:
             writer.add(start, found=0)
-        while m.step():
+        while step():
             for rec in m.take_records():
                 if writer is not None:
                     writer.add(rec, found=m.found)

@@ -9,11 +9,12 @@
 
 pub mod placement;
 pub mod sensing;
+mod state;
 pub mod targets;
 
 use crate::error::{ScenarioError, WorldError};
 use crate::grid::{heading_of, Grid, N_CONTROLS};
-use crate::maps::{predict_with_field, prior::initial_probability, ForceField, Observation, RowScratch, SearchMaps, UavPose};
+use crate::maps::{predict_with_field, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::rng::{stream, Stream};
 use crate::scenario::Scenario;
@@ -98,7 +99,7 @@ impl World {
         check_memory(&scenario, None)?;
         let grid = Grid::new(&scenario.area);
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
-        let prob = initial_probability(&grid, &scenario.targets)?;
+        let prob = crate::maps::prior::initial_probability_shared(&grid, &scenario.targets)?;
         let uav_cells = scenario.uavs.iter().map(|&p| {
             let (r, c) = grid.cell_of(p);
             grid.index(r, c)

@@ -1,0 +1,177 @@
+"""Env throughput for `uavsearch bench`: one PettingZoo env (observations,
+masks, rewards and infos included), 16 envs batched in Rust, World.step alone
+on the same moves, and the peer drone-swarm-search (PyPI ``dsse`` 1.1.9, 3
+drones on 40 x 40, random actions) when it is installed, all in one run.
+
+Random actions are drawn before timing (the envs' own cost is timed, not the
+sampling); episodes end at the step limit (100) or when every target is found,
+and the resets are timed with the steps. Rounds alternate between the envs so
+that the machine's load falls on all alike; the medians are reported."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from statistics import median
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario
+
+PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
+
+
+def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[list[int]]:
+    """The controls an env actually applied for `actions` (legal for World.step),
+    with None where an episode ended and the world restarts."""
+    env = _core.SearchEnvCore(scenario.to_json(), seed, "agents")
+    nx = int(round(scenario.area.width / scenario.area.l_u))
+    steps = {(dc, dr): u for u, (dc, dr) in enumerate(((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (0, 0)))}
+    moves, k = [], seed
+    for a in actions:
+        if env.done:
+            k += 1
+            env.reset(k)
+            moves.append(None)
+        before = env.world().uav_cells
+        env.step(np.ascontiguousarray(a, dtype=np.int64))
+        after = env.world().uav_cells
+        moves.append([steps[(int(b % nx - a0 % nx), int(b // nx - a0 // nx))] for a0, b in zip(before, after)])
+    return moves
+
+
+def _time_parallel(env, agents, actions) -> tuple[float, float]:
+    t, c = time.perf_counter(), time.thread_time()
+    for a in actions:
+        if not env.agents:
+            env.reset()
+        env.step(dict(zip(agents, a)))
+    return time.perf_counter() - t, time.thread_time() - c
+
+
+def _time_world(scenario_json: str, moves) -> tuple[float, float]:
+    w = _core.World(scenario_json, 0)
+    k = 0
+    t, c = time.perf_counter(), time.thread_time()
+    for m in moves:
+        if m is None:
+            k += 1
+            w = _core.World(scenario_json, k)
+            continue
+        w.step(m)
+    return time.perf_counter() - t, time.thread_time() - c
+
+
+def _time_vector(vec, actions) -> tuple[float, float]:
+    """Wall seconds, and CPU seconds of the whole process (every thread)."""
+    t, c = time.perf_counter(), time.process_time()
+    for a in actions:
+        vec.step(a)
+    return time.perf_counter() - t, time.process_time() - c
+
+
+def peer_python(explicit: str | None = None) -> str | None:
+    """The interpreter that has ``dsse``: ``explicit`` if given (None if it does
+    not exist), else this one, ``$UAVSEARCH_PEER_PYTHON``, or
+    ``build/peer/bin/python`` (``make peer``)."""
+    if explicit:
+        return explicit if Path(explicit).exists() else None
+    try:
+        import DSSE  # noqa: F401
+
+        return sys.executable
+    except Exception:
+        pass
+    here = Path(__file__).resolve().parents[2] / "build" / "peer" / "bin" / "python"  # a source checkout
+    for cand in (os.environ.get("UAVSEARCH_PEER_PYTHON"), str(Path.cwd() / "build" / "peer" / "bin" / "python"), str(here)):
+        if cand and Path(cand).exists():
+            return cand
+    return None
+
+
+def _time_peer(python: str, steps: int) -> tuple[float, float] | None:
+    """Wall and CPU seconds for `steps` dsse steps, in its interpreter (None if it fails)."""
+    try:
+        out = subprocess.run([python, str(PEER_SCRIPT), str(steps)], capture_output=True, text=True, timeout=600)
+        d = json.loads(out.stdout.strip().splitlines()[-1])
+        return float(d["seconds"]), float(d["cpu_seconds"])
+    except Exception:
+        return None
+
+
+def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | None = None, progress=None) -> dict:
+    """Env steps per second (medians over `rounds`), and their ratios. The
+    single-threaded loops are also timed in CPU time (steps per CPU second),
+    which a busy machine disturbs less than the wall clock."""
+    from .env import VectorSearchEnv, parallel_env
+
+    s = Scenario.paper()
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, 9, size=(steps, s.n_uavs))
+    listed = actions.tolist()
+    moves = _world_moves(s, actions, seed=0)
+    n_world = sum(m is not None for m in moves)
+    env = parallel_env(s)
+    agents = env.possible_agents
+    vec = VectorSearchEnv(batch, s)
+    vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
+    python = peer_python(peer)
+    wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
+    cpu: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
+    # Warm-up (tables, caches), not timed.
+    env.reset(seed=0)
+    _time_parallel(env, agents, listed[:50])
+    vec.reset(seed=0)
+    _time_vector(vec, vec_actions[:3])
+    for r in range(rounds):
+        env.reset(seed=r)
+        w, c = _time_parallel(env, agents, listed)
+        wall["env"].append(steps / w)
+        cpu["env"].append(steps / c)
+        w, c = _time_world(s.to_json(), moves)
+        wall["world"].append(n_world / w)
+        cpu["world"].append(n_world / c)
+        vec.reset(seed=r)
+        w, c = _time_vector(vec, vec_actions)
+        wall["batched"].append(vec_actions.shape[0] * batch / w)
+        cpu["batched"].append(vec_actions.shape[0] * batch / c)
+        if python is not None:
+            t = _time_peer(python, steps)
+            if t:
+                wall["dsse"].append(steps / t[0])
+                cpu["dsse"].append(steps / t[1])
+        if progress:
+            progress()
+    m = {k: (median(v) if v else None) for k, v in wall.items()}
+    mc = {k: (median(v) if v else None) for k, v in cpu.items()}
+    one = m["env"]
+    return {
+        "case": f"paper scenario ({s.n_uavs} UAVs, 40 x 40 cells, 80 x 80 probability cells), random actions",
+        "env_steps_per_s": one,
+        "env_steps_per_s_batched": m["batched"],
+        "world_steps_per_s": m["world"],
+        "dsse_steps_per_s": m["dsse"],
+        "env_steps_per_cpu_s": mc["env"],
+        # Batched steps per second of CPU time over all threads: the work a step
+        # costs when batched; on an idle machine the wall-clock gain is about
+        # threads x env_steps_per_cpu_s_batched / env_steps_per_cpu_s.
+        "env_steps_per_cpu_s_batched": mc["batched"],
+        "batch_cpu_efficiency": mc["batched"] / mc["env"],
+        "world_steps_per_cpu_s": mc["world"],
+        "dsse_steps_per_cpu_s": mc["dsse"],
+        "batch": batch,
+        "threads": os.cpu_count(),
+        "ratio_batched": m["batched"] / one,
+        "ratio_env_to_world": one / m["world"],
+        "ratio_env_to_world_cpu": mc["env"] / mc["world"],
+        "ratio_dsse_to_env": m["dsse"] / one if m["dsse"] else None,
+        "ratio_dsse_to_env_cpu": mc["dsse"] / mc["env"] if mc["dsse"] else None,
+        "rounds": wall,
+        "rounds_cpu": cpu,
+        "steps": steps,
+    }
