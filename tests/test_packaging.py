@@ -93,7 +93,7 @@ def test_exit_codes(tmp_path, argv, code, needle):
 def test_the_bench_table_is_whole_when_piped():
     env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "TERMINAL_WIDTH")}
     p = subprocess.run([sys.executable, "-m", "uavsearch", "bench", "--plan-repeats", "1", "--skip-rollout",
-                        "--repeats", "3", "--numpy-repeats", "2"], capture_output=True, text=True, env=env,
+                        "--repeats", "3", "--numpy-repeats", "2", "--skip-env"], capture_output=True, text=True, env=env,
                        timeout=300)
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()

@@ -151,3 +151,33 @@ def test_records_carry_the_code_version(tmp_path):
     assert rec.meta["scenario_hash"] == provenance.scenario_hash(r.scenario.to_json())
     assert rec.meta["options"] == {"igafa.n_p": 6} and rec.scenario == r.scenario
     assert np.array_equal(rec["uav_cells"], r.trajectories)
+
+
+PLANNER = '''
+class Stay:
+    name = "stay"
+
+    def plan(self, view):
+        return [8] * len(view.searching)  # VERSION
+'''
+
+
+def test_a_python_planner_is_swept_and_an_edit_to_it_makes_its_runs_stale(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("pandas")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "my_planner_mod.py").write_text(PLANNER.replace("VERSION", "one"))
+    argv = ["sweep", "paper", "--methods", "greedy,my_planner_mod:Stay", "--seeds", "0:2", "--steps", "3",
+            "--out", str(tmp_path / "sw"), "--workers", "1"]
+    assert main(argv) == 0
+    df = us.load_results(tmp_path / "sw")
+    v = df.set_index("method")["code_version"].to_dict()
+    assert v["greedy"] == provenance.code_version() and v["my_planner_mod:Stay"].startswith(v["greedy"] + "+p")
+    assert (df[df.method == "my_planner_mod:Stay"]["n_found"] == 0).all()
+    capsys.readouterr()
+    (tmp_path / "my_planner_mod.py").write_text(PLANNER.replace("VERSION", "two"))
+    provenance.run_version.cache_clear()
+    assert main(["compare", str(tmp_path / "sw"), "--baseline", "greedy", "--at", "3"]) == 0
+    assert "run the sweep again" in capsys.readouterr().err
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    assert "2 computed, 2 from the store" in cap.out and "stale" in cap.err

@@ -171,7 +171,8 @@ def _parse_sets(sets: list[str]) -> dict:
 @app.command()
 def run(
     scenario: str = typer.Argument("paper", help="A preset name or a .toml file."),
-    method: str = typer.Option("csmtpe", "--method", help="The search method: " + ", ".join(_core_methods()) + "."),
+    method: str = typer.Option("csmtpe", "--method", help="The search method: " + ", ".join(_core_methods())
+                                + "; or a Python planner as package.module:Class."),
     seed: int = typer.Option(0, "--seed", help="The run's seed."),
     steps: Optional[int] = typer.Option(None, "--steps", help="Step limit (default: the scenario's)."),
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),

@@ -28,7 +28,7 @@ def _need_study_extra() -> None:
 def _methods_help() -> str:
     from .mission import methods
 
-    return "Methods, separated by commas: " + ", ".join(methods()) + "."
+    return "Methods, separated by commas: " + ", ".join(methods()) + "; or a Python planner as package.module:Class."
 
 
 @app.command()
@@ -106,6 +106,16 @@ def sweep(
               markup=False, highlight=False)
 
 
+def _expected(method: str) -> str | None:
+    """The code version a run of `method` would have now (None: a planner that no longer imports)."""
+    from .provenance import run_version
+
+    try:
+        return run_version(method)
+    except Exception:  # noqa: BLE001 - a planner module that is gone: its rows cannot be current
+        return None
+
+
 @app.command()
 def compare(
     directory: Path = typer.Argument(..., metavar="DIR", help="A sweep's folder (its --out)."),
@@ -125,10 +135,10 @@ def compare(
     _output_dir(target, "--out" if out_dir is not None else "DIR")
     result = cp.compare(df, baseline=baseline, at=steps)
     files = cp.write(result, target)
-    versions = sorted(set(df["code_version"]))
     notes = list(result.notes)
-    if versions != [code_version()]:
-        notes.append(f"these results were computed by uavsearch {', '.join(versions)}; this is {code_version()} "
+    stale = sorted({v for m, v in zip(df["method"], df["code_version"]) if v != _expected(str(m))})
+    if stale:
+        notes.append(f"some results were computed by uavsearch {', '.join(stale)}; this is {code_version()} "
                      "(run the sweep again to bring them up to date)")
     out.print(result.markdown, markup=False, highlight=False)
     for n in notes:

@@ -47,6 +47,34 @@ def code_version() -> str:
     return f"{_core.__version__}+{code_hash()[:12]}"
 
 
+@lru_cache(maxsize=64)
+def run_version(method: str) -> str:
+    """The code version of a run of ``method``: :func:`code_version`, and for
+    a Python planner (``package.module:Class``) 8 hex digits of SHA-256 over
+    its module's source too (``+p`` then the digits), so that an edit to the
+    planner makes its stored runs stale. Only that module's file is hashed,
+    not what it imports."""
+    if ":" not in method:
+        return code_version()
+    import importlib.util
+    import os
+    import sys
+
+    from ._core import PlannerError
+
+    mod = method.partition(":")[0]
+    if os.getcwd() not in sys.path and "" not in sys.path:  # where load_planner finds it too
+        sys.path.insert(0, os.getcwd())
+    try:
+        found = importlib.util.find_spec(mod)
+    except (ImportError, ValueError) as e:
+        raise PlannerError(f"method {method!r}: cannot import module {mod!r}: {e}") from None
+    if found is None or not found.origin or not Path(found.origin).is_file():
+        raise PlannerError(f"method {method!r}: cannot find the source of module {mod!r}")
+    digest = hashlib.sha256(Path(found.origin).read_bytes()).hexdigest()[:8]
+    return f"{code_version()}+p{digest}"
+
+
 @lru_cache(maxsize=1)
 def git_commit() -> str | None:
     """The checkout's commit (``+dirty`` with uncommitted changes) when the

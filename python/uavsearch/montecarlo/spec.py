@@ -86,5 +86,7 @@ class RunSpec:
 def make_spec(scenario, method: str, seed: int, *, steps: int | None = None, options: dict | None = None,
               keep_convergence: bool = False, label: dict | None = None) -> RunSpec:
     """A spec from a Scenario and dotted-name overrides."""
+    from ..provenance import run_version
+
     s = scenario.replace(**options) if options else scenario
-    return RunSpec(s.to_json(), method, int(seed), steps, keep_convergence, dict(label or {}))
+    return RunSpec(s.to_json(), method, int(seed), steps, keep_convergence, dict(label or {}), run_version(method))

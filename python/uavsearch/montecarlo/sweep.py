@@ -87,8 +87,9 @@ class Sweep:
         if not self.methods:
             raise ValueError("--methods: give at least one method")
         for m in self.methods:
-            if m not in known():
-                raise ValueError(f"--methods: {m!r} is not known: choose among {', '.join(known())}")
+            if m not in known() and ":" not in m:
+                raise ValueError(f"--methods: {m!r} is not known: choose among {', '.join(known())}, "
+                                 "or a Python planner as package.module:Class")
         if len(set(self.methods)) < len(self.methods):
             raise ValueError("--methods: a method is listed twice")
         both = set(self.sets) & set(self.grid)
@@ -97,6 +98,11 @@ class Sweep:
         if self.steps is not None:
             self.steps = int(_core.check_int("steps", self.steps, "--steps"))
         self._base = [load_scenario(s) for s in self.scenarios]
+        for m in self.methods:
+            if ":" in m:  # a Python planner: importable and built now, not in a worker
+                from ..planners import load_planner
+
+                load_planner(m, self._base[0])
         # Every setting of every scenario is built now: a bad value fails before any run.
         self._settings = [(i, opts, base.replace(**opts) if opts else base)
                           for i, base in enumerate(self._base) for opts in self.settings()]

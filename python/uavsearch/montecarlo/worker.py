@@ -28,7 +28,7 @@ def window_coverage(trajectories: np.ndarray, scenario) -> np.ndarray:
 def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
     """Run one mission and return its compact, JSON-ready result."""
     from ..mission import run_mission
-    from ..provenance import code_version
+    from ..provenance import run_version
     from ..scenario import Scenario
     from .spec import RunSpec
 
@@ -48,7 +48,7 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
         "final_targets": np.round(r.target_trajectories[-1], 3).tolist(),
         "wall_s": time.perf_counter() - t0,
         # The version of the code that computed this run (a cluster's node may have another installed).
-        "code_version": code_version(),
+        "code_version": run_version(spec.method),
     }
     if spec.keep_convergence and r.convergence:
         out["convergence"] = [float(v) for v in r.convergence[0]]
