@@ -12,39 +12,10 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 import uavsearch as us
+# The planner, a few lines: each searching UAV heads for the most promising
+# cell near it, P(T_rc) x (1 - chi); read it in python/uavsearch/examples/planners.py.
+from uavsearch.examples.planners import Frontier
 from uavsearch.stats import paired_difference, restricted_mean_time
-
-
-class Frontier:
-    """Each searching UAV heads for the most promising cell within `reach`
-    cells, P(T_rc) x (1 - chi), UAV after UAV (so two never take one cell)."""
-
-    name = "frontier"
-
-    def __init__(self, reach: int = 6):
-        self.reach = reach
-
-    def plan(self, view):
-        score = view.existence * (1.0 - view.certainty)
-        ny, nx = score.shape
-        cells = [int(c) for c in view.uav_cells]
-        controls = []
-        for uav in view.searching:
-            r, c = divmod(cells[uav], nx)
-            r0, c0 = max(r - self.reach, 0), max(c - self.reach, 0)
-            box = score[r0:r + self.reach + 1, c0:c + self.reach + 1]
-            tr, tc = np.unravel_index(int(np.argmax(box)), box.shape)
-            tr, tc = tr + r0, tc + c0
-
-            def distance(u):
-                dc, dr = us.world.CONTROL_STEPS[u]
-                return (tr - r - dr) ** 2 + (tc - c - dc) ** 2
-
-            u = min(view.legal_controls(uav, cells), key=distance)
-            dc, dr = us.world.CONTROL_STEPS[u]
-            cells[uav] = (r + dr) * nx + c + dc
-            controls.append(u)
-        return controls
 
 
 def one(job):
