@@ -8,6 +8,7 @@ always agree. The backend is the caller's: importing this module picks none.
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -15,6 +16,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..stats import Interval
+
+
+def _title(ax, title: str, fontsize: float = 12) -> None:
+    """A title wrapped to the width of its axes, so a long one is never cut."""
+    inches = ax.get_position().width * ax.figure.get_figwidth()
+    ax.set_title(textwrap.fill(title, max(20, int(inches * 72 / (0.6 * fontsize)))), fontsize=fontsize)
 
 
 def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
@@ -106,7 +113,7 @@ def plot_grouped_bars(data: dict[str, dict[str, Interval]], ylabel: str, title: 
     ax.set_xticks(x, groups)
     ax.set_xlabel("N_U : N_T")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    _title(ax, title)
     ax.legend(fontsize=8)
     ax.grid(axis="y", alpha=0.3)
     return fig
@@ -145,7 +152,7 @@ def plot_heatmap(values: np.ndarray, paper: np.ndarray | None, xs, ys, xlabel: s
     ax.set_yticks(range(len(ys)), [str(v) for v in ys])
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_title(title, fontsize=10)
+    _title(ax, title, 10)
     fig.colorbar(im, ax=ax, label="targets found")
     return fig
 
@@ -170,7 +177,7 @@ def plot_gain(evals: np.ndarray, gains: dict[str, np.ndarray], diffs: dict[str, 
         a.plot(evals, 100 * np.nanmean(g, axis=0), lw=1.8, label=name, color=f"C{i}")
     a.set_xlabel("candidates evaluated")
     a.set_ylabel(f"share of the achievable gain, % (mean of {next(iter(gains.values())).shape[0]} runs)")
-    a.set_title(title)
+    _title(a, title)
     a.grid(alpha=0.3)
     a.legend(fontsize=8, ncol=2)
     names = [n for n in gains if n != reference]
