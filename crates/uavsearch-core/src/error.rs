@@ -49,6 +49,8 @@ pub enum WorldError {
     ControlRange { uav: usize, control: i64 },
     #[error("controls[{uav}] = {control} moves UAV {uav} out of the mission grid")]
     LeavesGrid { uav: usize, control: usize },
+    #[error("controls[{uav}] = {control} moves UAV {uav} into mission cell {cell}, which is masked (outside area.boundary or inside a no_fly zone)")]
+    Masked { uav: usize, control: usize, cell: usize },
     #[error("controls: UAVs {first} and {second} would share mission cell {cell}")]
     Collision { first: usize, second: usize, cell: usize },
     #[error("targets[{target}]: could not place the target inside the area in a free cell after {tries} draws")]

@@ -8,7 +8,7 @@ use uavsearch_core::scenario::{AreaParams, MotionParams};
 use uavsearch_core::{Scenario, World};
 
 fn small_area() -> AreaParams {
-    AreaParams { width: 1000.0, height: 800.0, l_u: 100.0, l_t: 50.0 }
+    AreaParams { width: 1000.0, height: 800.0, l_u: 100.0, l_t: 50.0, ..AreaParams::default() }
 }
 
 /// The exact Eq 8-10 with libm's erfc, by scatter: the reference for the fast paths.

@@ -4,20 +4,18 @@
 
 use crate::grid::{Grid, STAY};
 
-/// Whether every move of a motion genome is legal: inside the grid and off the
-/// cells the other UAVs hold (UAV after UAV, step after step).
+/// Whether every move of a motion genome is legal ([`Grid::legal`]: inside
+/// the grid, off masked cells and off the cells the other UAVs hold), UAV
+/// after UAV, step after step.
 pub fn is_legal(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize, genes: &[u8]) -> bool {
     let mut cells = cells.to_vec();
     for q in 0..horizon {
         for (s, &uav) in searching.iter().enumerate() {
             let u = genes[s * horizon + q] as usize;
-            if u > STAY {
+            if u > STAY || !grid.legal(&cells, uav, u) {
                 return false;
             }
-            match grid.apply(cells[uav], u) {
-                Some(to) if to == cells[uav] || cells.iter().all(|&o| o != to) => cells[uav] = to,
-                _ => return false,
-            }
+            cells[uav] = grid.apply(cells[uav], u).expect("a legal move");
         }
     }
     true

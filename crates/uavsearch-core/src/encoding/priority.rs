@@ -1,16 +1,17 @@
 //! The priority encoding of Section 5.1.1: one chromosome for the whole swarm,
 //! a list of N_L destination cells taken in order by the UAVs.
 
+use crate::grid::mask::UNREACHABLE;
 use crate::grid::{control_of_step, Grid, CONTROL_STEPS, STAY};
+use std::sync::Arc;
 
 /// Decode a priority list into the controls of the searching UAVs over the
 /// horizon, laid out `out[s * horizon + q]`.
 ///
 /// Each step, UAV after UAV: a UAV with no destination, or at its destination,
-/// takes the next unused gene (skipping genes equal to its own cell); it then
-/// moves one cell towards its destination, to the neighbour nearest in
-/// direction that is inside the grid and not held by another UAV (a move at
-/// most 90 degrees off; if none is free, it stays). With no gene left, it stays.
+/// takes the next unused gene (skipping genes equal to its own cell, and
+/// masked cells, which no UAV can reach); it then moves one cell towards its
+/// destination ([`step_towards`]). With no gene left, it stays.
 /// `cells` holds every UAV's cell; `searching` indexes the planning UAVs.
 pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize, genes: &[u32], out: &mut Vec<u8>) {
     let ns = searching.len();
@@ -18,6 +19,8 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
     out.resize(ns * horizon, STAY as u8);
     let mut cells = cells.to_vec();
     let mut dest: Vec<Option<usize>> = vec![None; ns];
+    // With a mask: each destination's field of moves along free cells.
+    let mut fields: Vec<Option<Arc<Vec<u32>>>> = vec![None; ns];
     let mut next = 0;
     for q in 0..horizon {
         for (s, &uav) in searching.iter().enumerate() {
@@ -25,7 +28,8 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
                 match genes.get(next) {
                     Some(&g) => {
                         next += 1;
-                        dest[s] = Some(g as usize).filter(|&d| d != cells[uav]);
+                        dest[s] = Some(g as usize).filter(|&d| d != cells[uav] && grid.is_free(d));
+                        fields[s] = dest[s].and_then(|d| grid.distances_from(d));
                     }
                     None => {
                         dest[s] = None;
@@ -34,19 +38,33 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
                 }
             }
             let u = match dest[s] {
-                Some(d) => step_towards(grid, &cells, uav, d),
+                Some(d) => step_towards_with(grid, &cells, uav, d, fields[s].as_deref().map(Vec::as_slice)),
                 None => STAY,
             };
-            cells[uav] = grid.apply(cells[uav], u).expect("decoded moves stay inside the grid");
+            cells[uav] = grid.apply(cells[uav], u).expect("decoded moves are legal");
             out[s * horizon + q] = u as u8;
         }
     }
 }
 
-/// The control that moves UAV `uav` one cell towards `dest`: the free
-/// neighbour with the smallest turn from the direction of `dest`, then the
-/// nearest to it; stay if every neighbour within 90 degrees is taken.
+/// The control that moves UAV `uav` one cell towards `dest` ([`step_towards_with`]).
 pub fn step_towards(grid: &Grid, cells: &[usize], uav: usize, dest: usize) -> usize {
+    let field = grid.distances_from(dest);
+    step_towards_with(grid, cells, uav, dest, field.as_deref().map(Vec::as_slice))
+}
+
+/// The control that moves UAV `uav` one cell towards `dest`, among its legal
+/// moves ([`Grid::legal`]).
+///
+/// On a grid without a mask (`moves_to_dest` None): the neighbour with the
+/// smallest turn from the direction of `dest`, then the nearest to it; stay
+/// if every neighbour within 90 degrees is taken. With a mask,
+/// `moves_to_dest[c]` is the number of moves from c to `dest` along free
+/// cells ([`Grid::distances_from`]): the UAV takes the neighbour fewest moves
+/// away, no farther than its own cell (ties: the smaller turn, then the
+/// nearer), so it goes around the masked cells; if no free path leads to
+/// `dest`, it follows the rule without a mask.
+pub fn step_towards_with(grid: &Grid, cells: &[usize], uav: usize, dest: usize, moves_to_dest: Option<&[u32]>) -> usize {
     let (nx, ny) = (grid.nx as i64, grid.ny as i64);
     let here = cells[uav] as i64;
     let (r, c) = (here / nx, here % nx);
@@ -56,43 +74,51 @@ pub fn step_towards(grid: &Grid, cells: &[usize], uav: usize, dest: usize) -> us
         return STAY;
     }
     let want = control_of_step(ddc.signum() as i32, ddr.signum() as i32) as i64;
-    let mut best: Option<(i64, i64, usize)> = None;
+    let field = moves_to_dest.filter(|d| d[cells[uav]] != UNREACHABLE);
+    let mut best: Option<(u32, i64, i64, usize)> = None;
     for u in 0..STAY {
         // Turn from the wanted direction, in 45-degree units (0..=4).
         let turn = (u as i64 - want).rem_euclid(8);
         let turn = turn.min(8 - turn);
-        if turn > 2 {
+        if field.is_none() && turn > 2 {
             continue;
         }
         let (sc, sr) = CONTROL_STEPS[u];
         let (tr, tc) = (r + sr as i64, c + sc as i64);
-        if tr < 0 || tc < 0 || tr >= ny || tc >= nx {
+        if tr < 0 || tc < 0 || tr >= ny || tc >= nx || !grid.legal(cells, uav, u) {
             continue;
         }
         let to = (tr * nx + tc) as usize;
-        if cells.iter().enumerate().any(|(j, &o)| j != uav && o == to) {
-            continue;
-        }
+        let moves = match field {
+            Some(d) if d[to] > d[cells[uav]] => continue,
+            Some(d) => d[to],
+            None => 0,
+        };
         // Squared distance to the destination after the move.
         let dist = (dr - tr) * (dr - tr) + (dc - tc) * (dc - tc);
-        if best.is_none_or(|b| (turn, dist) < (b.0, b.1)) {
-            best = Some((turn, dist, u));
+        if best.is_none_or(|b| (moves, turn, dist) < (b.0, b.1, b.2)) {
+            best = Some((moves, turn, dist, u));
         }
     }
-    best.map_or(STAY, |b| b.2)
+    best.map_or(STAY, |b| b.3)
 }
 
 /// The cells UAVs at `cells` can reach within `horizon` moves (Chebyshev
-/// distance), as a sorted list without repeats.
+/// distance; with a mask, free cells within `horizon` moves along free
+/// cells), as a sorted list without repeats.
 pub fn reachable_cells(grid: &Grid, cells: &[usize], horizon: usize) -> Vec<u32> {
     let mut mark = vec![false; grid.n_cells()];
     for &cell in cells {
         let (r, c) = grid.row_col(cell);
         let (r0, r1) = (r.saturating_sub(horizon), (r + horizon).min(grid.ny - 1));
         let (c0, c1) = (c.saturating_sub(horizon), (c + horizon).min(grid.nx - 1));
+        let field = grid.distances_from(cell);
         for rr in r0..=r1 {
             for cc in c0..=c1 {
-                mark[grid.index(rr, cc)] = true;
+                let i = grid.index(rr, cc);
+                if field.as_ref().is_none_or(|d| d[i] as usize <= horizon) {
+                    mark[i] = true;
+                }
             }
         }
     }

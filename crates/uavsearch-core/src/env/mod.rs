@@ -145,7 +145,7 @@ impl SearchEnv {
             let inside = (0..N_CONTROLS as i64).contains(&u);
             let masked = || tracking[uav].is_none() && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
             if !inside || (self.options.invalid == InvalidAction::Raise && masked()) {
-                let reason = if inside { "is masked: it leaves the grid or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
+                let reason = if inside { "is masked: it leaves the grid, enters a masked cell or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
                 return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });
             }
         }

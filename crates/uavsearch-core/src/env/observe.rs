@@ -8,8 +8,8 @@
 //! 2. psi, the detection response map (Eq 16-18);
 //! 3. this UAV: 1 at its cell;
 //! 4. the other UAVs: 1 at each of their cells;
-//! 5. (window only) 1 where the window lies inside the area, 0 outside
-//!    (where every other channel is 0).
+//! 5. (window only) 1 where the window lies inside the area, 0 outside it
+//!    or on a masked cell (where every other channel is 0).
 //!
 //! Centralised (the Gymnasium env), `C = 3 + N_U`: the three maps, then one
 //! channel per UAV with 1 at its cell.
@@ -117,6 +117,9 @@ impl SearchEnv {
                                 continue;
                             }
                             let cell = g.index(row as usize, col as usize);
+                            if !g.is_free(cell) {
+                                continue; // masked: the maps are 0 there and no UAV stands there
+                            }
                             let k = wr * side + wc;
                             for (ch, m) in maps.iter().enumerate() {
                                 obs[ch * plane + k] = m[cell] as f32;

@@ -4,6 +4,13 @@
 //! (Eq 1-3) is gathered first, then Eq 5 and the axis weights of Eq 8-9 are
 //! computed for the whole row, and the row's mass is scattered through the
 //! separable 3 x 3 stencils.
+//!
+//! On an area with a mask (`grid::mask`), a masked cell takes no mass, as a
+//! place outside the map does (Eq 9 at the border): the stencil of a source
+//! cell with a masked neighbour is renormalised over its free neighbours. Such
+//! a stencil is no longer a product of two axes, so those sources (the mask's
+//! edge cells) are scattered one by one ([`scatter_edges`]); the others keep
+//! the separable path. Mass is conserved and masked cells stay at 0.
 
 use super::force_field::ForceField;
 use crate::grid::Grid;
@@ -173,21 +180,61 @@ fn row_scatter(s: &RowScratch, cols: usize, r: usize, top: bool, bottom: bool, o
     }
 }
 
+/// The separable path for a row; the sources in `edges` (columns) are left
+/// out of the scatter (their weights stay in the scratch for [`scatter_edges`]).
 #[inline(always)]
-fn scatter_row_body(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64]) {
+fn scatter_row_body(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
     let (rows, cols, cell) = (shape.rows, shape.cols, shape.cell);
     let (top, bottom) = (r > 0, r + 1 < rows);
     row_z(s, cols, cell, l_tmax);
     g_in_place(&mut s.gx);
     g_in_place(&mut s.gy);
     row_weights(p_row, s, cols, top, bottom);
+    for &c in edges {
+        s.scale[c] = 0.0;
+    }
     row_scatter(s, cols, r, top, bottom, out);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn scatter_row_avx2(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64]) {
-    scatter_row_body(p_row, shape, r, l_tmax, s, out)
+unsafe fn scatter_row_avx2(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
+    scatter_row_body(p_row, shape, r, l_tmax, s, out, edges)
+}
+
+/// Eq 9-10 for the sources of row `r` whose stencil reaches a masked cell:
+/// the axis weights of [`row_weights`] (already 0 outside the map), times 0
+/// on masked cells, renormalised to 1 over the free cells; a source whose
+/// every stencil cell is masked keeps its mass in place.
+fn scatter_edges(p_row: &[f64], cols: usize, r: usize, s: &RowScratch, mask: &crate::grid::mask::Mask, edges: &[usize], out: &mut [f64]) {
+    for &c in edges {
+        let p = p_row[c];
+        if p == 0.0 {
+            continue;
+        }
+        let mut w = [[0.0; 3]; 3];
+        let mut total = 0.0;
+        for (dy, wr) in w.iter_mut().enumerate() {
+            for (dx, v) in wr.iter_mut().enumerate() {
+                if mask.fine_free(r as i64 + dy as i64 - 1, c as i64 + dx as i64 - 1) {
+                    *v = s.wy[dy][c] * s.wx[dx][c];
+                    total += *v;
+                }
+            }
+        }
+        if !(total > 0.0) {
+            out[r * cols + c] += p;
+            continue;
+        }
+        let k = p / total;
+        for (dy, wr) in w.iter().enumerate() {
+            for (dx, &v) in wr.iter().enumerate() {
+                if v > 0.0 {
+                    out[(r + dy - 1) * cols + c + dx - 1] += k * v;
+                }
+            }
+        }
+    }
 }
 
 #[inline(always)]
@@ -221,17 +268,18 @@ fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
-/// Eq 5, 8 and 9 for every source cell of row `r`, then the scatter of Eq 10.
-/// The same code is compiled twice; the AVX2 build runs where the CPU has it.
-fn scatter_row(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64]) {
+/// Eq 5, 8 and 9 for every source cell of row `r`, then the scatter of Eq 10
+/// (of the sources not in `edges`). The same code is compiled twice; the AVX2
+/// build runs where the CPU has it.
+fn scatter_row(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
     #[cfg(target_arch = "x86_64")]
     {
         if has_avx2() {
             // SAFETY: the features were just detected.
-            return unsafe { scatter_row_avx2(p_row, shape, r, l_tmax, s, out) };
+            return unsafe { scatter_row_avx2(p_row, shape, r, l_tmax, s, out, edges) };
         }
     }
-    scatter_row_body(p_row, shape, r, l_tmax, s, out)
+    scatter_row_body(p_row, shape, r, l_tmax, s, out, edges)
 }
 
 /// Eq 10: `out[m, n] = sum over the 3 x 3 sources (r, c) of Phi_rc^mn * p[r, c]`,
@@ -260,12 +308,13 @@ pub fn predict(
         let y = (r as f64 + 0.5) * cell;
         s.clear_force();
         force_row(&xs, y, uavs, headings, motion, &mut s);
-        scatter_row(p_row, shape, r, motion.l_tmax, &mut s, out);
+        scatter_row(p_row, shape, r, motion.l_tmax, &mut s, out, &[]);
     }
 }
 
 /// Eq 10 for UAVs at mission-cell centres, with the forces read from the
-/// precomputed tables of [`ForceField`] (exact, not approximated).
+/// precomputed tables of [`ForceField`] (exact, not approximated), on the
+/// grid's free cells (see the module's note on masks).
 pub fn predict_with_field(
     p: &[f64],
     grid: &Grid,
@@ -296,6 +345,10 @@ pub fn predict_with_field(
         for &(ur, uc, u) in &poses {
             field.add_row(u, ur, uc, r, &mut scratch.fx, &mut scratch.fy);
         }
-        scatter_row(p_row, shape, r, l_tmax, scratch, out);
+        let edges = grid.mask.as_deref().map_or(&[][..], |m| m.edge_cols(r));
+        scatter_row(p_row, shape, r, l_tmax, scratch, out, edges);
+        if let Some(m) = grid.mask.as_deref().filter(|_| !edges.is_empty()) {
+            scatter_edges(p_row, shape.cols, r, scratch, m, edges, out);
+        }
     }
 }

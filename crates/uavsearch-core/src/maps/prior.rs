@@ -1,7 +1,8 @@
 //! The initial probability map from the target priors (Table 2, line 1).
 //!
 //! p(cell) = 1 - prod_j (1 - P_j(cell)), where P_j is the mass of target j's
-//! prior in the cell, with the prior truncated to the area (renormalised over it).
+//! prior in the cell, with the prior truncated to the free cells of the area
+//! (renormalised over them; masked cells hold 0).
 
 use crate::error::ScenarioError;
 use crate::grid::Grid;
@@ -46,12 +47,39 @@ fn normal_cell_masses(g: &Grid, mean: [f64; 2], cov: [[f64; 2]; 2]) -> Vec<f64> 
     out
 }
 
-/// P_j of every fine cell for one prior, truncated to the area (sums to 1).
+/// Zero the fine cells of masked mission cells.
+fn zero_masked(g: &Grid, m: &mut [f64]) {
+    for (fr, row) in m.chunks_exact_mut(g.mx).enumerate() {
+        for (fc, v) in row.iter_mut().enumerate() {
+            if !g.is_free((fr / g.gamma_t) * g.nx + fc / g.gamma_t) {
+                *v = 0.0;
+            }
+        }
+    }
+}
+
+/// P_j of every fine cell for one prior, truncated to the free cells of the
+/// area (sums to 1; 0 in masked cells).
 pub fn prior_masses(g: &Grid, prior: &Prior, j: usize) -> Result<Vec<f64>, ScenarioError> {
     match prior {
-        Prior::Uniform => Ok(vec![1.0 / g.n_fine() as f64; g.n_fine()]),
+        Prior::Uniform if g.mask.is_none() => Ok(vec![1.0 / g.n_fine() as f64; g.n_fine()]),
+        Prior::Uniform => {
+            let mut m = vec![1.0 / (g.n_free() * g.gamma_t * g.gamma_t) as f64; g.n_fine()];
+            zero_masked(g, &mut m);
+            Ok(m)
+        }
         Prior::Normal { mean, cov } => {
             let mut m = normal_cell_masses(g, *mean, *cov);
+            if g.mask.is_some() {
+                zero_masked(g, &mut m);
+                let total: f64 = m.iter().sum();
+                if !(total > 1e-12) {
+                    return Err(ScenarioError::inconsistent(
+                        format!("targets[{j}]"),
+                        format!("the prior puts no mass in the free cells of the area (mass {total:e} inside area.boundary and outside the no_fly zones); move its mean into the free area"),
+                    ));
+                }
+            }
             let total: f64 = m.iter().sum();
             if !(total > 1e-12) {
                 return Err(ScenarioError::inconsistent(

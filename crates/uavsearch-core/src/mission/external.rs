@@ -41,7 +41,11 @@ impl Mission {
                 return Err(bad(uav, u, "is out of range: must be an integer in [0, 8]".into()));
             }
             if w.grid.apply(w.uav_cells[uav], u as usize).is_none() {
-                return Err(bad(uav, u, format!("moves UAV {uav} out of the mission grid")));
+                let why = match w.grid.apply_rect(w.uav_cells[uav], u as usize) {
+                    Some(cell) => format!("moves UAV {uav} into mission cell {cell}, which is masked (outside area.boundary or inside a no_fly zone)"),
+                    None => format!("moves UAV {uav} out of the mission grid"),
+                };
+                return Err(bad(uav, u, why));
             }
         }
         let planned: Vec<usize> = controls.iter().map(|&u| u as usize).collect();

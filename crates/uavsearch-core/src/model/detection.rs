@@ -69,13 +69,15 @@ impl DetectionWindow {
                 None
             } else {
                 let (nr, nc) = (nr as usize, nc as usize);
-                Some((k, nr * grid.nx + nc, nr, nc, w.p_d))
+                let cell = nr * grid.nx + nc;
+                grid.is_free(cell).then_some((k, cell, nr, nc, w.p_d))
             }
         })
     }
 
-    /// The mission cells of the window around `cell` that lie inside the grid,
-    /// with their position in the window (row-major) and their p^D.
+    /// The mission cells of the window around `cell` that lie inside the grid
+    /// and are free (a masked cell holds no target and is not read), with
+    /// their position in the window (row-major) and their p^D.
     pub fn cells_around<'a>(
         &'a self,
         grid: &'a crate::grid::Grid,
@@ -88,7 +90,8 @@ impl DetectionWindow {
             if nr < 0 || nc < 0 || nr >= grid.ny as i64 || nc >= grid.nx as i64 {
                 None
             } else {
-                Some((k, grid.index(nr as usize, nc as usize), w.p_d))
+                let cell = grid.index(nr as usize, nc as usize);
+                grid.is_free(cell).then_some((k, cell, w.p_d))
             }
         })
     }

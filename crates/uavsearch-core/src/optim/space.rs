@@ -4,6 +4,9 @@ use crate::grid::Grid;
 use rand::RngExt;
 use rand_pcg::Pcg64;
 
+/// Redraws of a random gene that falls on a masked cell.
+pub const GENE_REDRAWS: usize = 16;
+
 /// A candidate as an optimizer sees it. The planner turns each kind into the
 /// searching UAVs' controls over the horizon.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +44,8 @@ pub struct SearchSpace {
     /// Random motion genomes avoid revisiting their own cells where they can
     /// (set with `baselines.me_reject_revisits`, whose plans must not revisit).
     pub self_avoiding: bool,
+    /// The grid (for its legality rule and mask).
+    pub grid: Grid,
 }
 
 impl SearchSpace {
@@ -71,6 +76,7 @@ impl SearchSpace {
             obstacles,
             bounds: [b0, b1, b2, b3],
             self_avoiding: false,
+            grid: grid.clone(),
         }
     }
 
@@ -84,7 +90,22 @@ impl SearchSpace {
     }
 
     /// A random destination: a cell within reach of a random searching UAV.
+    /// With a mask, a masked draw is redrawn (up to [`GENE_REDRAWS`] times;
+    /// the decoder skips a masked gene that remains).
     pub fn random_gene(&self, rng: &mut Pcg64) -> u32 {
+        let mut g = self.draw_gene(rng);
+        if self.grid.mask.is_some() {
+            for _ in 0..GENE_REDRAWS {
+                if self.grid.is_free(g as usize) {
+                    break;
+                }
+                g = self.draw_gene(rng);
+            }
+        }
+        g
+    }
+
+    fn draw_gene(&self, rng: &mut Pcg64) -> u32 {
         if self.uav_cells.is_empty() {
             return rng.random_range(0..(self.nx * self.ny) as u32);
         }
@@ -126,34 +147,21 @@ impl SearchSpace {
 
     /// A random motion genome whose moves are all legal: each step, each UAV
     /// picks uniformly among the moves (without stay when `with_stay` is false)
-    /// that keep it in the grid and off the other UAVs' cells; a UAV boxed in
-    /// stays. With `self_avoiding`, it picks among those that do not return to
-    /// a cell of its own path, when there are any.
+    /// that [`Grid::legal`] allows among the other searching UAVs and the
+    /// obstacles; a UAV boxed in stays. With `self_avoiding`, it picks among
+    /// those that do not return to a cell of its own path, when there are any.
     pub fn random_legal_motion(&self, rng: &mut Pcg64, with_stay: bool) -> Vec<u8> {
-        use crate::grid::{CONTROL_STEPS, STAY};
+        use crate::grid::STAY;
         let (nk, ns) = (self.horizon, self.uav_cells.len());
-        let mut cells = self.uav_cells.clone();
-        let mut paths: Vec<Vec<usize>> = cells.iter().map(|&c| vec![c]).collect();
+        // The searching UAVs' cells, then the obstacles': one list for the legality rule.
+        let mut cells: Vec<usize> = self.uav_cells.iter().chain(&self.obstacles).copied().collect();
+        let mut paths: Vec<Vec<usize>> = self.uav_cells.iter().map(|&c| vec![c]).collect();
         let mut out = vec![STAY as u8; ns * nk];
         let n_moves = if with_stay { STAY + 1 } else { STAY };
         for q in 0..nk {
             for s in 0..ns {
-                let (r, c) = ((cells[s] / self.nx) as i64, (cells[s] % self.nx) as i64);
-                let legal: Vec<usize> = (0..n_moves)
-                    .filter(|&u| {
-                        let (dc, dr) = CONTROL_STEPS[u];
-                        let (nr, nc) = (r + dr as i64, c + dc as i64);
-                        if nr < 0 || nc < 0 || nr >= self.ny as i64 || nc >= self.nx as i64 {
-                            return false;
-                        }
-                        let to = (nr as usize) * self.nx + nc as usize;
-                        u == STAY || (cells.iter().enumerate().all(|(j, &o)| j == s || o != to) && !self.obstacles.contains(&to))
-                    })
-                    .collect();
-                let to = |u: usize| {
-                    let (dc, dr) = CONTROL_STEPS[u];
-                    ((r + dr as i64) as usize) * self.nx + (c + dc as i64) as usize
-                };
+                let legal: Vec<usize> = (0..n_moves).filter(|&u| self.grid.legal(&cells, s, u)).collect();
+                let to = |u: usize| self.grid.apply(cells[s], u).expect("a legal move");
                 let fresh: Vec<usize> = if self.self_avoiding {
                     legal.iter().copied().filter(|&u| !paths[s].contains(&to(u))).collect()
                 } else {

@@ -1,7 +1,9 @@
 //! Parallel (coverage) search (Section 6.5): the area is split into N_U strips
 //! of columns; each UAV flies to its strip and sweeps it boustrophedon, with
 //! lanes gamma_D cells apart so that the windows cover every cell, then sweeps
-//! it again in reverse. It ignores the search information maps.
+//! it again in reverse. It ignores the search information maps. On an area
+//! with a mask the strips and lanes follow the free cells
+//! ([`super::coverage_masked`]).
 
 use super::{PlanOutput, PlanRequest, Planner};
 use crate::encoding::step_towards;
@@ -60,6 +62,12 @@ impl Coverage {
         self.routes = vec![Vec::new(); n];
         self.next = vec![0; n];
         let gamma_d = w.scenario.sensing.gamma_d as usize;
+        if g.mask.is_some() {
+            for (&uav, (c0, c1)) in order.iter().zip(super::coverage_masked::strips(g, n)) {
+                self.routes[uav] = super::coverage_masked::route(g, c0, c1, gamma_d, w.uav_cells[uav]);
+            }
+            return;
+        }
         for (k, &uav) in order.iter().enumerate() {
             let (c0, c1) = (k * g.nx / n, ((k + 1) * g.nx / n).max(k * g.nx / n + 1));
             self.routes[uav] = Coverage::sweep(g, c0, c1, gamma_d, w.uav_cells[uav]);
@@ -87,7 +95,10 @@ impl Planner for Coverage {
         let mut out = PlanOutput { horizon: 1, ..PlanOutput::default() };
         for &uav in req.searching {
             let route = &self.routes[uav];
-            if cells[uav] == route[self.next[uav]] {
+            let target = route[self.next[uav]];
+            // With a mask the waypoints are dense: one held by another UAV is skipped.
+            let held = w.grid.mask.is_some() && cells.iter().enumerate().any(|(j, &c)| j != uav && c == target);
+            if cells[uav] == target || held {
                 // Waypoint reached: on to the next; after the last, sweep back.
                 self.next[uav] += 1;
                 if self.next[uav] == route.len() {

@@ -36,8 +36,7 @@ impl Planner for Greedy {
             let pb = PlanProblem::new(&self.scenario, g, w.field.clone(), &w.maps, w.poses(), vec![uav], None);
             let mut best = (f64::INFINITY, crate::grid::STAY);
             for u in 0..N_CONTROLS {
-                let Some(to) = g.apply(w.uav_cells[uav], u) else { continue };
-                if cells.iter().enumerate().any(|(j, &c)| j != uav && c == to) {
+                if !g.legal(&cells, uav, u) {
                     continue;
                 }
                 let j = pb.evaluate(&[u as u8], &mut scratch);

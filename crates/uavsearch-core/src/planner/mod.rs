@@ -4,6 +4,7 @@
 //! the search methods of Section 6.5 implement the same [`Planner`] trait.
 
 pub mod coverage;
+pub mod coverage_masked;
 pub mod greedy;
 pub mod mpc;
 pub mod random_walk;

@@ -20,13 +20,7 @@ impl Planner for RandomWalk {
         let mut cells = w.uav_cells.clone();
         let mut out = PlanOutput { horizon: 1, ..PlanOutput::default() };
         for &uav in req.searching {
-            let legal: Vec<usize> = (0..N_CONTROLS)
-                .filter(|&u| {
-                    w.grid
-                        .apply(cells[uav], u)
-                        .is_some_and(|to| cells.iter().enumerate().all(|(j, &c)| j == uav || c != to))
-                })
-                .collect();
+            let legal: Vec<usize> = (0..N_CONTROLS).filter(|&u| w.grid.legal(&cells, uav, u)).collect();
             let u = legal[rng.random_range(0..legal.len())];
             cells[uav] = w.grid.apply(cells[uav], u).expect("a legal move");
             out.controls.push(u);

@@ -72,6 +72,14 @@ pub const MAX_FORCE_AMPLITUDE: f64 = 1e6;
 pub const MAX_A_IT: f64 = 1e6;
 pub const MAX_B_IT: f64 = 700.0;
 
+/// Vertices of one polygon (`area.boundary`, `no_fly[k].polygon`).
+pub const MAX_POLYGON_VERTICES: usize = 10_000;
+/// No-fly zones of a scenario.
+pub const MAX_NO_FLY: usize = 1_000;
+/// Mission cells of an area with a boundary or no-fly zones (its mask is
+/// rasterised on the mission grid).
+pub const MAX_MASKED_CELLS: f64 = 1e8;
+
 /// Hard cap on the probability grid's cells, whatever the memory budget: it
 /// keeps every cell count and index product far inside 64 bits.
 pub const MAX_FINE_CELLS: f64 = 1e10;

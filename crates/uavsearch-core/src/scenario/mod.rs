@@ -11,19 +11,25 @@ pub use baseline_params::BaselineParams;
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
 pub use params::{
-    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, MapParams, MotionParams, Prior, SensingParams,
+    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, MapParams, MotionParams, NoFlyZone, Prior,
+    SensingParams,
 };
 
 use crate::error::ScenarioError;
 use serde::{Deserialize, Serialize};
 
-/// Everything that defines a search world. Defaults are the paper's (Section 6).
+/// Everything that defines a search world. The defaults are the paper's
+/// (Section 6), with the extensions beyond the paper at their recommended
+/// values (one of them changes the planner: `planner.lambda_g`);
+/// [`Scenario::paper`] is the paper's method exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
     /// A name for the scenario, used in reports.
     pub name: String,
     pub area: AreaParams,
+    /// No-fly zones (`[[no_fly]]` tables); none by default. Not in the paper.
+    pub no_fly: Vec<NoFlyZone>,
     pub motion: MotionParams,
     pub sensing: SensingParams,
     pub maps: MapParams,
@@ -44,8 +50,9 @@ pub struct Scenario {
 impl Default for Scenario {
     fn default() -> Self {
         Scenario {
-            name: "paper".to_string(),
+            name: "default".to_string(),
             area: AreaParams::default(),
+            no_fly: Vec::new(),
             motion: MotionParams::default(),
             sensing: SensingParams::default(),
             maps: MapParams::default(),
@@ -60,9 +67,13 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// The paper's scenario: 3 UAVs, 2 targets (Section 6.1, 6.2).
+    /// The paper's scenario and method: 3 UAVs, 2 targets (Section 6.1,
+    /// 6.2), the whole square area, and J without the guidance term
+    /// (lambda_G = 0). The presets `paper`, `3v1` ... `6v4` set the same.
     pub fn paper() -> Self {
-        Scenario::default()
+        let mut s = Scenario { name: "paper".to_string(), ..Scenario::default() };
+        s.planner.lambda_g = 0.0;
+        s
     }
 
     /// Read a scenario from JSON; missing fields take their defaults. The result is validated.

@@ -18,6 +18,11 @@ pub struct AreaParams {
     pub l_u: f64,
     /// L_T: side of a probability-map cell, metres. gamma_T = L_U / L_T.
     pub l_t: f64,
+    /// An optional boundary polygon, metres (vertices in order, either way
+    /// round; a closing copy of the first vertex is allowed): mission cells
+    /// whose centre lies outside it are masked. Empty: the whole rectangle.
+    /// Not in the paper; see docs/assumptions.md ("Areas of any shape").
+    pub boundary: Vec<[f64; 2]>,
 }
 
 impl Default for AreaParams {
@@ -27,8 +32,18 @@ impl Default for AreaParams {
             height: 4000.0,
             l_u: 100.0,
             l_t: 50.0,
+            boundary: Vec::new(),
         }
     }
+}
+
+/// A no-fly zone: mission cells whose centre lies inside the polygon are
+/// masked (no UAV enters them, no target stands in them). Not in the paper.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoFlyZone {
+    /// The polygon, metres (as [`AreaParams::boundary`]).
+    pub polygon: Vec<[f64; 2]>,
 }
 
 /// Target motion and evasion (Eq 1-5).

@@ -25,6 +25,11 @@ pub struct PlannerParams {
     pub lambda_h: f64,
     pub lambda_r: f64,
     pub lambda_c: f64,
+    /// lambda_G: the weight of the guidance term J_G (beyond the paper; see
+    /// `objective::guidance` and docs/assumptions.md). 0 is the paper's J.
+    /// The default is the recommended value; [`crate::Scenario::paper`] and
+    /// the paper's presets set 0.
+    pub lambda_g: f64,
     pub mode: EvalMode,
     /// The 9 x 9 motion-cost matrix C of Eq 24, rows = previous control,
     /// columns = next control (0-based controls). Empty: the default, which
@@ -49,6 +54,7 @@ impl Default for PlannerParams {
             lambda_h: 0.5,
             lambda_r: 0.8,
             lambda_c: 0.1,
+            lambda_g: 1.0,
             mode: EvalMode::Shared,
             motion_cost: Vec::new(),
             stay_cost: 0.25,

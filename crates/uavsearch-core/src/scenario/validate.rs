@@ -1,6 +1,6 @@
 //! Validation of a scenario. Every check names its field and the allowed range.
 
-use super::limits::{self, MAX_FINE_CELLS, MAX_FORCE_AMPLITUDE};
+use super::limits::{self, MAX_FINE_CELLS, MAX_FORCE_AMPLITUDE, MAX_MASKED_CELLS, MAX_NO_FLY};
 use super::{Prior, Scenario};
 use crate::error::ScenarioError;
 
@@ -148,6 +148,10 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         return Err(ScenarioError::inconsistent("targets", "at least one target prior is needed (a [[targets]] table with kind = \"normal\" or \"uniform\")"));
     }
 
+    let zones: Vec<&[[f64; 2]]> = s.no_fly.iter().map(|z| z.polygon.as_slice()).collect();
+    let shapes = crate::grid::mask::Shapes { boundary: &a.boundary, no_fly: &zones };
+    let n_free = validate_shapes(s, &shapes, nx, ny)?;
+
     let mut taken = std::collections::HashMap::new();
     for (i, u) in s.uavs.iter().enumerate() {
         let field = format!("uavs[{i}]");
@@ -160,6 +164,12 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         }
         let col = ((u[0] / a.l_u) as usize).min(nx - 1);
         let row = ((u[1] / a.l_u) as usize).min(ny - 1);
+        if let Some(why) = shapes.masked_by(a.l_u, row, col) {
+            return Err(ScenarioError::inconsistent(
+                field,
+                format!("[{}, {}] starts in mission cell (row {row}, col {col}), which is masked: its centre lies {why}", u[0], u[1]),
+            ));
+        }
         if let Some(j) = taken.insert(row * nx + col, i) {
             return Err(ScenarioError::inconsistent(
                 field,
@@ -167,11 +177,11 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
     }
-    if s.targets.len() > nx * ny {
+    if s.targets.len() > n_free {
         return Err(ScenarioError::range(
             "targets",
             format!("{} targets", s.targets.len()),
-            format!("at most {} (one per mission cell of area.l_u = {} m)", nx * ny, a.l_u),
+            format!("at most {n_free} (one per free mission cell of area.l_u = {} m)", a.l_u),
         ));
     }
     for (j, t) in s.targets.iter().enumerate() {
@@ -190,6 +200,39 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     validate_planner(&s.planner)?;
     validate_igafa(&s.igafa)?;
     validate_baselines(&s.baselines)
+}
+
+/// The boundary and the no-fly polygons; returns the free mission cells.
+fn validate_shapes(s: &Scenario, shapes: &crate::grid::mask::Shapes<'_>, nx: usize, ny: usize) -> Result<usize, ScenarioError> {
+    let a = &s.area;
+    if shapes.is_empty() {
+        return Ok(nx * ny);
+    }
+    if !a.boundary.is_empty() {
+        crate::grid::polygon::check("area.boundary", &a.boundary, a.width, a.height)?;
+    }
+    if s.no_fly.len() > MAX_NO_FLY {
+        return Err(ScenarioError::range("no_fly", format!("{} zones", s.no_fly.len()), format!("at most {MAX_NO_FLY} no-fly zones")));
+    }
+    for (k, z) in s.no_fly.iter().enumerate() {
+        crate::grid::polygon::check(&format!("no_fly[{k}].polygon"), &z.polygon, a.width, a.height)?;
+    }
+    let cells = nx as f64 * ny as f64;
+    if cells > MAX_MASKED_CELLS {
+        return Err(ScenarioError::inconsistent(
+            "area",
+            format!("{nx} x {ny} mission cells: an area with a boundary or no-fly zones may have at most {MAX_MASKED_CELLS:e} (use a larger area.l_u)"),
+        ));
+    }
+    let n_free = shapes.count_free(nx, ny, a.l_u);
+    if n_free == 0 {
+        let field = if a.boundary.is_empty() { "no_fly" } else { "area.boundary" };
+        return Err(ScenarioError::inconsistent(
+            field,
+            "the boundary and the no-fly zones leave no free mission cell (a cell is free when its centre lies inside area.boundary and outside every no_fly polygon)",
+        ));
+    }
+    Ok(n_free)
 }
 
 fn validate_baselines(b: &super::BaselineParams) -> Result<(), ScenarioError> {
@@ -224,6 +267,7 @@ fn validate_planner(p: &super::PlannerParams) -> Result<(), ScenarioError> {
         ("planner.lambda_h", p.lambda_h),
         ("planner.lambda_r", p.lambda_r),
         ("planner.lambda_c", p.lambda_c),
+        ("planner.lambda_g", p.lambda_g),
         ("planner.stay_cost", p.stay_cost),
         ("planner.start_cost", p.start_cost),
     ] {

@@ -61,12 +61,16 @@ pub enum CreateError {
 /// cells: about 580 bytes per cell for the world, most of it the nine
 /// per-heading force tables of Eq 1-3, and 25-29 bytes per cell and horizon
 /// step for the planner; the estimate rounds both up). `record_steps` adds the
-/// per-step maps of a recorded mission.
+/// per-step maps of a recorded mission. An area with a boundary or no-fly
+/// zones adds its mask and the bounded cache of its distance fields
+/// ([`crate::grid::mask::bytes_needed`]).
 pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
     let g = Grid::new(&s.area);
     let (fine, cells) = (g.n_fine() as f64, g.n_cells() as f64);
     let threads = if s.planner.threads <= 0 { 2.0 } else { s.planner.threads as f64 };
-    let world = 640.0 * fine + 64.0 * cells;
+    let masked = !s.area.boundary.is_empty() || !s.no_fly.is_empty();
+    let mask = if masked { crate::grid::mask::bytes_needed(g.n_cells(), g.n_fine()) } else { 0.0 };
+    let world = 640.0 * fine + 64.0 * cells + mask;
     let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
     let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells));
     world + planner + records
@@ -97,7 +101,7 @@ impl World {
     pub fn new(scenario: Scenario, seed: u64) -> Result<Self, CreateError> {
         scenario.validate()?;
         check_memory(&scenario, None)?;
-        let grid = Grid::new(&scenario.area);
+        let grid = Grid::of(&scenario);
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
         let prob = crate::maps::prior::initial_probability_shared(&grid, &scenario.targets)?;
         let uav_cells = scenario.uavs.iter().map(|&p| {
@@ -166,10 +170,10 @@ impl World {
             if u < 0 || u >= N_CONTROLS as i64 {
                 return Err(WorldError::ControlRange { uav, control: u });
             }
-            let to = self
-                .grid
-                .apply(cell, u as usize)
-                .ok_or(WorldError::LeavesGrid { uav, control: u as usize })?;
+            let to = self.grid.apply(cell, u as usize).ok_or_else(|| match self.grid.apply_rect(cell, u as usize) {
+                Some(to) => WorldError::Masked { uav, control: u as usize, cell: to },
+                None => WorldError::LeavesGrid { uav, control: u as usize },
+            })?;
             if let Some(first) = next.iter().position(|&c| c == to) {
                 return Err(WorldError::Collision { first, second: uav, cell: to });
             }
@@ -186,6 +190,13 @@ impl World {
                     field: format!("targets[{j}]"),
                     value: format!("[{}, {}]", p[0], p[1]),
                     allowed: format!("inside the area: x in [0, {}), y in [0, {})", self.grid.width, self.grid.height),
+                });
+            }
+            if !self.grid.free_point(*p) {
+                return Err(WorldError::OutOfRange {
+                    field: format!("targets[{j}]"),
+                    value: format!("[{}, {}]", p[0], p[1]),
+                    allowed: "a free mission cell (inside area.boundary and outside every no_fly zone)".into(),
                 });
             }
             if positions[..j].iter().any(|q| self.grid.cell_of(*q) == self.grid.cell_of(*p)) {
@@ -244,7 +255,7 @@ impl World {
     }
 
     /// The last step's alarms as an (N_U, gamma_D, gamma_D) row-major array:
-    /// 1 alarm, 0 no alarm, -1 outside the grid.
+    /// 1 alarm, 0 no alarm, -1 outside the grid or masked (not read).
     pub fn alarm_windows(&self) -> Vec<i8> {
         let side = self.window.side();
         let half = self.window.half as i64;

@@ -1,5 +1,6 @@
 //! Exact sampling of a target's start from its prior truncated to the free
-//! part of the area (the area less the mission cells earlier targets hold).
+//! part of the area (the free cells of the mask, less the mission cells
+//! earlier targets hold).
 //!
 //! Plain rejection (draw from the prior, redraw until the point is inside and
 //! free) is exact but its cost is 1 / (mass inside), unbounded for a prior that
@@ -138,12 +139,17 @@ impl Piece {
     }
 }
 
-/// The free area as rectangles: in each mission row, the runs of free cells.
+/// The free area as rectangles: in each mission row, the runs of free cells
+/// (not masked, not occupied).
 fn free_rects(grid: &Grid, occupied: &[(usize, usize)]) -> Vec<Rect> {
     let mut out = Vec::new();
     for r in 0..grid.ny {
         let mut taken: Vec<usize> = occupied.iter().filter(|o| o.0 == r).map(|o| o.1).collect();
+        if grid.mask.is_some() {
+            taken.extend((0..grid.nx).filter(|&c| !grid.is_free(grid.index(r, c))));
+        }
         taken.sort_unstable();
+        taken.dedup();
         let mut start = 0;
         for c in taken.into_iter().chain(std::iter::once(grid.nx)) {
             if c > start {
@@ -204,7 +210,7 @@ pub fn sample_truncated<R: RngExt + ?Sized>(grid: &Grid, prior: &Prior, occupied
         if keep < (-(f.q(x, y) - p.q_min) / 2.0).exp() {
             let pt = [x, y];
             // Rounding can put a point on the far edge of its rectangle: redraw it.
-            if grid.contains(pt) && !occupied.contains(&grid.cell_of(pt)) {
+            if grid.free_point(pt) && !occupied.contains(&grid.cell_of(pt)) {
                 return Some(pt);
             }
         }
@@ -218,7 +224,7 @@ mod tests {
 
     #[test]
     fn matches_the_truncated_normal_and_avoids_occupied_cells() {
-        let g = Grid::new(&AreaParams { width: 1000.0, height: 1000.0, l_u: 100.0, l_t: 50.0 });
+        let g = Grid::new(&AreaParams { width: 1000.0, height: 1000.0, l_u: 100.0, l_t: 50.0, ..AreaParams::default() });
         let prior = Prior::Normal { mean: [-150.0, 300.0], cov: [[10000.0, 0.0], [0.0, 10000.0]] };
         let mut rng = crate::rng::from_seed(1);
         let occupied = [(3, 0)];

@@ -6,8 +6,9 @@ use crate::model::DetectionWindow;
 use crate::scenario::{FalseAlarmEdge, FalseAlarmModel, SensingParams};
 use rand::RngExt;
 
-/// Each UAV, in order, reads every window cell inside the grid, in row-major
-/// window order. A cell holding a true target raises an alarm with probability
+/// Each UAV, in order, reads every free window cell inside the grid, in
+/// row-major window order (a masked cell is not read, as a place outside the
+/// grid; "inside the area" below means inside the grid and free). A cell holding a true target raises an alarm with probability
 /// p^D (Eq 6). False alarms follow `s.false_alarm`:
 ///
 /// - `per_uav`: with probability p^F the UAV raises one false alarm, in a cell

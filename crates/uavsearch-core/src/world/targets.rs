@@ -33,8 +33,8 @@ fn draw<R: RngExt + ?Sized>(grid: &Grid, prior: &Prior, rng: &mut R) -> [f64; 2]
     }
 }
 
-/// Initial positions: target j from prior j truncated to the area less the
-/// mission cells earlier targets hold (exact). The first draws are plain
+/// Initial positions: target j from prior j truncated to the free cells of
+/// the area less the mission cells earlier targets hold (exact). The first draws are plain
 /// rejection (draw, redraw until inside and free); a prior with little mass
 /// inside goes on to the exact envelope sampler of [`super::placement`], so
 /// that every prior validation accepts is placed for every seed.
@@ -44,7 +44,7 @@ pub fn place_targets<R: RngExt + ?Sized>(grid: &Grid, priors: &[Prior], rng: &mu
         let mut placed = false;
         for _ in 0..PLACEMENT_TRIES {
             let p = draw(grid, prior, rng);
-            if grid.contains(p) && !occupied_by_other(grid, &out, usize::MAX, grid.cell_of(p)) {
+            if grid.free_point(p) && !occupied_by_other(grid, &out, usize::MAX, grid.cell_of(p)) {
                 out.push(p);
                 placed = true;
                 break;
@@ -72,12 +72,43 @@ fn reflect(v: f64, len: f64) -> f64 {
     r.clamp(0.0, len * (1.0 - 1e-15))
 }
 
+/// Reflect the end `p` of a move from `x` (a point of a free cell) off the
+/// masked mission cells, as the area's edge reflects it: the mask is made of
+/// whole cells, so a move that ends in a masked cell crosses the line between
+/// x's cell and that cell, and is mirrored in it. A move crosses at most one
+/// column line and one row line (|step| <= L_Tmax <= L_T <= L_U); it is
+/// mirrored in the column line if the cell across it (same row as x) is
+/// masked, in the row line if the cell across that is, and in both if only
+/// the diagonal cell is. The result lies in a free cell: x's, or the free
+/// side neighbour the move reached.
+fn reflect_off_mask(grid: &Grid, x: [f64; 2], p: [f64; 2]) -> [f64; 2] {
+    let (r1, c1) = grid.cell_of(p);
+    if grid.is_free(grid.index(r1, c1)) {
+        return p;
+    }
+    let (r0, c0) = grid.cell_of(x);
+    // The line between cells k0 and k1 (|k1 - k0| <= 1), and the mirror of v in it, kept on k0's side.
+    let mirror = |v: f64, k0: usize, k1: usize| {
+        let line = k0.max(k1) as f64 * grid.l_u;
+        let (lo, hi) = (k0 as f64 * grid.l_u, (k0 + 1) as f64 * grid.l_u);
+        (2.0 * line - v).clamp(lo, hi.next_down())
+    };
+    let across_col = c1 != c0 && !grid.is_free(grid.index(r0, c1));
+    let across_row = r1 != r0 && !grid.is_free(grid.index(r1, c0));
+    let (flip_x, flip_y) = match (across_col, across_row) {
+        (false, false) => (true, true), // only the diagonal cell is masked
+        other => other,
+    };
+    [if flip_x { mirror(p[0], c0, c1) } else { p[0] }, if flip_y { mirror(p[1], r0, r1) } else { p[1] }]
+}
+
 /// One step of every target, in target order (Eq 4, 5).
 ///
 /// The move is drawn from N(mu, sigma^2 I) with the force of all UAVs, capped
-/// at L_Tmax in length and reflected at the border. A move into a mission cell
-/// that another target holds is redrawn, up to `max_resample` times; after that
-/// the target stays where it is.
+/// at L_Tmax in length and reflected at the border and at masked cells
+/// ([`reflect_off_mask`]). A move into a mission cell that another target
+/// holds is redrawn, up to `max_resample` times; after that the target stays
+/// where it is.
 pub fn move_targets<R: RngExt + ?Sized>(
     grid: &Grid,
     targets: &mut [[f64; 2]],
@@ -98,7 +129,10 @@ pub fn move_targets<R: RngExt + ?Sized>(
                 let k = m.l_tmax / len;
                 d = [d[0] * k, d[1] * k];
             }
-            let p = [reflect(x[0] + d[0], grid.width), reflect(x[1] + d[1], grid.height)];
+            let mut p = [reflect(x[0] + d[0], grid.width), reflect(x[1] + d[1], grid.height)];
+            if grid.mask.is_some() {
+                p = reflect_off_mask(grid, x, p);
+            }
             if !occupied_by_other(grid, targets, j, grid.cell_of(p)) {
                 targets[j] = p;
                 break;

@@ -1,10 +1,16 @@
-//! The mission grid, the probability grid and the nine UAV controls (Section 2.1, 3.1).
+//! The mission grid, the probability grid and the nine UAV controls (Section 2.1, 3.1),
+//! and the free-cell mask of an area of any shape ([`mask`], not in the paper).
 //!
 //! Conventions (all 0-based, unlike the paper's 1-based indices): x runs along the
 //! columns and y along the rows, with row 0 at y = 0. A cell's index is
 //! `row * n_cols + col`.
 
-use crate::scenario::AreaParams;
+pub mod mask;
+pub mod polygon;
+
+use crate::scenario::{AreaParams, Scenario};
+use mask::{Mask, Shapes};
+use std::sync::Arc;
 
 /// The nine controls. The paper numbers them 1..9 (Fig 2) with 9 = stay; here
 /// they are 0-based: 0..7 are the eight neighbours counter-clockwise from east,
@@ -61,10 +67,23 @@ pub struct Grid {
     /// M_x, M_y: columns and rows of the probability grid.
     pub mx: usize,
     pub my: usize,
+    /// The free cells of an area with a boundary or no-fly zones; None when
+    /// every cell is free (the paper's square).
+    pub mask: Option<Arc<Mask>>,
 }
 
 impl Grid {
-    /// Build the geometry of a validated area.
+    /// The grid of a validated scenario: its area's geometry and the mask of
+    /// its boundary and no-fly zones.
+    pub fn of(s: &Scenario) -> Self {
+        let mut g = Grid::new(&s.area);
+        let zones: Vec<&[[f64; 2]]> = s.no_fly.iter().map(|z| z.polygon.as_slice()).collect();
+        g.mask = Mask::shared(g.nx, g.ny, g.l_u, g.gamma_t, Shapes { boundary: &s.area.boundary, no_fly: &zones });
+        g
+    }
+
+    /// The geometry of a validated area, every cell free (the boundary and
+    /// the no-fly zones are applied by [`Grid::of`]).
     pub fn new(a: &AreaParams) -> Self {
         let nx = (a.width / a.l_u).round() as usize;
         let ny = (a.height / a.l_u).round() as usize;
@@ -79,6 +98,26 @@ impl Grid {
             gamma_t,
             mx: nx * gamma_t,
             my: ny * gamma_t,
+            mask: None,
+        }
+    }
+
+    /// Whether a mission cell is free (outside every no-fly zone and inside the boundary).
+    #[inline]
+    pub fn is_free(&self, cell: usize) -> bool {
+        self.mask.as_ref().is_none_or(|m| m.free[cell])
+    }
+
+    /// Free mission cells.
+    pub fn n_free(&self) -> usize {
+        self.mask.as_ref().map_or(self.n_cells(), |m| m.n_free)
+    }
+
+    /// Whether a point lies in the area and in a free cell.
+    pub fn free_point(&self, p: [f64; 2]) -> bool {
+        self.contains(p) && {
+            let (r, c) = self.cell_of(p);
+            self.is_free(self.index(r, c))
         }
     }
 
@@ -116,8 +155,17 @@ impl Grid {
         [(col as f64 + 0.5) * self.l_t, (row as f64 + 0.5) * self.l_t]
     }
 
-    /// The cell reached from `cell` by `control`, or None if it leaves the grid.
+    /// The cell reached from `cell` by `control`, or None if the move leaves
+    /// the grid or enters a masked cell: the area's one rule of where a UAV may go.
+    #[inline]
     pub fn apply(&self, cell: usize, control: usize) -> Option<usize> {
+        self.apply_rect(cell, control).filter(|&to| self.is_free(to))
+    }
+
+    /// The cell reached from `cell` by `control` in the grid's rectangle,
+    /// masked or not; None if it leaves the grid.
+    #[inline]
+    pub fn apply_rect(&self, cell: usize, control: usize) -> Option<usize> {
         let (r, c) = self.row_col(cell);
         let (dc, dr) = CONTROL_STEPS[control];
         let (nr, nc) = (r as i64 + dr as i64, c as i64 + dc as i64);
@@ -130,20 +178,34 @@ impl Grid {
 
     /// The controls UAV `uav` may take given where every UAV stands
     /// (`cells[i]` is UAV i's mission cell): those that keep it inside the
-    /// grid and off every other UAV's cell; stay is always legal. This is the
-    /// one rule the envs' action masks, Python planners and the resolution of
-    /// outside controls share (a free-cell mask of the grid would join here).
+    /// grid, off masked cells ([`Grid::apply`]) and off every other UAV's
+    /// cell; stay is always legal. This is the one rule of the decoders, the
+    /// planners, the envs' action masks, Python planners and the resolution
+    /// of outside controls.
     pub fn legal_controls(&self, cells: &[usize], uav: usize) -> [bool; N_CONTROLS] {
         let mut out = [false; N_CONTROLS];
         for (u, legal) in out.iter_mut().enumerate() {
-            *legal = self
-                .apply(cells[uav], u)
-                .is_some_and(|to| u == STAY || cells.iter().enumerate().all(|(j, &c)| j == uav || c != to));
+            *legal = self.legal(cells, uav, u);
         }
         out
     }
 
-    /// Chebyshev distance between two mission cells: the number of moves between them.
+    /// One entry of [`Grid::legal_controls`]: whether UAV `uav` may take `control`.
+    #[inline]
+    pub fn legal(&self, cells: &[usize], uav: usize, control: usize) -> bool {
+        self.apply(cells[uav], control)
+            .is_some_and(|to| control == STAY || cells.iter().enumerate().all(|(j, &c)| j == uav || c != to))
+    }
+
+    /// The moves from `from` to every cell along free cells, for a grid with
+    /// a mask (cached per source cell); None without a mask, where
+    /// [`Grid::moves_between`] is the Chebyshev distance.
+    pub fn distances_from(&self, from: usize) -> Option<Arc<Vec<u32>>> {
+        self.mask.as_ref().map(|m| m.distances(from))
+    }
+
+    /// Chebyshev distance between two mission cells: the number of moves
+    /// between them in the rectangle (ignoring the mask; see [`Grid::distances_from`]).
     pub fn moves_between(&self, a: usize, b: usize) -> usize {
         let (ra, ca) = self.row_col(a);
         let (rb, cb) = self.row_col(b);
