@@ -20,6 +20,8 @@ from . import _core
 from ._core import ScenarioError
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.default_scenario_json())
+#: The paper's scenario and method (the core's Scenario::paper: lambda_g = 0).
+_PAPER: dict[str, Any] = json.loads(_core.paper_scenario_json())
 PRESET_DIR = Path(__file__).parent / "scenarios"
 
 
@@ -100,6 +102,15 @@ class AreaParams(_Frozen):
     height: Num = _default("area", "height")
     l_u: Num = Field(_default("area", "l_u"), description="L_U, side of a mission cell")
     l_t: Num = Field(_default("area", "l_t"), description="L_T, side of a probability cell")
+    boundary: tuple[tuple[Num, Num], ...] = Field(
+        tuple(tuple(v) for v in _default("area", "boundary")),
+        description="optional boundary polygon, metres; cells whose centre lies outside are masked (not in the paper)")
+
+
+class NoFlyZone(_Frozen):
+    """A no-fly zone (not in the paper): cells whose centre lies inside the polygon are masked."""
+
+    polygon: tuple[tuple[Num, Num], ...]
 
 
 class MotionParams(_Frozen):
@@ -149,6 +160,8 @@ class PlannerParams(_Frozen):
     lambda_h: Num = _default("planner", "lambda_h")
     lambda_r: Num = _default("planner", "lambda_r")
     lambda_c: Num = _default("planner", "lambda_c")
+    lambda_g: Num = Field(_default("planner", "lambda_g"),
+                          description="lambda_G, weight of the guidance term beyond the paper (0: the paper's J)")
     mode: Literal["shared", "rollout"] = _default("planner", "mode")
     motion_cost: tuple[tuple[Num, ...], ...] = Field(
         tuple(_default("planner", "motion_cost")), description="9 x 9 C of Eq 24; empty = turn-angle default"
@@ -213,10 +226,14 @@ def _default_targets() -> tuple:
 
 
 class Scenario(_Frozen):
-    """A complete scenario. ``Scenario()`` is the paper's (3 UAVs, 2 targets)."""
+    """A complete scenario. ``Scenario()`` is the paper's (3 UAVs, 2 targets)
+    with the extensions beyond the paper at their recommended values (the
+    guidance term, ``planner.lambda_g``); ``Scenario.paper()`` is the paper's
+    method exactly (lambda_g = 0), as are the presets ``paper``, ``3v1`` ... ``6v4``."""
 
     name: str = _DEFAULTS["name"]
     area: AreaParams = AreaParams()
+    no_fly: tuple[NoFlyZone, ...] = ()
     motion: MotionParams = MotionParams()
     sensing: SensingParams = SensingParams()
     maps: MapParams = MapParams()
@@ -244,7 +261,7 @@ class Scenario(_Frozen):
     # --- construction -------------------------------------------------------
     @classmethod
     def paper(cls) -> "Scenario":
-        return cls()
+        return cls.from_dict(_PAPER)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Scenario":

@@ -200,10 +200,27 @@ pub fn check_resources(scenario_json: &str, record_steps: Option<usize>) -> PyRe
     Ok(())
 }
 
-/// The default (paper) scenario as JSON: the one source of every default.
+/// The default scenario as JSON: the one source of every default (the
+/// paper's, with the extensions beyond it at their recommended values).
 #[pyfunction]
 pub fn default_scenario_json() -> String {
+    Scenario::default().to_json()
+}
+
+/// The paper's scenario and method (lambda_G = 0) as JSON.
+#[pyfunction]
+pub fn paper_scenario_json() -> String {
     Scenario::paper().to_json()
+}
+
+/// The free mission cells of a scenario (rows = y, from the south), shape
+/// (N_y, N_x): false where the boundary or a no-fly zone masks the cell.
+#[pyfunction]
+pub fn free_mask<'py>(py: Python<'py>, scenario_json: &str) -> PyResult<Bound<'py, PyArray2<bool>>> {
+    let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
+    let g = uavsearch_core::grid::Grid::of(&s);
+    let rows: Vec<Vec<bool>> = (0..g.ny).map(|r| (0..g.nx).map(|c| g.is_free(g.index(r, c))).collect()).collect();
+    Ok(PyArray2::from_vec2(py, &rows).expect("rows of equal length"))
 }
 
 /// Parse and validate a scenario, filling defaults; returns the full JSON.
@@ -215,6 +232,8 @@ pub fn normalize_scenario(json: &str) -> PyResult<String> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_function(wrap_pyfunction!(default_scenario_json, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_scenario_json, m)?)?;
+    m.add_function(wrap_pyfunction!(free_mask, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(int_ranges, m)?)?;
     m.add_function(wrap_pyfunction!(check_int, m)?)?;

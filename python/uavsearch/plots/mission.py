@@ -83,6 +83,7 @@ class MapPainter:
         self.false_locks = ax.plot([], [], "X", ms=9, color="red", mec="white", mew=0.8, ls="none")[0]
         self.unfound = ax.plot([], [], "*", ms=13, mfc="none", mec="white", mew=1.3, ls="none")[0]
         self.found = ax.plot([], [], "*", ms=14, color="gold", mec="black", mew=0.9, ls="none")[0]
+        draw_mask(ax, g)
         ax.set_xlim(0, g["width"])
         ax.set_ylim(0, g["height"])
         ax.set_xlabel("x (m)")
@@ -119,6 +120,17 @@ class MapPainter:
         self.ax.set_title(f"{self.title}, k = {k}", fontsize=9)
         return [self.image, *self.paths, *self.planned, *self.heads, self.alarms, self.false_locks, self.found,
                 self.unfound]
+
+
+def draw_mask(ax, grid: dict) -> None:
+    """Grey the masked mission cells (outside area.boundary or inside a no-fly
+    zone) of a record's grid; nothing when every cell is free."""
+    masked = grid.get("masked") or []
+    if not masked:
+        return
+    rgba = np.zeros((grid["ny"], grid["nx"], 4))
+    rgba.reshape(-1, 4)[np.asarray(masked)] = (0.6, 0.6, 0.6, 0.92)
+    ax.imshow(rgba, origin="lower", extent=(0, grid["width"], 0, grid["height"]), interpolation="nearest", zorder=1.5)
 
 
 def legend_handles(n_uavs: int, layers=LAYERS) -> list:

@@ -60,7 +60,19 @@ def _grid(scenario) -> dict[str, Any]:
     a, s = scenario.area, scenario.sensing
     return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
             "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
-            "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d)}
+            "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d),
+            **_masked(scenario)}
+
+
+def _masked(scenario) -> dict[str, Any]:
+    """The masked mission cells (row-major, row 0 at y = 0) of an area with a
+    boundary or no-fly zones, under "masked"; nothing for the paper's square."""
+    if not scenario.area.boundary and not scenario.no_fly:
+        return {}
+    from .. import _core
+
+    free = _core.free_mask(scenario.to_json())
+    return {"masked": np.flatnonzero(~free.ravel()).tolist()}
 
 
 def _pad(rows, width: int) -> np.ndarray:

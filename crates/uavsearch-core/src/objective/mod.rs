@@ -1,5 +1,7 @@
-//! The MPC objective of Section 4.2 (Eq 20-25), in two evaluation modes.
+//! The MPC objective of Section 4.2 (Eq 20-25), in two evaluation modes, and
+//! the guidance term J_G beyond the paper ([`guidance`]).
 
+pub mod guidance;
 pub mod influence;
 pub mod motion_cost;
 pub mod problem;

@@ -28,6 +28,9 @@ pub struct PlanProblem {
     pub horizon: usize,
     pub mode: EvalMode,
     pub weights: [f64; 4],
+    /// lambda_G and the guidance term J_G (None when lambda_G = 0, the paper's J).
+    pub lambda_g: f64,
+    pub guidance: Option<super::guidance::Guidance>,
     pub cost: [[f64; N_CONTROLS]; N_CONTROLS],
     /// The sensing model (for the likelihood of a virtual reading).
     pub sensing: crate::scenario::SensingParams,
@@ -88,6 +91,8 @@ impl PlanProblem {
             horizon,
             mode: pp.mode,
             weights: [pp.lambda_e, pp.lambda_h, pp.lambda_r, pp.lambda_c],
+            lambda_g: pp.lambda_g,
+            guidance: None,
             cost: motion_cost_matrix(pp),
             sensing: scenario.sensing.clone(),
             eta_h: scenario.maps.eta_h,
@@ -107,7 +112,27 @@ impl PlanProblem {
             prob.base = super::shared::base_sequence(&prob, driving);
             prob.packed = prob.base.iter().map(|b| super::shared::pack(&prob.grid, b)).collect();
         }
+        if prob.lambda_g > 0.0 {
+            // The predicted map at t_{k+N_K}: the shared one, or (rollout) with the UAVs holding their cells.
+            let held;
+            let end = match prob.base.last() {
+                Some(b) => b,
+                None => {
+                    held = super::shared::base_sequence(&prob, None);
+                    held.last().unwrap_or(&prob.maps.prob)
+                }
+            };
+            let start: Vec<usize> = prob.searching.iter().map(|&i| prob.uavs[i].cell).collect();
+            let g = super::guidance::Guidance::new(&prob.grid, end, &start, horizon, prob.window.half as usize, scenario.sensing.gamma_d as usize);
+            prob.guidance = Some(g);
+        }
         prob
+    }
+
+    /// J_G of a plan whose searching UAVs end in cells (row, col) `end`; 0 without guidance.
+    #[inline]
+    pub fn guidance_term(&self, end: &[(i64, i64)]) -> f64 {
+        self.guidance.as_ref().map_or(0.0, |g| g.term(end))
     }
 
     pub fn n_searching(&self) -> usize {
@@ -136,11 +161,15 @@ impl PlanProblem {
         total
     }
 
-    /// Eq 25 from the sums of Eq 20, 22 and 23 over UAVs and steps.
-    pub fn combine(&self, j_e: f64, j_h: f64, j_r: f64, controls: &[u8]) -> f64 {
+    /// Eq 25 from the sums of Eq 20, 22 and 23 over UAVs and steps, and the
+    /// guidance term J_G (added with weight lambda_G when it is on).
+    pub fn combine(&self, j_e: f64, j_h: f64, j_r: f64, j_g: f64, controls: &[u8]) -> f64 {
         let n = self.searching.len().max(1) as f64;
         let [le, lh, lr, lc] = self.weights;
-        (le * j_e + lh * j_h + lr * j_r + lc * self.motion_cost(controls)) / n
+        if self.guidance.is_none() {
+            return (le * j_e + lh * j_h + lr * j_r + lc * self.motion_cost(controls)) / n;
+        }
+        (le * j_e + lh * j_h + lr * j_r + lc * self.motion_cost(controls) + self.lambda_g * j_g) / n
     }
 
     /// J of a candidate (Eq 25), in the problem's mode.

@@ -71,5 +71,11 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
             }
         }
     }
-    pb.combine(j_e, j_h, j_r, controls)
+    let j_g = if pb.guidance.is_some() {
+        let end: Vec<(i64, i64)> = pb.searching.iter().map(|&i| g.row_col(poses[i].cell)).map(|(r, c)| (r as i64, c as i64)).collect();
+        pb.guidance_term(&end)
+    } else {
+        0.0
+    };
+    pb.combine(j_e, j_h, j_r, j_g, controls)
 }

@@ -242,5 +242,6 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
         s.cells[c] = CellState { factor: 1.0, ..CellState::default() };
     }
     s.touched.clear();
-    pb.combine(j_e, j_h, j_r, controls)
+    let j_g = pb.guidance_term(&rc);
+    pb.combine(j_e, j_h, j_r, j_g, controls)
 }

@@ -111,6 +111,18 @@
     p.offCtx.putImageData(img, 0, 0);
     ctx.imageSmoothingEnabled = false;
     ctx.drawImage(p.off, 0, 0, PW, PH);
+    drawMask(ctx);
+  }
+
+  /** Masked mission cells (outside area.boundary or inside a no-fly zone), hatched grey. */
+  function drawMask(ctx) {
+    if (!G.masked || !G.masked.length) return;
+    ctx.fillStyle = "rgba(150,150,150,0.9)";
+    for (const c of G.masked) {
+      const col = c % G.nx, row = Math.floor(c / G.nx);
+      const x0 = X(col * G.l_u), x1 = X((col + 1) * G.l_u), y0 = Y((row + 1) * G.l_u), y1 = Y(row * G.l_u);
+      ctx.fillRect(x0, y0, x1 - x0 + 0.5, y1 - y0 + 0.5);
+    }
   }
 
   function star(ctx, x, y, rOut, fill, stroke) {
