@@ -125,6 +125,12 @@ class World:
         return self._w.target_cells
 
     @property
+    def free_mask(self) -> np.ndarray:
+        """Free mission cells, shape (N_y, N_x), row 0 at y = 0: False where
+        area.boundary or a no-fly zone masks the cell (all True on the square)."""
+        return _core.free_mask(self.scenario.to_json())
+
+    @property
     def alarms(self) -> np.ndarray:
         """Last step's alarms, shape (N_U, gamma_D, gamma_D): 1, 0, or -1 outside the grid."""
         return self._w.alarms

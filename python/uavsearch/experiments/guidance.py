@@ -22,17 +22,18 @@ from ..mission import run_mission
 from ..scenario import Scenario, load_scenario
 from ..stats import mean_interval, paired_difference, restricted_mean_time
 
-#: Mixed near and far priors: 3 UAVs in the south-west of a 6 km square, two
-#: priors within a horizon's reach and one 5 km away.
+#: Mixed near and far priors: 3 UAVs at the middle of the west edge of a 6 km
+#: square (as in the far-prior preset), two priors within a horizon's reach
+#: and one 4.9 km away.
 MIXED = {
     "name": "mixed-near-far",
-    "uavs": [[650.0, 650.0], [1250.0, 450.0], [450.0, 1250.0]],
+    "uavs": [[550.0, 2650.0], [550.0, 3050.0], [550.0, 3450.0]],
     "steps": 120,
     "area": {"width": 6000.0, "height": 6000.0},
     "targets": [
-        {"kind": "normal", "mean": [1600.0, 1400.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
-        {"kind": "normal", "mean": [1200.0, 2200.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
-        {"kind": "normal", "mean": [4700.0, 4500.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
+        {"kind": "normal", "mean": [1500.0, 2300.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
+        {"kind": "normal", "mean": [1400.0, 3800.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
+        {"kind": "normal", "mean": [5450.0, 3050.0], "cov": [[90000.0, 0.0], [0.0, 90000.0]]},
     ],
 }
 

@@ -1,0 +1,145 @@
+"""Areas of any shape (issue 13): the mask against a numpy transcription of its
+rule, the errors of bad shapes, and over random polygons and missions, for
+every method, that no UAV or target ever stands in a masked cell and the maps
+are 0 there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from matplotlib.path import Path as MplPath
+
+import uavsearch as us
+from uavsearch import Scenario, ScenarioError, World
+
+
+def mask_numpy(s: Scenario) -> np.ndarray:
+    """The rule of the issue: a mission cell is free when its centre lies inside
+    the boundary (the rectangle when there is none) and outside every no-fly polygon."""
+    a = s.area
+    nx, ny = round(a.width / a.l_u), round(a.height / a.l_u)
+    xs, ys = np.meshgrid((np.arange(nx) + 0.5) * a.l_u, (np.arange(ny) + 0.5) * a.l_u)
+    pts = np.column_stack([xs.ravel(), ys.ravel()])
+    free = np.ones(nx * ny, bool)
+    if a.boundary:
+        free &= MplPath(np.asarray(a.boundary)).contains_points(pts)
+    for z in s.no_fly:
+        free &= ~MplPath(np.asarray(z.polygon)).contains_points(pts)
+    return free.reshape(ny, nx)
+
+
+def test_coast_mask_is_the_rule_and_the_presets_load():
+    s = us.load_scenario("coast")
+    m = World(s).free_mask
+    assert m.shape == (40, 50)
+    np.testing.assert_array_equal(m, mask_numpy(s))
+    assert 0 < m.sum() < m.size
+    assert us.load_scenario("far-prior").planner.lambda_g == Scenario().planner.lambda_g > 0
+    # The paper's presets keep the paper's J.
+    for name in ("paper", "3v1", "3v2", "6v2", "6v3", "6v4", "3v1-noprior", "6v4-noprior"):
+        assert us.load_scenario(name).planner.lambda_g == 0.0, name
+    assert Scenario.paper().planner.lambda_g == 0.0
+
+
+def test_shapes_survive_the_toml_round_trip():
+    s = us.load_scenario("coast")
+    import tomllib
+
+    back = Scenario.from_dict(tomllib.loads(s.to_toml()))
+    assert back == s
+
+
+BAD = [
+    ("area.boundary", {"area.boundary": [[0, 0], [4000, 4000], [4000, 0], [0, 4000]]}, "intersects itself"),
+    ("area.boundary[1]", {"area.boundary": [[0, 0], [5000, 0], [5000, 4000], [0, 4000]]}, "inside the area"),
+    ("no_fly[0].polygon[0]", {"no_fly": [{"polygon": [[-100, 0], [100, 0], [100, 100]]}]}, "inside the area"),
+    ("uavs[0]", {"no_fly": [{"polygon": [[700, 700], [1000, 700], [1000, 1000], [700, 1000]]}]}, "masked"),
+    ("area.boundary", {"area.boundary": [[0, 0], [40, 0], [40, 40]]}, "no free mission cell"),
+]
+
+
+@pytest.mark.parametrize("field,change,why", BAD, ids=[b[2] for b in BAD])
+def test_bad_shapes_name_the_field(field, change, why):
+    with pytest.raises(ScenarioError) as e:
+        Scenario.paper().replace(**change)
+    assert str(e.value).startswith(field) and why in str(e.value)
+
+
+def test_a_prior_with_no_mass_in_free_cells_is_refused():
+    s = Scenario.paper().replace(**{
+        "no_fly": [{"polygon": [[2000, 1000], [3000, 1000], [3000, 2000], [2000, 2000]]}],
+        "targets": [{"kind": "normal", "mean": [2500, 1500], "cov": [[100, 0], [0, 100]]}]})
+    with pytest.raises(ScenarioError, match=r"^targets\[0\]: the prior puts no mass in the free cells"):
+        World(s)
+
+
+SIDE = 1500.0
+
+
+@st.composite
+def areas(draw):
+    """A star-shaped boundary (always simple) around the middle, a no-fly
+    rectangle, and UAVs and targets on free cells."""
+    k = draw(st.integers(3, 9))
+    angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * np.pi, exclude_max=True), min_size=k, max_size=k, unique=True))))
+    radii = np.array(draw(st.lists(st.floats(300, 740), min_size=k, max_size=k)))
+    c = SIDE / 2
+    boundary = [[c + r * np.cos(t), c + r * np.sin(t)] for r, t in zip(radii, angles)]
+    x0, y0 = draw(st.floats(0, SIDE - 200)), draw(st.floats(0, SIDE - 200))
+    w, h = draw(st.floats(100, 600)), draw(st.floats(100, 600))
+    zone = [[x0, y0], [min(x0 + w, SIDE), y0], [min(x0 + w, SIDE), min(y0 + h, SIDE)], [x0, min(y0 + h, SIDE)]]
+    return boundary, zone, draw(st.integers(0, 2**31)), draw(st.floats(0.0, 2.0)), draw(st.sampled_from(["shared", "rollout"]))
+
+
+def edge_gap(polygons, centres: np.ndarray) -> float:
+    """The least distance from a cell centre to a polygon edge (on an edge, inside
+    or outside is a convention; the random cases keep clear of it)."""
+    gap = np.inf
+    for poly in polygons:
+        p = np.asarray(poly, float)
+        for a, b in zip(p, np.roll(p, -1, axis=0)):
+            d = b - a
+            t = np.clip(((centres - a) @ d) / max(d @ d, 1e-300), 0, 1)
+            gap = min(gap, float(np.min(np.hypot(*(centres - (a + t[:, None] * d)).T))))
+    return gap
+
+
+CENTRES = np.array([[(c % 15 + 0.5) * 100.0, (c // 15 + 0.5) * 100.0] for c in range(225)])
+
+
+def free_cells(boundary, zone) -> np.ndarray:
+    a = us.AreaParams(width=SIDE, height=SIDE, boundary=boundary)
+    from types import SimpleNamespace
+
+    return np.flatnonzero(mask_numpy(SimpleNamespace(area=a, no_fly=[us.NoFlyZone(polygon=zone)])).ravel())
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(areas())
+def test_no_uav_or_target_ever_stands_in_a_masked_cell(case):
+    boundary, zone, pick, lambda_g, mode = case
+    assume(edge_gap([boundary, zone], CENTRES) > 1e-6)
+    free = free_cells(boundary, zone)
+    if len(free) < 4:
+        return  # validation refuses (or nearly) such masks; tested above
+    rng = np.random.default_rng(pick)
+    cells = rng.choice(free, size=2, replace=False)
+    centre = lambda c: [(c % 15 + 0.5) * 100.0, (c // 15 + 0.5) * 100.0]  # noqa: E731
+    t = centre(int(rng.choice(free)))
+    s = Scenario(area={"width": SIDE, "height": SIDE, "boundary": boundary}, no_fly=[{"polygon": zone}],
+                 uavs=[centre(int(c)) for c in cells],
+                 targets=[{"kind": "normal", "mean": t, "cov": [[40000.0, 0.0], [0.0, 40000.0]]}, {"kind": "uniform"}],
+                 planner={"horizon": 4, "lambda_g": lambda_g, "mode": mode}, igafa={"n_p": 8, "n_it": 3}, steps=8)
+    mask = World(s).free_mask.ravel()
+    np.testing.assert_array_equal(mask, np.isin(np.arange(225), free))
+    fine_masked = np.kron(~mask.reshape(15, 15), np.ones((2, 2), bool))
+    for method in us.methods():
+        r = us.run_mission(s, method, seed=pick % 1000, record=True)
+        assert mask[r.trajectories].all(), f"{method}: a UAV in a masked cell"
+        tc = (r.target_trajectories // 100.0).astype(int)
+        assert mask[tc[..., 1] * 15 + tc[..., 0]].all(), f"{method}: a target in a masked cell"
+        for rec in r.records:
+            assert (np.asarray(rec["prob"])[fine_masked] == 0).all(), f"{method}: mass in a masked cell"
+            assert (np.asarray(rec["prob"]) >= 0).all()
