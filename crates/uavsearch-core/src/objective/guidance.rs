@@ -171,3 +171,46 @@ impl Guidance {
         j
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::AreaParams;
+
+    /// The paper's grid with all predicted mass in one fine cell of mission cell (row, col).
+    fn one_mass(row: usize, col: usize) -> (Grid, Vec<f64>) {
+        let g = Grid::new(&AreaParams::default());
+        let mut p = vec![0.0; g.mx * g.my];
+        p[(row * g.gamma_t) * g.mx + col * g.gamma_t] = 1.0;
+        (g, p)
+    }
+
+    #[test]
+    fn one_block_gives_the_progress_in_horizons() {
+        // d = max(0, Chebyshev moves - half): from (5, 5), 25 - 2 = 23; from (10, 10), 18.
+        let (g, p) = one_mass(30, 30);
+        let gd = Guidance::new(&g, &p, &[g.index(5, 5)], 20, 2, 5);
+        assert!((gd.term(&[(10, 10)]) - (18.0 - 23.0) / 20.0).abs() < 1e-12);
+        assert!(gd.term(&[(5, 5)]).abs() < 1e-12, "a plan that ends where it starts scores 0");
+        assert!((gd.term(&[(4, 5)]) - 1.0 / 20.0).abs() < 1e-12, "moving away is penalised");
+    }
+
+    #[test]
+    fn mass_is_shared_towards_the_nearer_uav() {
+        // UAV 0 is 7 moves from the mass, UAV 1 is 19: UAV 1 gets the smaller share, but its
+        // term is still its progress towards the only block (a ratio of its own values).
+        let (g, p) = one_mass(20, 20);
+        let gd = Guidance::new(&g, &p, &[g.index(20, 27), g.index(20, 39)], 20, 2, 5);
+        let (w0, w1) = (gd.targets[0][0].weight, gd.targets[1][0].weight);
+        assert_eq!(w0, 1.0);
+        assert_eq!(w1, 1.0, "weights are relative to each UAV's largest");
+        assert!((gd.term(&[(20, 26), (20, 38)]) - (-1.0 / 20.0 - 1.0 / 20.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn no_mass_no_term() {
+        let g = Grid::new(&AreaParams::default());
+        let gd = Guidance::new(&g, &vec![0.0; g.mx * g.my], &[0], 20, 2, 5);
+        assert_eq!(gd.term(&[(3, 3)]), 0.0);
+    }
+}
