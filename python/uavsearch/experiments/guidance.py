@@ -4,6 +4,8 @@ and every method on a preset.
 
     python -m uavsearch.experiments.guidance pair far-prior --runs 40 --out out/guidance
     python -m uavsearch.experiments.guidance methods coast --runs 10 --out out/guidance
+    python -m uavsearch.experiments.guidance coverage coast --out out/guidance
+    python -m uavsearch.experiments.guidance speed 3v2 --out out/guidance
 
 Each mission is one line of ``<out>/<case>.jsonl`` (appended as it ends, so
 an interrupted run resumes); the summary, with paired differences and their
@@ -125,17 +127,72 @@ def methods_markdown(case: str, rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def sweep_coverage(case: str, n_uavs: int | None = None, steps: int = 600) -> dict[str, Any]:
+    """The parallel sweep alone (detection switched nearly off so that no target
+    ends the mission): the share of free mission cells its windows have
+    covered by each step."""
+    import numpy as np
+
+    from .. import _core
+
+    s = scenario_of(case)
+    if n_uavs is not None:
+        s = s.replace(uavs=list(s.uavs)[:n_uavs])
+    s = s.replace(**{"sensing.p_max": 0.02, "sensing.p_min": 0.01, "steps": steps})
+    r = run_mission(s, "parallel", 0)
+    free = _core.free_mask(s.to_json())
+    nx, h = free.shape[1], s.sensing.gamma_d // 2
+    seen = np.zeros_like(free)
+    share = []
+    for cells in r.trajectories:
+        for c in cells:
+            row, col = divmod(int(c), nx)
+            seen[max(0, row - h):row + h + 1, max(0, col - h):col + h + 1] = True
+        share.append(float((seen & free).sum() / free.sum()))
+    return {"case": case, "n_uavs": s.n_uavs, "free": int(free.sum()), "share": share}
+
+
+def plan_speed(case: str, rounds: int = 5, repeats: int = 2, lambda_g: float = 1.0) -> dict[str, Any]:
+    """The shared planning step of CSMTPE (N_K = 20) with lambda_g = 0 and on,
+    interleaved in one run; medians of the step times."""
+    from statistics import median
+
+    from .. import _core
+
+    base = scenario_of(case).replace(**{"planner.mode": "shared", "planner.horizon": 20})
+    t: dict[float, list[float]] = {0.0: [], lambda_g: []}
+    for _ in range(rounds):
+        for lg in t:
+            t[lg] += _core.bench_plan(base.replace(**{"planner.lambda_g": lg}).to_json(), "csmtpe", repeats)["seconds"]
+    m0, m1 = median(t[0.0]), median(t[lambda_g])
+    return {"case": case, "off_ms": m0 * 1e3, "on_ms": m1 * 1e3, "ratio": m1 / m0, "n": len(t[0.0])}
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["pair", "methods"])
+    ap.add_argument("what", choices=["pair", "methods", "coverage", "speed"])
     ap.add_argument("case", help="a preset, a .toml file or mixed-near-far")
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--steps", type=int, default=None)
     ap.add_argument("--method", default="csmtpe")
     ap.add_argument("--lambda-g", type=float, default=None)
+    ap.add_argument("--uavs", type=int, default=None, help="coverage: the first N UAVs only")
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args(argv)
-    if a.what == "pair":
+    a.out.mkdir(parents=True, exist_ok=True)
+    if a.what == "coverage":
+        c = sweep_coverage(a.case, a.uavs)
+        sh = c["share"]
+        full = next(i for i, v in enumerate(sh) if v >= sh[-1])
+        text = (f"{a.case}, N_U = {c['n_uavs']}: {c['free']} free cells; covered by step 100: {sh[min(100, len(sh) - 1)]:.3f}; "
+                f"{sh[-1]:.4f} by step {full}")
+        name = f"{a.case}-coverage-{c['n_uavs']}.md"
+    elif a.what == "speed":
+        r = plan_speed(a.case)
+        text = (f"{a.case}: planning step, lambda_g = 0: {r['off_ms']:.1f} ms, on: {r['on_ms']:.1f} ms, "
+                f"ratio {r['ratio']:.3f} (medians of {r['n']} each, interleaved)")
+        name = f"{a.case}-speed.md"
+    elif a.what == "pair":
         r = pair(a.case, a.runs, a.out, a.method, a.lambda_g, a.steps)
         text = PAIR_HEADER + "\n" + pair_markdown(r)
         name = f"{a.case}-{a.method}-pair.md"
