@@ -5,6 +5,8 @@ are 0 there."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
@@ -143,3 +145,28 @@ def test_no_uav_or_target_ever_stands_in_a_masked_cell(case):
         for rec in r.records:
             assert (np.asarray(rec["prob"])[fine_masked] == 0).all(), f"{method}: mass in a masked cell"
             assert (np.asarray(rec["prob"]) >= 0).all()
+
+
+def test_pictures_and_replays_draw_the_mask(tmp_path):
+    from uavsearch.plots.mission import plot_map
+    from uavsearch.replay import Record
+
+    s = us.load_scenario("coast")
+    r = us.run_mission(s, "greedy", 0, steps=2, record=True)
+    rec = Record.from_result(r)
+    free = World(s).free_mask
+    assert rec.grid["masked"] == np.flatnonzero(~free.ravel()).tolist()
+    fig = plot_map(r)
+    ax = fig.axes[0]
+    assert len(ax.images) == 2, "the map and the mask over it"
+    rgba = ax.images[1].get_array()
+    np.testing.assert_array_equal(rgba[..., 3] > 0, ~free)
+    # The paper's square has no mask layer, and its records no "masked" entry.
+    r0 = us.run_mission(Scenario.paper(), "greedy", 0, steps=1, record=True)
+    assert "masked" not in Record.from_result(r0).grid
+    assert len(plot_map(r0).axes[0].images) == 1
+    # The viewer greys the masked cells it is given.
+    js = (Path(us.__file__).parent / "replay" / "static" / "viewer.js").read_text()
+    assert "G.masked" in js
+    path = rec.save(tmp_path / "coast.npz")
+    assert Record.load(path).grid["masked"] == rec.grid["masked"]
