@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _core
-from ..errors import StoreError
+from ..errors import BackendError, StoreError
 from .backends import get_backend
 from .spec import RunSpec, make_spec
 from .store import Store
@@ -41,16 +41,21 @@ def run_sweep(
     workers: int | None = None,
     address: str | None = None,
     ray_temp_dir: str | Path | None = None,
+    runtime_env: dict[str, Any] | None = None,
     progress: Callable[[int, int], None] | None = None,
     rebuild: bool = False,
     warn: Callable[[str], None] | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run every spec not yet in the store; return {key: result} for all specs.
 
     ``progress(done, total)`` is called as runs finish (runs already stored
     count as done from the start). ``warn`` receives one line about damaged rows
-    that were skipped and recomputed, or a store read read-only. A run another
-    writer has claimed is left to it, and waited for.
+    that were skipped and recomputed, stale runs (stored by another code
+    version: kept, not reused), or a store read read-only; ``note`` one line
+    about where the runs go (Ray). A run another writer has claimed is left to
+    it, and waited for. ``runtime_env`` is Ray's (how workers get the package:
+    ``backends.ray_runtime_env``).
     """
     unique: dict[str, RunSpec] = {}
     for s in specs:
@@ -64,6 +69,13 @@ def run_sweep(
             what = "recomputed" if not store.readonly else "missing"
             warn(f"{store.path}: {n} damaged row(s) skipped and {what} ({store.damaged[0][1]}"
                  + (", ..." if n > 1 else "") + ")" + ("" if store.readonly else "; kept in the table damaged_runs"))
+        if warn:
+            stale = store.stale(unique.values())
+            if stale:
+                versions = ", ".join(f"{n} from {v}" for v, n in sorted(stale.items(), key=lambda x: -x[1])[:3])
+                current = next(iter(unique.values())).code_version if unique else ""
+                warn(f"{store.path}: {sum(stale.values())} stored run(s) of this sweep are stale ({versions}; "
+                     f"this code is {current}): kept, not reused")
         total = len(unique)
         if progress:
             progress(len(results), total)
@@ -79,7 +91,7 @@ def run_sweep(
         run = get_backend(backend)
         kwargs: dict[str, Any] = {"workers": workers}
         if backend == "ray":
-            kwargs.update(address=address, temp_dir=ray_temp_dir)
+            kwargs.update(address=address, temp_dir=ray_temp_dir, runtime_env=runtime_env, note=note)
         while missing:
             mine = []
 
@@ -91,6 +103,11 @@ def run_sweep(
 
             for spec_dict, result in run(claimed(), **kwargs):
                 spec = RunSpec.from_dict(spec_dict)
+                if result.get("code_version") != spec.code_version:
+                    raise BackendError(
+                        f"a worker ran uavsearch {result.get('code_version')}, this sweep is keyed by "
+                        f"{spec.code_version}: install the same build on every node (or give the workers the "
+                        "wheel, see docs/user-guide.md, Ray)")
                 store.put(unique[spec.key], result)
                 results[spec.key] = result
                 if progress:
