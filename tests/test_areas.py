@@ -82,10 +82,12 @@ SIDE = 1500.0
 
 @st.composite
 def areas(draw):
-    """A star-shaped boundary (always simple) around the middle, a no-fly
+    """A star-shaped boundary around the middle, a no-fly
     rectangle, and UAVs and targets on free cells."""
     k = draw(st.integers(3, 9))
     angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * np.pi, exclude_max=True), min_size=k, max_size=k, unique=True))))
+    # Sorted by angle around the middle with every gap below pi: a simple polygon.
+    assume(np.diff(np.append(angles, angles[0] + 2 * np.pi)).max() < np.pi * 0.95)
     radii = np.array(draw(st.lists(st.floats(300, 740), min_size=k, max_size=k)))
     c = SIDE / 2
     boundary = [[c + r * np.cos(t), c + r * np.sin(t)] for r, t in zip(radii, angles)]
