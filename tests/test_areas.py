@@ -172,3 +172,13 @@ def test_pictures_and_replays_draw_the_mask(tmp_path):
     assert "G.masked" in js
     path = rec.save(tmp_path / "coast.npz")
     assert Record.load(path).grid["masked"] == rec.grid["masked"]
+
+
+def test_a_record_from_before_the_guidance_term_ran_the_papers_j():
+    from uavsearch.replay import Record
+
+    r = us.run_mission(Scenario().replace(steps=1), "greedy", 0, record=True)
+    rec = Record.from_result(r)
+    assert rec.scenario.planner.lambda_g == Scenario().planner.lambda_g  # written: kept
+    rec.meta["scenario_toml"] = "\n".join(ln for ln in rec.meta["scenario_toml"].splitlines() if not ln.startswith("lambda_g"))
+    assert rec.scenario.planner.lambda_g == 0.0

@@ -289,7 +289,10 @@ class Record:
         """The scenario of the mission (options applied), rebuilt from its TOML."""
         from ..scenario import Scenario
 
-        return Scenario.from_dict(tomllib.loads(self.meta["scenario_toml"]))
+        data = tomllib.loads(self.meta["scenario_toml"])
+        # A record written before planner.lambda_g existed ran the paper's J.
+        data.setdefault("planner", {}).setdefault("lambda_g", 0.0)
+        return Scenario.from_dict(data)
 
     @property
     def found_step(self) -> list[int | None]:
