@@ -222,3 +222,16 @@ def test_the_comparison_page_draws_both_records_in_step(browser, viewer):
     browser.execute_script("window.uavViewer.setStep(20)")
     browser.save_screenshot(str(SHOTS / "compare.png"))
     assert _errors(browser) == []
+
+
+def test_the_viewer_greys_masked_cells(browser, tmp_path):
+    """On the coast preset, a masked cell (land, east) is drawn grey and a free one is not."""
+    r = us.run_mission(us.load_scenario("coast"), "greedy", 0, steps=3, record_to=tmp_path / "c.npz").record_path
+    open_viewer(browser, write_html(r, tmp_path / "c.html"))
+    pixel = """const c = document.getElementById('map-0-prob'), w = parseFloat(c.style.width), h = parseFloat(c.style.height);
+               const k = c.width / w, x = arguments[0] / 5000 * w, y = h - arguments[1] / 4000 * h;
+               return Array.from(c.getContext('2d').getImageData(Math.round(x * k), Math.round(y * k), 1, 1).data);"""
+    land = browser.execute_script(pixel, 4850.0, 2050.0)
+    sea = browser.execute_script(pixel, 2050.0, 1050.0)
+    assert land[:3] == [150, 150, 150], land
+    assert sea[:3] != [150, 150, 150], sea

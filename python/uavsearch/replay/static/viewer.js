@@ -114,10 +114,10 @@
     drawMask(ctx);
   }
 
-  /** Masked mission cells (outside area.boundary or inside a no-fly zone), hatched grey. */
+  /** Masked mission cells (outside area.boundary or inside a no-fly zone), grey. */
   function drawMask(ctx) {
     if (!G.masked || !G.masked.length) return;
-    ctx.fillStyle = "rgba(150,150,150,0.9)";
+    ctx.fillStyle = "rgb(150,150,150)";
     for (const c of G.masked) {
       const col = c % G.nx, row = Math.floor(c / G.nx);
       const x0 = X(col * G.l_u), x1 = X((col + 1) * G.l_u), y0 = Y((row + 1) * G.l_u), y1 = Y(row * G.l_u);
