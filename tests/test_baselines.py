@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from uavsearch import load_scenario, methods, preset_names, run_mission
+from uavsearch import World, load_scenario, methods, preset_names, run_mission
 
 TINY = {"planner.horizon": 4, "igafa.n_p": 6, "igafa.n_it": 2}
 MPC = ["csmtpe", "pe-ga", "me-ga", "me-pso", "pe-pso", "pe-de", "pe-abc"]
@@ -19,7 +19,9 @@ def test_every_method_runs_on_every_preset(method, preset):
     s = load_scenario(preset)
     r = run_mission(s, method, seed=3, steps=3, options=TINY)
     assert r.steps_run == 3 or r.n_found == s.n_targets
-    nx = 40
+    nx = round(s.area.width / s.area.l_u)
+    free = World(s).free_mask.ravel()
+    assert free[r.trajectories].all(), "a UAV in a masked cell"
     for a, b in zip(r.trajectories[:-1], r.trajectories[1:]):
         # Legal moves: one cell at most, and never two UAVs in one cell.
         assert len(set(b.tolist())) == s.n_uavs
