@@ -13,7 +13,7 @@ SMALL = Scenario(
     uavs=[[150.0, 150.0], [750.0, 550.0]],
     targets=[{"kind": "normal", "mean": [500.0, 400.0], "cov": [[40000.0, 10000.0], [10000.0, 30000.0]]}],
     sensing={"p_false": 0.05},
-    planner={"horizon": 3},
+    planner={"horizon": 3, "lambda_g": 0.0},  # the paper's J (Eq 25), as reference/objective.py transcribes it
 )
 
 
@@ -87,3 +87,13 @@ def test_decoded_paths_are_legal(genes, seed):
             assert 0 <= r + dr < 8 and 0 <= c + dc < 10
             cells[s] = (r + dr) * 10 + c + dc
             assert cells[0] != cells[1]
+
+
+def test_the_guidance_term_changes_j_only_when_on():
+    """lambda_g = 0 is the paper's J; on, J changes (J_G is tested in crates/uavsearch-core/src/objective/guidance.rs)."""
+    w0 = World(SMALL, seed=4)
+    w1 = World(SMALL.replace(**{"planner.lambda_g": 1.0}), seed=4)
+    plan = [[1, 1, 1], [5, 5, 5]]
+    assert w0.objective(plan, mode="shared") != w1.objective(plan, mode="shared")
+    stay = [[8] * 3, [8] * 3]  # a plan that ends where it starts has J_G = 0
+    assert w0.objective(stay, mode="shared") == w1.objective(stay, mode="shared")
