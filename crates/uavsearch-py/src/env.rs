@@ -70,6 +70,26 @@ pub struct PyEnvCore {
     layout: Layout,
 }
 
+impl PyEnvCore {
+    /// One step, then the observation (the env's layout) and the masks, with
+    /// the GIL released: the hot path that `step_observe` and `step_agents` share.
+    fn advance(&mut self, py: Python<'_>, a: &[i64]) -> PyResult<(Vec<f32>, Vec<u8>, StepOutcome)> {
+        let layout = self.layout;
+        let e = &mut self.inner;
+        let mut obs = vec![0f32; e.obs_len(layout)];
+        let mut masks = vec![0u8; e.n_uavs() * N_CONTROLS];
+        let o = py
+            .detach(|| {
+                let o = e.step(a)?;
+                e.observe(layout, &mut obs);
+                e.masks(&mut masks);
+                Ok::<_, uavsearch_core::PlannerError>(o)
+            })
+            .map_err(PyUavSearchErr::from)?;
+        Ok((obs, masks, o))
+    }
+}
+
 #[pymethods]
 impl PyEnvCore {
     #[new]
@@ -133,19 +153,9 @@ impl PyEnvCore {
         py: Python<'py>,
         actions: Vec<i64>,
     ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, Bound<'py, PyArrayDyn<i8>>, f64, usize, usize, bool, bool)> {
-        let a = actions;
         let layout = self.layout;
-        let e = &mut self.inner;
-        let mut obs = vec![0f32; e.obs_len(layout)];
-        let mut masks = vec![0u8; e.n_uavs() * N_CONTROLS];
-        let o = py
-            .detach(|| {
-                let o = e.step(&a)?;
-                e.observe(layout, &mut obs);
-                e.masks(&mut masks);
-                Ok::<_, uavsearch_core::PlannerError>(o)
-            })
-            .map_err(PyUavSearchErr::from)?;
+        let (obs, masks, o) = self.advance(py, &actions)?;
+        let e = &self.inner;
         let (c, h, w) = e.obs_shape(layout);
         let shape: Vec<usize> = if layout == Layout::Agents { vec![e.n_uavs(), c, h, w] } else { vec![c, h, w] };
         let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[e.n_uavs(), N_CONTROLS]);
@@ -171,17 +181,8 @@ impl PyEnvCore {
             return Ok(None);
         }
         let layout = self.layout;
-        let e = &mut self.inner;
-        let mut obs = vec![0f32; e.obs_len(layout)];
-        let mut masks = vec![0u8; n * N_CONTROLS];
-        let o = py
-            .detach(|| {
-                let o = e.step(&a)?;
-                e.observe(layout, &mut obs);
-                e.masks(&mut masks);
-                Ok::<_, uavsearch_core::PlannerError>(o)
-            })
-            .map_err(PyUavSearchErr::from)?;
+        let (obs, masks, o) = self.advance(py, &a)?;
+        let e = &self.inner;
         let (c, h, w) = e.obs_shape(layout);
         let obs = vecn(py, obs, &[n, c, h, w]);
         let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[n, N_CONTROLS]);
