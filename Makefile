@@ -4,7 +4,7 @@ VENV := $(CURDIR)/.venv
 PY := $(VENV)/bin/python
 BUILD := $(CURDIR)/build
 # The extras `make test` adds (pyproject.toml); `make demo` needs none of them.
-EXTRAS ?= dev,ray,study,env,pymoo
+EXTRAS ?= dev,ray,study,env,pymoo,geo
 
 export VIRTUAL_ENV := $(VENV)
 export PATH := $(VENV)/bin:$(PATH)

@@ -4,6 +4,7 @@ evade (Wang, Guo, Zou, Li, Intell Robot 2023), with a Rust core."""
 from . import model
 from ._core import ModelError, PlannerError, ScenarioError, UavSearchError, WorldError
 from ._core import __version__
+from .geo import area_from_geojson
 from .mission import MissionResult, methods, run_mission
 from .montecarlo.sweep import load_results
 from .scenario import (
@@ -36,6 +37,7 @@ __all__ = [
     "BaselineParams",
     "MotionParams",
     "NoFlyZone",
+    "area_from_geojson",
     "SensingParams",
     "MapParams",
     "IgafaParams",

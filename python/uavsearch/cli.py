@@ -619,6 +619,7 @@ def main(argv: Optional[list[str]] = None) -> int:
 
 
 from . import cli_study  # noqa: E402,F401  (registers sweep and compare on app)
+from . import cli_geo  # noqa: E402,F401  (registers scenario from-geojson)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,0 +1,34 @@
+"""``uavsearch scenario from-geojson``: a search area and its no-fly zones from
+GeoJSON (longitude, latitude) as the ``[area]`` and ``[[no_fly]]`` TOML of a
+scenario (``uavsearch.geo``). Registered on the ``scenario`` group of
+``uavsearch.cli``, whose ``main`` maps every error to one line."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .cli import _output_file, err, scenario_app
+
+
+@scenario_app.command("from-geojson")
+def scenario_from_geojson(
+    source: Path = typer.Argument(..., metavar="FILE.geojson", help="Polygon features with properties.role "
+                                  "\"boundary\" (one) or \"no_fly\", in longitude and latitude."),
+    l_u: Optional[float] = typer.Option(None, "--l-u", help="Mission cell side, metres (default: the scenario's)."),
+    out_path: Optional[Path] = typer.Option(None, "--out", help="Write the TOML to FILE.toml (default: print it)."),
+):
+    """The [area] and [[no_fly]] tables of a scenario, projected to local metres (needs uavsearch[geo])."""
+    from .geo import area_from_geojson, to_toml
+
+    if out_path is not None:
+        out_path = _output_file(out_path, "--out", ".toml", {".toml"}, "area.toml")
+    text = to_toml(area_from_geojson(source, l_u=l_u), source=source.name)
+    if out_path is None:
+        sys.stdout.write(text)
+    else:
+        out_path.write_text(text)
+        err.print(f"wrote {out_path}: add uavs and targets, then `uavsearch run {out_path}`")

@@ -1,0 +1,186 @@
+"""Search areas from GeoJSON (not in the paper): a boundary and no-fly zones
+given in longitude and latitude (WGS 84, as RFC 7946 requires), projected to
+the local metres a scenario's ``[area]`` and ``[[no_fly]]`` take.
+
+The features:
+
+- each is a ``Polygon`` or a ``MultiPolygon``, with ``properties.role`` either
+  ``"boundary"`` or ``"no_fly"``; a file with one feature and no role takes it
+  as the boundary;
+- exactly one boundary polygon; its holes (interior rings) become no-fly zones,
+  as does every polygon of a ``"no_fly"`` feature (which may have no holes).
+
+The projection is azimuthal equidistant (pyproj, ``+proj=aeqd``) centred on
+the middle of the boundary's longitude/latitude box, then shifted so that the
+boundary's south-west corner of its bounding box is (0, 0): x east, y north,
+metres. Distances from the centre are exact and, across an area of tens of
+kilometres, other distances are off by far less than a mission cell
+(docs/assumptions.md, "Areas from GeoJSON"). The area's width and height are
+the boundary's extent rounded up to whole mission cells (``l_u``).
+
+    uavsearch scenario from-geojson coast.geojson --out area.toml
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from ._core import ScenarioError
+from .errors import MissingExtraError
+
+ROLES = ("boundary", "no_fly")
+
+
+def _crs(lon0: float, lat0: float) -> str:
+    """The local projection: azimuthal equidistant centred on (lon0, lat0), metres."""
+    return f"+proj=aeqd +lat_0={lat0!r} +lon_0={lon0!r} +datum=WGS84 +units=m +no_defs"
+
+
+def _transformer(lon0: float, lat0: float):
+    try:
+        from pyproj import Transformer
+    except ImportError:
+        raise MissingExtraError("GeoJSON areas need pyproj: pip install 'uavsearch[geo]'") from None
+    return Transformer.from_crs("EPSG:4326", _crs(lon0, lat0), always_xy=True)
+
+
+def _ring(coords: Any, where: str) -> list[tuple[float, float]]:
+    """A linear ring's (lon, lat) vertices, checked, without the closing repeat."""
+    if not isinstance(coords, list) or len(coords) < 4:
+        raise ScenarioError(f"{where}: a linear ring needs at least 4 positions (the first repeated at the end)")
+    out = []
+    for i, p in enumerate(coords):
+        if not isinstance(p, list) or len(p) < 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                             for v in p[:2]):
+            raise ScenarioError(f"{where}[{i}]: a position must be [longitude, latitude] numbers (got {json.dumps(p)[:60]})")
+        lon, lat = float(p[0]), float(p[1])
+        if not (math.isfinite(lon) and -180.0 <= lon <= 180.0):
+            raise ScenarioError(f"{where}[{i}]: longitude {lon} is out of range: must be in [-180, 180] degrees")
+        if not (math.isfinite(lat) and -90.0 <= lat <= 90.0):
+            raise ScenarioError(f"{where}[{i}]: latitude {lat} is out of range: must be in [-90, 90] degrees")
+        out.append((lon, lat))
+    if out[0] == out[-1]:
+        out.pop()
+    return out
+
+
+def _polygons(geometry: Any, where: str) -> list[list[list[tuple[float, float]]]]:
+    """The polygons of a Polygon or MultiPolygon geometry, each a list of rings."""
+    if not isinstance(geometry, dict) or geometry.get("type") not in ("Polygon", "MultiPolygon"):
+        got = geometry.get("type") if isinstance(geometry, dict) else type(geometry).__name__
+        raise ScenarioError(f"{where}: must be a Polygon or a MultiPolygon (got {got})")
+    coords = geometry.get("coordinates")
+    polys = [coords] if geometry["type"] == "Polygon" else coords
+    if not isinstance(polys, list) or not polys:
+        raise ScenarioError(f"{where}.coordinates: no polygon")
+    out = []
+    for k, poly in enumerate(polys):
+        base = f"{where}.coordinates" + ("" if geometry["type"] == "Polygon" else f"[{k}]")
+        if not isinstance(poly, list) or not poly:
+            raise ScenarioError(f"{base}: a polygon needs at least its outer ring")
+        out.append([_ring(r, f"{base}[{j}]") for j, r in enumerate(poly)])
+    return out
+
+
+def _features(doc: Any) -> list[tuple[str, list, str]]:
+    """(role, polygons, where) of each feature."""
+    if not isinstance(doc, dict):
+        raise ScenarioError("GeoJSON: the top level must be an object (a FeatureCollection or a Feature)")
+    if doc.get("type") == "FeatureCollection":
+        feats = doc.get("features")
+        if not isinstance(feats, list) or not feats:
+            raise ScenarioError("features: a FeatureCollection with no feature")
+        named = [(f, f"features[{i}]") for i, f in enumerate(feats)]
+    elif doc.get("type") == "Feature":
+        named = [(doc, "feature")]
+    else:
+        raise ScenarioError(f"GeoJSON type {doc.get('type')!r}: must be a FeatureCollection or a Feature")
+    out = []
+    for f, where in named:
+        if not isinstance(f, dict) or f.get("type") != "Feature":
+            raise ScenarioError(f"{where}: must be a Feature")
+        role = (f.get("properties") or {}).get("role")
+        if role is None and len(named) == 1:
+            role = "boundary"
+        if role not in ROLES:
+            raise ScenarioError(f"{where}.properties.role = {json.dumps(role)} is out of range: must be one of "
+                                f"{', '.join(ROLES)}")
+        out.append((role, _polygons(f.get("geometry"), f"{where}.geometry"), where))
+    return out
+
+
+def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = None) -> dict[str, Any]:
+    """The ``area`` (width, height, l_u, boundary) and ``no_fly`` values of a
+    scenario, in metres, from a GeoJSON file (or its parsed object), and the
+    projection used (``origin``: the lon/lat of (0, 0); ``crs``). Merge them
+    into a scenario: ``Scenario(area=..., no_fly=..., uavs=..., targets=...)``.
+    ``l_u`` defaults to the scenario default's mission cell."""
+    if l_u is None:
+        from .scenario import AreaParams
+
+        l_u = AreaParams().l_u
+    if not (isinstance(l_u, (int, float)) and math.isfinite(l_u) and l_u > 0):
+        raise ScenarioError(f"l_u = {l_u} is out of range: must be a positive number of metres")
+    if not isinstance(source, (str, Path)):
+        doc = source  # already parsed
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise FileNotFoundError(f"GeoJSON file not found: {path}")
+        try:
+            doc = json.loads(path.read_text())
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise ScenarioError(f"{path}: not valid JSON ({e})") from None
+    feats = _features(doc)
+    bounds = [(p, w) for role, polys, w in feats if role == "boundary" for p in polys]
+    if len(bounds) != 1:
+        raise ScenarioError(f"GeoJSON: needs exactly one boundary polygon (got {len(bounds)}; "
+                            "mark the others properties.role = \"no_fly\")")
+    (outer, *holes), _ = bounds[0]
+    zones = list(holes)
+    for role, polys, where in feats:
+        for poly in polys if role == "no_fly" else ():
+            if len(poly) > 1:
+                raise ScenarioError(f"{where}.geometry: a no-fly polygon with holes is not supported (give the "
+                                    "flyable holes as separate areas, or drop them)")
+            zones.append(poly[0])
+    lons, lats = [p[0] for p in outer], [p[1] for p in outer]
+    lon0, lat0 = (min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2
+    tr = _transformer(lon0, lat0)
+
+    def project(ring):
+        xs, ys = tr.transform([p[0] for p in ring], [p[1] for p in ring])
+        return list(zip(xs, ys))
+
+    b = project(outer)
+    x0, y0 = min(p[0] for p in b), min(p[1] for p in b)
+
+    def local(ring):
+        return [[round(x - x0, 2), round(y - y0, 2)] for x, y in ring]
+
+    boundary = local(b)
+    width = max(1, math.ceil(max(p[0] for p in boundary) / l_u)) * float(l_u)
+    height = max(1, math.ceil(max(p[1] for p in boundary) / l_u)) * float(l_u)
+    origin = tr.transform(x0, y0, direction="INVERSE")
+    return {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary},
+            "no_fly": [{"polygon": local(project(z))} for z in zones],
+            "origin": [round(origin[0], 9), round(origin[1], 9)],
+            "crs": _crs(lon0, lat0)}
+
+
+def to_toml(values: dict[str, Any], source: str = "") -> str:
+    """The ``[area]`` and ``[[no_fly]]`` tables of :func:`area_from_geojson`, as
+    TOML to paste into a scenario file (it still needs uavs and targets)."""
+    a = values["area"]
+    pts = lambda ring: "[" + ", ".join(f"[{x!r}, {y!r}]" for x, y in ring) + "]"  # noqa: E731
+    lines = [f"# From {source or 'GeoJSON'}: x east, y north, metres from lon/lat "
+             f"{values['origin'][0]}, {values['origin'][1]}",
+             f"# projection: {values['crs']}",
+             "[area]", f"width = {a['width']!r}", f"height = {a['height']!r}", f"l_u = {a['l_u']!r}",
+             f"boundary = {pts(a['boundary'])}"]
+    for z in values["no_fly"]:
+        lines += ["", "[[no_fly]]", f"polygon = {pts(z['polygon'])}"]
+    return "\n".join(lines) + "\n"
