@@ -32,7 +32,7 @@ except ImportError:  # pragma: no cover - older typer on click
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True,
                   help="Multi-UAV cooperative search of evasive moving targets (Wang et al. 2023).")
-scenario_app = typer.Typer(add_completion=False, no_args_is_help=True, help="List and show scenario presets.")
+scenario_app = typer.Typer(add_completion=False, no_args_is_help=True, help="List and show scenarios; convert a GeoJSON area.")
 app.add_typer(scenario_app, name="scenario")
 
 err = Console(stderr=True)
@@ -417,117 +417,6 @@ def reproduce(
         out.print(f"summary: {path}")
 
 
-@app.command()
-def bench(
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    repeats: int = typer.Option(200, help="Samples of the Rust predict step."),
-    numpy_repeats: int = typer.Option(30, help="Samples of the numpy transcription."),
-    plan_repeats: int = typer.Option(3, help="Planning steps timed per cell of the grid (shared mode)."),
-    skip_plan: bool = typer.Option(False, "--skip-plan", help="Only time Eq 10."),
-    skip_rollout: bool = typer.Option(False, "--skip-rollout", help="Time the planner in shared mode only."),
-    skip_env: bool = typer.Option(False, "--skip-env", help="Do not time the envs (uavsearch.env)."),
-    env_steps: int = typer.Option(1000, "--env-steps", min=100, help="Env steps timed per round (7 rounds)."),
-    peer_python: Optional[Path] = typer.Option(None, "--peer-python",
-                                               help="A Python that has dsse 1.1.9 (default: this one, or build/peer from make peer)."),
-):
-    """Time the Rust core against the numpy transcriptions in one run (medians, one core)."""
-    from rich.progress import Progress
-
-    from .bench import HORIZONS, PLAN_GRID, bench_plan, bench_predict
-
-    repeats = _int("repeats", repeats, "--repeats")
-    numpy_repeats = _int("numpy_repeats", numpy_repeats, "--numpy-repeats")
-    plan_repeats = _int("plan_repeats", plan_repeats, "--plan-repeats")
-    with err.status("timing Eq 10 (predict) ..."):
-        r = bench_predict(repeats=repeats, numpy_repeats=numpy_repeats)
-    rows = []
-    if not skip_plan:
-        modes = ("shared",) if skip_rollout else ("shared", "rollout")
-        with Progress(console=err, transient=True) as bar:
-            task = bar.add_task("timing planning steps", total=len(PLAN_GRID) * len(HORIZONS) * len(modes))
-            rows = bench_plan(modes=modes, repeats=plan_repeats, progress=lambda: bar.advance(task))
-    envs = None
-    if not skip_env:
-        envs = _bench_envs(env_steps, peer_python)
-    if as_json:
-        figures = {"predict": r, "plan": rows, "env": envs}
-        for key in ("env_steps_per_s", "env_steps_per_s_batched", "world_steps_per_s", "dsse_steps_per_s",
-                    "env_steps_per_cpu_s", "world_steps_per_cpu_s"):
-            figures[key] = envs[key] if envs else None
-        print(json.dumps(figures))
-        return
-    t = Table(title=f"{r['case']} (medians; one core)")
-    for col in ("implementation", "time per step", "numpy / this"):
-        t.add_column(col)
-    t.add_row("Rust core, world path (force tables)", f"{r['rust_field_us']:.0f} µs", f"{r['ratio_field']:.1f}x")
-    t.add_row("Rust core, model.predict (any UAV pose)", f"{r['rust_generic_us']:.0f} µs", f"{r['ratio_generic']:.1f}x")
-    t.add_row("numpy transcription", f"{r['numpy_us']:.0f} µs", "1.0x")
-    out.print(t)
-    if rows:
-        p = Table(title="CSMTPE planning step (Table 5 grid; the paper's MATLAB: 3.1 s to 8.5 s)")
-        for col in ("N_U", "N_K", "mode", "planning step", "candidates", "objective calls", "objective",
-                    "objectives/s", "numpy objective", "numpy / this"):
-            p.add_column(col)
-        for x in rows:
-            p.add_row(str(x["n_u"]), str(x["n_k"]), x["mode"], f"{x['plan_ms']:.0f} ms", str(x["evaluations"]),
-                      str(x["objective_calls"]), f"{x['objective_us']:.0f} µs", f"{x['objectives_per_s']:.0f}",
-                      f"{x['numpy_objective_us'] / 1e3:.1f} ms", f"{x['ratio_objective']:.0f}x")
-        out.print(p)
-    if envs:
-        _print_envs(envs)
-
-
-def _bench_envs(steps: int, peer_python: Optional[Path]) -> Optional[dict]:
-    try:
-        from .bench_envs import bench_envs
-    except ImportError as e:  # the extra uavsearch[env] is not installed
-        err.print(f"env benchmark skipped: {e} (pip install uavsearch[env])")
-        return None
-    from rich.progress import Progress
-
-    with Progress(console=err, transient=True) as bar:
-        task = bar.add_task("timing envs", total=7)
-        return bench_envs(steps=steps, peer=str(peer_python) if peer_python else None, progress=lambda: bar.advance(task))
-
-
-def _print_envs(e: dict) -> None:
-    t = Table(title=f"Env steps per second, {e['case']} (medians of {len(e['rounds']['env'])} rounds, one run)",
-              caption="one env: PettingZoo steps with observations, masks, rewards and infos; World.step: the same "
-                      "moves without the env; CPU: steps per second of CPU time (batched: of all threads), which "
-                      "a busy machine disturbs less")
-    for col in ("", "steps/s", "ratio", "CPU steps/s", "CPU ratio"):
-        t.add_column(col)
-    one, one_cpu = e["env_steps_per_s"], e["env_steps_per_cpu_s"]
-    t.add_row("World.step alone", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x",
-              f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
-    t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
-    t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
-              f"{e['ratio_batched']:.2f}x", f"{e['env_steps_per_cpu_s_batched']:.0f}", f"{e['batch_cpu_efficiency']:.2f}x")
-    if e["dsse_steps_per_s"]:
-        t.add_row("dsse 1.1.9, 3 drones, 40 x 40", f"{e['dsse_steps_per_s']:.0f}",
-                  f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
-    else:
-        t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
-    out.print(t)
-
-
-@scenario_app.command("list")
-def scenario_list():
-    """The preset names."""
-    from .scenario import preset_names
-
-    for n in preset_names():
-        out.print(n)
-
-
-@scenario_app.command("show")
-def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .toml file.")):
-    """Every value of a scenario, as TOML you can copy and edit."""
-    from .scenario import load_scenario
-
-    sys.stdout.write(load_scenario(name).to_toml())
-
-
 def _one_line(message: str) -> str:
     return " ".join(str(message).split())
 
@@ -618,11 +507,14 @@ def main(argv: Optional[list[str]] = None) -> int:
     return 0
 
 
+from . import cli_bench  # noqa: E402,F401  (registers bench on app)
 from . import cli_study  # noqa: E402,F401  (registers sweep and compare on app)
-from . import cli_geo  # noqa: E402,F401  (registers scenario from-geojson)
+from . import cli_scenario  # noqa: E402,F401  (registers scenario list, show and from-geojson)
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # python -m uavsearch.cli: the package's module, on whose app every command is registered
+    from uavsearch.cli import main as _main
+
+    sys.exit(_main())
 
 
 def entry() -> None:

@@ -1,7 +1,8 @@
-"""``uavsearch scenario from-geojson``: a search area and its no-fly zones from
-GeoJSON (longitude, latitude) as the ``[area]`` and ``[[no_fly]]`` TOML of a
-scenario (``uavsearch.geo``). Registered on the ``scenario`` group of
-``uavsearch.cli``, whose ``main`` maps every error to one line."""
+"""``uavsearch scenario list|show|from-geojson``: the presets, a scenario's
+every value as TOML, and a search area with its no-fly zones from GeoJSON
+(longitude, latitude) as the ``[area]`` and ``[[no_fly]]`` TOML of a scenario
+(``uavsearch.geo``). Registered on the ``scenario`` group of ``uavsearch.cli``,
+whose ``main`` maps every error to one line."""
 
 from __future__ import annotations
 
@@ -11,7 +12,24 @@ from typing import Optional
 
 import typer
 
-from .cli import _output_file, err, scenario_app
+from .cli import _output_file, err, out, scenario_app
+
+
+@scenario_app.command("list")
+def scenario_list():
+    """The preset names."""
+    from .scenario import preset_names
+
+    for n in preset_names():
+        out.print(n)
+
+
+@scenario_app.command("show")
+def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .toml file.")):
+    """Every value of a scenario, as TOML you can copy and edit."""
+    from .scenario import load_scenario
+
+    sys.stdout.write(load_scenario(name).to_toml())
 
 
 @scenario_app.command("from-geojson")
@@ -21,7 +39,7 @@ def scenario_from_geojson(
     l_u: Optional[float] = typer.Option(None, "--l-u", help="Mission cell side, metres (default: the scenario's)."),
     out_path: Optional[Path] = typer.Option(None, "--out", help="Write the TOML to FILE.toml (default: print it)."),
 ):
-    """The [area] and [[no_fly]] tables of a scenario, projected to local metres (needs uavsearch[geo])."""
+    """A GeoJSON area (lon/lat) as a scenario's area and no-fly TOML tables, in local metres (extra: geo)."""
     from .geo import area_from_geojson, to_toml
 
     if out_path is not None:
