@@ -76,11 +76,26 @@ def _int(name: str, value, option: str | None = None) -> int:
 PICTURES = {".png", ".pdf", ".svg", ".svgz", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp"}
 
 
+def _writable_folder(folder: Path, option: str, shown: Path) -> None:
+    """Create `folder` (its nearest existing ancestor must be a folder) and write
+    a probe file in it; an OSError says it cannot be written. `shown` is the
+    path the messages name."""
+    import tempfile
+
+    up = folder
+    while not up.exists() and up != up.parent:
+        up = up.parent
+    if not up.is_dir():
+        raise CliError(f"{option} {shown}: {up} is a file, not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=folder, prefix=".uavsearch-check-"):
+        pass
+
+
 def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str], inside: str) -> Path:
     """Check an output file before any work: a directory gets `inside` written in
     it, a missing suffix gets the default; the folder is created and must be writable."""
     import os
-    import tempfile
 
     if path.is_dir():
         path = path / inside
@@ -90,16 +105,8 @@ def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str
         raise CliError(f"{option} {path}: the file name must end in {' or '.join(sorted(suffixes))}")
     if path.exists() and not path.is_file():
         raise CliError(f"{option} {path}: exists and is not a file")
-    parent = path.parent
-    up = parent
-    while not up.exists() and up != up.parent:
-        up = up.parent
-    if not up.is_dir():
-        raise CliError(f"{option} {path}: {up} is a file, not a folder")
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=parent, prefix=".uavsearch-check-"):
-            pass
+        _writable_folder(path.parent, option, path)
         if path.exists() and not os.access(path, os.W_OK):
             raise PermissionError(13, "Permission denied")
     except OSError as e:
@@ -109,19 +116,10 @@ def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str
 
 def _output_dir(path: Path, option: str, *, must_write: bool = True) -> bool:
     """Check an output folder before any work; True if it is writable."""
-    import tempfile
-
     if path.exists() and not path.is_dir():
         raise CliError(f"{option} {path}: is a file, not a folder")
-    up = path
-    while not up.exists() and up != up.parent:
-        up = up.parent
-    if not up.is_dir():
-        raise CliError(f"{option} {path}: {up} is a file, not a folder")
     try:
-        path.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path, prefix=".uavsearch-check-"):
-            pass
+        _writable_folder(path, option, path)
         return True
     except OSError as e:
         if must_write or not path.is_dir():

@@ -12,7 +12,7 @@ from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
 from .render import render_world
-from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
+from .spaces import RENDER_MODES, EnvError, check_options, check_seed, core_kwargs, scenario_of
 
 
 def central_observation(core) -> np.ndarray:
@@ -25,14 +25,12 @@ class SearchEnv(gym.Env):
     observation. Options as :class:`uavsearch.env.SearchParallelEnv`.
     ``gymnasium.make("uavsearch/Search-v0", scenario="3v2")`` makes one."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 5}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
                  reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
                  invalid_action: str = "stay", render_mode: str | None = None):
-        check_options(steps, None)
-        if render_mode not in (None, "rgb_array"):
-            raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
+        check_options(steps, None, render_mode)
         self.scenario = scenario_of(scenario, options)
         self.render_mode = render_mode
         self.invalid_action = invalid_action

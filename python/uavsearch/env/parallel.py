@@ -13,7 +13,7 @@ from pettingzoo import ParallelEnv
 from .. import _core
 from ..scenario import Scenario
 from .render import render_world
-from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
+from .spaces import RENDER_MODES, EnvError, check_options, check_seed, core_kwargs, scenario_of
 
 _SEED_BOUND = 2**63
 
@@ -40,14 +40,12 @@ class SearchParallelEnv(ParallelEnv):
     described in :mod:`uavsearch.env.spaces`.
     """
 
-    metadata = {"name": "uavsearch_v0", "render_modes": ["rgb_array"], "render_fps": 5, "is_parallelizable": True}
+    metadata = {"name": "uavsearch_v0", "render_modes": list(RENDER_MODES), "render_fps": 5, "is_parallelizable": True}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
                  window: int | None = None, reward_found: float = 1.0, false_lock_penalty: float = 0.0,
                  step_penalty: float = 0.0, invalid_action: str = "stay", render_mode: str | None = None):
-        check_options(steps, window)
-        if render_mode not in (None, "rgb_array"):
-            raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
+        check_options(steps, window, render_mode)
         self.scenario = scenario_of(scenario, options)
         self.render_mode = render_mode
         self.invalid_action = invalid_action

@@ -81,7 +81,13 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
-def check_options(steps, window) -> None:
+#: The render modes every env offers.
+RENDER_MODES = ("rgb_array",)
+
+
+def check_options(steps, window, render_mode=None) -> None:
     for name, v, lo in (("steps", steps, 0), ("window", window, 0)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
             raise EnvError(f"{name} = {v!r} is out of range: must be an integer >= {lo} or None")
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
