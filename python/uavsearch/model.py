@@ -129,19 +129,23 @@ def bayes_update(prior, p_d, p_f, alarm):
     return _scalar(_core.bayes_update(_f64(a), _f64(b), _f64(c), np.require(d, requirements="C")))
 
 
-def alarm_likelihood(p_d, p_f=_S.p_false, *, false_alarm=_S.false_alarm, edge=_S.false_alarm_edge, n_inside=None,
-                     n_window=_S.gamma_d ** 2):
+def alarm_likelihood(p_d, p_f=_S.p_false, *, likelihood=_S.likelihood, false_alarm=_S.false_alarm,
+                     edge=_S.false_alarm_edge, n_inside=None, n_window=_S.gamma_d ** 2):
     """The likelihood of one reading: ``(P(alarm | target), P(alarm | no target))``.
 
-    ``false_alarm="per_uav"``: a UAV raises at most one false alarm a step, with
-    probability ``p_f``, in a uniformly drawn cell of its window (``n_inside`` of
-    ``n_window`` places inside the area; ``edge="lost"`` draws among all places),
-    so a cell's false-alarm probability is ``p_f / n``. ``"per_cell"``: ``p_f`` per
-    cell. A target raises an alarm with ``p_d``, independently of false alarms.
-    Eq 11-12 with these two in place of p^D and p^F are the world's map update.
+    ``likelihood="paper"`` (the default): Eq 11-12 as printed, ``(p_d, p_f)``
+    with ``p_f`` the filter's p^F. ``"consistent"``: derived from the false-alarm
+    model. ``false_alarm="per_uav"``: a UAV raises at most one false alarm a step,
+    with probability ``p_f``, in a uniformly drawn cell of its window (``n_inside``
+    of ``n_window`` places inside the area; ``edge="lost"`` draws among all
+    places), so a cell's false-alarm probability is ``p_f / n``. ``"per_cell"``:
+    ``p_f`` per cell. A target raises an alarm with ``p_d``, independently of
+    false alarms. Eq 11-12 with these two in place of p^D and p^F are the world's
+    map update.
     """
     n_inside = n_window if n_inside is None else int(n_inside)
-    return _core.alarm_likelihood(float(p_d), float(p_f), str(false_alarm), str(edge), n_inside, int(n_window))
+    return _core.alarm_likelihood(float(p_d), float(p_f), str(likelihood), str(false_alarm), str(edge), n_inside,
+                                  int(n_window))
 
 
 def certainty_visit(chi, p_d):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
 
@@ -141,6 +141,13 @@ class SensingParams(_Frozen):
         description="per_uav at the area's edge: the cell is drawn among the window cells inside the area, "
                     "or among all gamma_D^2 places (those outside are lost)")
     p_thold: Num = _default("sensing", "p_thold")
+    likelihood: Literal["paper", "consistent"] = Field(
+        _default("sensing", "likelihood"),
+        description="the filter's likelihood (Eq 11-12): as printed with p^F = p_filter, or derived from the "
+                    "false-alarm model")
+    p_filter: Optional[Num] = Field(
+        _DEFAULTS["sensing"].get("p_filter"),
+        description="p^F of the paper's filter (likelihood = \"paper\"); unset: equal to p_false")
 
 
 class MapParams(_Frozen):
@@ -150,6 +157,18 @@ class MapParams(_Frozen):
     eta_r1: Num = _default("maps", "eta_r1")
     eta_r2: Num = _default("maps", "eta_r2")
     predict: Bool = _default("maps", "predict")
+    prior: Literal["targets", "uniform"] = Field(
+        _default("maps", "prior"),
+        description="the initial probability map: from the targets' priors, or uniform (the UAVs' belief; "
+                    "the true targets always start from `targets`)")
+
+
+class MissionParams(_Frozen):
+    """The search process's conventions (Table 2, Section 2.3)."""
+
+    false_lock: Literal["detach", "resume"] = Field(
+        _default("mission", "false_lock"),
+        description="after a lock on an empty cell: detach and hold the cell (convention iv), or search on")
 
 
 class PlannerParams(_Frozen):
@@ -240,6 +259,7 @@ class Scenario(_Frozen):
     uavs: tuple[tuple[Num, Num], ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
     targets: tuple[Prior, ...] = Field(default_factory=_default_targets)
     steps: Int = _DEFAULTS["steps"]
+    mission: MissionParams = MissionParams()
     planner: PlannerParams = PlannerParams()
     igafa: IgafaParams = IgafaParams()
     baselines: BaselineParams = BaselineParams()
@@ -366,10 +386,10 @@ def _to_toml(data: dict[str, Any]) -> str:
             tables.append((k, v))
         elif isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
             arrays.append((k, list(v)))
-        else:
+        elif v is not None:  # an unset optional field (TOML has no null)
             lines.append(f"{k} = {_toml_value(v)}")
     for k, t in tables:
-        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items()]
+        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items() if vv is not None]
     for k, items in arrays:
         for item in items:
             lines += ["", f"[[{k}]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()]

@@ -188,6 +188,7 @@ impl PyEnvCore {
         let masks = vecn(py, masks.into_iter().map(|v| v as i8).collect(), &[n, N_CONTROLS]);
         let (observations, infos) = (PyDict::new(py), PyDict::new(py));
         let tracking = e.mission().tracking_state();
+        let detached = e.mission().detached_state();
         let step = e.mission().result.steps_run;
         for (i, t) in tracking.iter().enumerate() {
             let name = format!("uav_{i}");
@@ -199,7 +200,12 @@ impl PyEnvCore {
             info.set_item(intern!(py, "found"), o.found)?;
             info.set_item(intern!(py, "false_locks"), o.false_locks)?;
             info.set_item(intern!(py, "tracking"), t.map_or(-1, |t| t as i64))?;
-            info.set_item(intern!(py, "state"), if t.is_some() { intern!(py, "tracking") } else { intern!(py, "searching") })?;
+            let state = match (t, detached[i]) {
+                (Some(_), _) => intern!(py, "tracking"),
+                (None, Some(_)) => intern!(py, "detached"),
+                (None, None) => intern!(py, "searching"),
+            };
+            info.set_item(intern!(py, "state"), state)?;
             info.set_item(intern!(py, "step"), step)?;
             infos.set_item(name, info)?;
         }

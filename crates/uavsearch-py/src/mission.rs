@@ -158,6 +158,12 @@ impl PyMission {
         self.inner.tracking_state().to_vec()
     }
 
+    /// The cell each UAV detached on after a false lock (mission.false_lock = "detach"), None if it did not.
+    #[getter]
+    fn detached(&self) -> Vec<Option<usize>> {
+        self.inner.detached_state().to_vec()
+    }
+
     /// A copy of the world as it stands.
     fn world(&self) -> crate::world::PyWorld {
         crate::world::PyWorld { inner: self.inner.world.clone() }

@@ -96,9 +96,9 @@ pub fn bayes_update<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (p_d, p_f, false_alarm, edge, n_inside, n_window))]
-pub fn alarm_likelihood(p_d: f64, p_f: f64, false_alarm: &str, edge: &str, n_inside: usize, n_window: usize) -> PyResult<(f64, f64)> {
-    Ok(api::alarm_likelihood(p_d, p_f, false_alarm, edge, n_inside, n_window).map_err(PyUavSearchErr::from)?)
+#[pyo3(signature = (p_d, p_f, likelihood, false_alarm, edge, n_inside, n_window))]
+pub fn alarm_likelihood(p_d: f64, p_f: f64, likelihood: &str, false_alarm: &str, edge: &str, n_inside: usize, n_window: usize) -> PyResult<(f64, f64)> {
+    Ok(api::alarm_likelihood(p_d, p_f, likelihood, false_alarm, edge, n_inside, n_window).map_err(PyUavSearchErr::from)?)
 }
 
 #[pyfunction]

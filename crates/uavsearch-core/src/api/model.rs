@@ -187,14 +187,29 @@ pub fn bayes_update(prior: &[f64], p_d: &[f64], p_f: &[f64], alarm: &[bool]) -> 
 }
 
 /// The likelihood of one reading (maps::likelihood): (P(alarm | target),
-/// P(alarm | no target)) for detection probability `p_d`, false-alarm
-/// probability `p_f` of the model `false_alarm` ("per_uav" | "per_cell") with
-/// edge rule `edge` ("inside" | "lost"), in a window with `n_inside` of its
-/// `n_window` places inside the area.
-pub fn alarm_likelihood(p_d: f64, p_f: f64, false_alarm: &str, edge: &str, n_inside: usize, n_window: usize) -> Result<(f64, f64), ModelError> {
-    use crate::scenario::{FalseAlarmEdge, FalseAlarmModel};
+/// P(alarm | no target)) for detection probability `p_d` under the filter
+/// `likelihood` ("paper": Eq 11-12 as printed, `p_f` is the filter's p^F;
+/// "consistent": derived from false-alarm probability `p_f` of the model
+/// `false_alarm` ("per_uav" | "per_cell") with edge rule `edge` ("inside" |
+/// "lost"), in a window with `n_inside` of its `n_window` places inside the area).
+#[allow(clippy::too_many_arguments)]
+pub fn alarm_likelihood(
+    p_d: f64,
+    p_f: f64,
+    likelihood: &str,
+    false_alarm: &str,
+    edge: &str,
+    n_inside: usize,
+    n_window: usize,
+) -> Result<(f64, f64), ModelError> {
+    use crate::scenario::{FalseAlarmEdge, FalseAlarmModel, LikelihoodModel};
     check_probability("p_d", p_d)?;
     check_probability("p_f", p_f)?;
+    let lik = match likelihood {
+        "paper" => LikelihoodModel::Paper,
+        "consistent" => LikelihoodModel::Consistent,
+        other => return Err(ModelError::range("likelihood", format!("{other:?}"), "\"paper\" or \"consistent\"")),
+    };
     let model = match false_alarm {
         "per_uav" => FalseAlarmModel::PerUav,
         "per_cell" => FalseAlarmModel::PerCell,
@@ -208,7 +223,10 @@ pub fn alarm_likelihood(p_d: f64, p_f: f64, false_alarm: &str, edge: &str, n_ins
     if n_window == 0 || n_inside == 0 || n_inside > n_window {
         return Err(ModelError::range("n_inside", n_inside, format!("an integer in [1, n_window = {n_window}], n_window >= 1")));
     }
-    let l = maps::likelihood(p_d, maps::cell_false_alarm(p_f, model, edge, n_inside, n_window));
+    let l = match lik {
+        LikelihoodModel::Paper => maps::paper_likelihood(p_d, p_f),
+        LikelihoodModel::Consistent => maps::likelihood(p_d, maps::cell_false_alarm(p_f, model, edge, n_inside, n_window)),
+    };
     Ok((l.hit, l.false_alarm))
 }
 

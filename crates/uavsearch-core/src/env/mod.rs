@@ -113,12 +113,11 @@ impl SearchEnv {
 
     /// The action masks, `out[uav * 9 + u]`: the legal controls of each
     /// searching UAV given the others' cells ([`crate::grid::Grid::legal_controls`]);
-    /// a tracking UAV's only entry is stay (the core moves it, its action is ignored).
+    /// a tracking or detached UAV's only entry is stay (the core moves it, its action is ignored).
     pub fn masks(&self, out: &mut [u8]) {
         let w = &self.mission.world;
-        let tracking = self.mission.tracking_state();
         for (uav, m) in out.chunks_exact_mut(N_CONTROLS).enumerate().take(w.n_uavs()) {
-            if tracking[uav].is_some() {
+            if !self.mission.is_searching(uav) {
                 m.fill(0);
                 m[STAY] = 1;
             } else {
@@ -140,10 +139,9 @@ impl SearchEnv {
             return Err(PlannerError::ControlCount { step: k, expected: n, got: actions.len(), searching: format!("all {n} UAVs") });
         }
         let w = &self.mission.world;
-        let tracking = self.mission.tracking_state();
         for (uav, &u) in actions.iter().enumerate() {
             let inside = (0..N_CONTROLS as i64).contains(&u);
-            let masked = || tracking[uav].is_none() && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
+            let masked = || self.mission.is_searching(uav) && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
             if !inside || (self.options.invalid == InvalidAction::Raise && masked()) {
                 let reason = if inside { "is masked: it leaves the grid, enters a masked cell or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
                 return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });

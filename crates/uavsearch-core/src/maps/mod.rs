@@ -10,13 +10,15 @@ pub mod response;
 
 pub use certainty::{certainty_decay, certainty_visit};
 pub use force_field::ForceField;
-pub use likelihood::{cell_false_alarm, cell_false_alarm_for, likelihood, miss_odds_factor, Likelihood};
+pub use likelihood::{
+    cell_false_alarm, filter_false_alarm, likelihood, miss_odds_factor, paper_likelihood, reading_likelihood, Likelihood,
+};
 pub use prediction::{predict, predict_with_field, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_of};
 pub use response::{response_decay, response_visit};
 
 use crate::grid::Grid;
-use crate::scenario::MapParams;
+use crate::scenario::{LikelihoodModel, MapParams};
 
 /// Cap existence probabilities at 1 after a prediction (Eq 10 transports mass
 /// and may pile more than one target's worth into a cell). Returns the mass removed.
@@ -40,8 +42,9 @@ pub struct Observation {
     pub cell: usize,
     /// p^D of the cell's place in the window (Eq 6).
     pub p_d: f64,
-    /// The probability that this reading is a false alarm, for the scenario's
-    /// false-alarm model (see [`likelihood`]).
+    /// P(alarm | no target) of this reading as the filter takes it
+    /// ([`filter_false_alarm`]): p^F with the paper's likelihood, the cell's
+    /// false-alarm probability with the consistent one.
     pub p_false: f64,
     pub alarm: bool,
 }
@@ -93,9 +96,8 @@ impl SearchMaps {
     /// Observations are applied one after the other, in the order given, so a
     /// cell seen by several UAVs gets each UAV's reading in turn. Cells that no
     /// UAV observed follow Eq 13 (unchanged), Eq 15 and Eq 18. Eq 11-12 take
-    /// the reading's likelihood: P(alarm | target) for p^D and P(alarm | no
-    /// target) for p^F ([`likelihood`]).
-    pub fn update(&mut self, obs: &[Observation], params: &MapParams) {
+    /// the reading's likelihood under `model` ([`reading_likelihood`]).
+    pub fn update(&mut self, obs: &[Observation], params: &MapParams, model: LikelihoodModel) {
         let mut seen = vec![false; self.grid.n_cells()];
         for o in obs {
             seen[o.cell] = true;
@@ -107,7 +109,7 @@ impl SearchMaps {
             }
         }
         for o in obs {
-            let l = likelihood(o.p_d, o.p_false);
+            let l = reading_likelihood(model, o.p_d, o.p_false);
             let (r, c) = self.grid.row_col(o.cell);
             let (gt, mx) = (self.grid.gamma_t, self.grid.mx);
             for fr in r * gt..(r + 1) * gt {

@@ -104,6 +104,16 @@ pub fn initial_probability(g: &Grid, priors: &[Prior]) -> Result<Vec<f64>, Scena
     Ok(miss.into_iter().map(|m| 1.0 - m).collect())
 }
 
+/// The map the UAVs start from (Table 2, line 1), for `maps.prior`: from the
+/// targets' priors, or from as many uniform priors (Table 8's "without prior
+/// information" while the true targets start from `targets`).
+pub fn initial_map(g: &Grid, priors: &[Prior], belief: crate::scenario::MapPrior) -> Result<Vec<f64>, ScenarioError> {
+    match belief {
+        crate::scenario::MapPrior::Targets => initial_probability_shared(g, priors),
+        crate::scenario::MapPrior::Uniform => initial_probability_shared(g, &vec![Prior::Uniform; priors.len()]),
+    }
+}
+
 /// [`initial_probability`], computed once per process for each grid and set
 /// of priors (envs reset a world per episode; the prior does not depend on the seed).
 pub fn initial_probability_shared(g: &Grid, priors: &[Prior]) -> Result<Vec<f64>, ScenarioError> {
@@ -148,6 +158,16 @@ mod tests {
         assert_eq!(initial_probability_shared(&g, &t).unwrap(), direct);
         assert_eq!(initial_probability_shared(&g, &t).unwrap(), direct);
         assert_ne!(initial_probability_shared(&g, &t[..1]).unwrap(), direct);
+    }
+
+    #[test]
+    fn a_uniform_belief_is_the_uniform_prior_whatever_the_targets() {
+        use crate::scenario::MapPrior;
+        let g = Grid::new(&AreaParams::default());
+        let t = paper_targets();
+        let uniform = initial_probability(&g, &[Prior::Uniform, Prior::Uniform]).unwrap();
+        assert_eq!(initial_map(&g, &t, MapPrior::Uniform).unwrap(), uniform);
+        assert_eq!(initial_map(&g, &t, MapPrior::Targets).unwrap(), initial_probability(&g, &t).unwrap());
     }
 
     #[test]

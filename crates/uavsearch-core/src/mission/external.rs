@@ -49,7 +49,7 @@ impl Mission {
             }
         }
         let planned: Vec<usize> = controls.iter().map(|&u| u as usize).collect();
-        let joint = joint_controls(w, &searching, &planned, &self.tracking);
+        let joint = joint_controls(w, &searching, &planned, &self.tracking, &self.detached);
         match w.check_controls(&joint) {
             Ok(_) => Ok(joint),
             Err(WorldError::Collision { first, second, cell }) => {

@@ -2,28 +2,37 @@
 //! the threshold, and clearing found targets from the maps.
 
 use super::MissionResult;
+use crate::scenario::FalseLock;
 use crate::world::World;
 
 /// After a step: clear the cells of targets already found (their trackers see
-/// them), then let each searching UAV lock on the most likely cell of its
-/// window if P(T_rc) >= p_thold. A lock on a true target finds it; a lock on
-/// an empty cell is a false lock, and the belief there is cleared.
+/// them) and of the false locks UAVs detached on (they hold them as found),
+/// then let each searching UAV lock on the most likely cell of its window if
+/// P(T_rc) >= p_thold. A lock on a true target finds it; a lock on an empty
+/// cell is a false lock, and the belief there is cleared. After a false lock
+/// the UAV detaches and holds the cell (`mission.false_lock = "detach"`,
+/// convention iv: it cannot tell the lock was false) or searches on ("resume").
 ///
 /// Returns, per UAV, the cell of the false lock it made this step (for records).
 pub(super) fn after_step(
     world: &mut World,
     searching: &[usize],
     tracking: &mut [Option<usize>],
+    detached: &mut [Option<usize>],
     res: &mut MissionResult,
     step: usize,
 ) -> Vec<Option<usize>> {
     let mut false_locks = vec![None; world.n_uavs()];
     let thold = world.scenario.sensing.p_thold;
+    let detach = world.scenario.mission.false_lock == FalseLock::Detach;
     let target_cells = world.target_cells();
     for (j, f) in res.found_step.iter().enumerate() {
         if f.is_some() {
             world.maps.clear_cell(target_cells[j]);
         }
+    }
+    for &cell in detached.iter().flatten() {
+        world.maps.clear_cell(cell);
     }
     for &uav in searching {
         let centre = world.uav_cells[uav];
@@ -46,6 +55,9 @@ pub(super) fn after_step(
             None => {
                 res.false_locks += 1;
                 false_locks[uav] = Some(cell);
+                if detach {
+                    detached[uav] = Some(cell);
+                }
             }
         }
         // Table 2, line 11: block the cell's influence on the search.

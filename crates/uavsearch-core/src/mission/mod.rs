@@ -80,6 +80,9 @@ pub struct Mission {
     limit: usize,
     record: bool,
     tracking: Vec<Option<usize>>,
+    /// The cell of the false lock each UAV detached on (`mission.false_lock =
+    /// "detach"`); such a UAV holds that cell and searches no more.
+    detached: Vec<Option<usize>>,
     pub result: MissionResult,
 }
 
@@ -100,6 +103,7 @@ impl Mission {
         };
         Ok(Mission {
             tracking: vec![None; world.n_uavs()],
+            detached: vec![None; world.n_uavs()],
             limit,
             record: opts.record,
             planner: Some(planner),
@@ -124,9 +128,20 @@ impl Mission {
         &self.tracking
     }
 
-    /// The UAVs that search (the others track found targets), in index order.
+    /// The UAVs that search (the others track found targets, or hold the
+    /// cell of a false lock they detached on), in index order.
     pub fn searching(&self) -> Vec<usize> {
-        (0..self.world.n_uavs()).filter(|&i| self.tracking[i].is_none()).collect()
+        (0..self.world.n_uavs()).filter(|&i| self.is_searching(i)).collect()
+    }
+
+    /// Whether UAV `uav` searches (neither tracking nor detached).
+    pub fn is_searching(&self, uav: usize) -> bool {
+        self.tracking[uav].is_none() && self.detached[uav].is_none()
+    }
+
+    /// The cell each UAV detached on after a false lock (None: it did not).
+    pub fn detached_state(&self) -> &[Option<usize>] {
+        &self.detached
     }
 
     /// One step of Table 2 (lines 3-14) with the built-in planner. Returns
@@ -162,9 +177,9 @@ impl Mission {
         res.convergence.push(out.convergence.clone());
         res.convergence_evaluations.push(out.convergence_evaluations.clone());
         let planned = if self.record { planned_cells(world, &searching, out) } else { Vec::new() };
-        let controls = joint_controls(world, &searching, &out.controls, &self.tracking);
+        let controls = joint_controls(world, &searching, &out.controls, &self.tracking, &self.detached);
         world.step(&controls).expect("planned and tracking controls are legal");
-        let false_locks = lock::after_step(world, &searching, &mut self.tracking, res, k + 1);
+        let false_locks = lock::after_step(world, &searching, &mut self.tracking, &mut self.detached, res, k + 1);
         res.found_per_step.push(res.found_step.iter().filter(|f| f.is_some()).count());
         res.trajectories.push(world.uav_cells.clone());
         res.target_trajectories.push(world.targets.clone());
@@ -213,8 +228,9 @@ pub fn run_mission(scenario: &Scenario, planner: Box<dyn Planner>, seed: u64, op
 }
 
 /// Controls for every UAV: the plan's for searching UAVs, a step towards its
-/// target for each tracking UAV (avoiding the cells the others will hold).
-fn joint_controls(world: &World, searching: &[usize], planned: &[usize], tracking: &[Option<usize>]) -> Vec<i64> {
+/// target for each tracking UAV and towards its locked cell for each detached
+/// one (avoiding the cells the others will hold).
+fn joint_controls(world: &World, searching: &[usize], planned: &[usize], tracking: &[Option<usize>], detached: &[Option<usize>]) -> Vec<i64> {
     let g = &world.grid;
     let mut controls = vec![STAY as i64; world.n_uavs()];
     let mut next = world.uav_cells.clone();
@@ -224,17 +240,18 @@ fn joint_controls(world: &World, searching: &[usize], planned: &[usize], trackin
         next[uav] = g.apply(world.uav_cells[uav], u).expect("planned controls are legal");
     }
     let target_cells = world.target_cells();
-    for (uav, t) in tracking.iter().enumerate() {
-        if let Some(j) = *t {
-            let u = step_towards(g, &next, uav, target_cells[j]);
+    let dest = |uav: usize| tracking[uav].map(|j| target_cells[j]).or(detached[uav]);
+    for uav in 0..world.n_uavs() {
+        if let Some(cell) = dest(uav) {
+            let u = step_towards(g, &next, uav, cell);
             controls[uav] = u as i64;
             next[uav] = g.apply(world.uav_cells[uav], u).expect("tracking moves are legal");
         }
     }
     if world.check_controls(&controls).is_err() {
         // A tracker's step collided with a searcher's move: the tracker waits.
-        for (uav, t) in tracking.iter().enumerate() {
-            if t.is_some() {
+        for uav in 0..world.n_uavs() {
+            if dest(uav).is_some() {
                 controls[uav] = STAY as i64;
             }
         }

@@ -7,7 +7,7 @@
 use super::influence;
 use super::motion_cost::motion_cost_matrix;
 use crate::grid::{Grid, N_CONTROLS, STAY};
-use crate::maps::{cell_false_alarm_for, likelihood, miss_odds_factor, ForceField, SearchMaps, UavPose};
+use crate::maps::{filter_false_alarm, miss_odds_factor, reading_likelihood, ForceField, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::scenario::{EvalMode, Scenario};
 use std::sync::Arc;
@@ -52,9 +52,10 @@ pub struct PlanProblem {
     /// `base` and then their odds p / (1 - p), side by side (one cache line).
     pub packed: Vec<Vec<f64>>,
     /// Eq 12 as an odds factor, (1 - P(alarm | target)) / (1 - P(alarm | no
-    /// target)), per window place. It equals 1 - p^D for every false-alarm
-    /// model and window size (maps::likelihood), so one value per place serves
-    /// windows cut by the area's edge too.
+    /// target)), per window place: (1 - p^D) / (1 - p^F) with the paper's
+    /// likelihood, 1 - p^D with the consistent one for every false-alarm model
+    /// (maps::likelihood). Neither depends on the window's size, so one value
+    /// per place serves windows cut by the area's edge too.
     pub miss_odds: Vec<f64>,
 }
 
@@ -78,8 +79,8 @@ impl PlanProblem {
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
         let miss_response = window.cells.iter().map(|c| 1.0 - c.p_d.powf(1.0 / scenario.maps.eta_r1)).collect();
         let n_window = window.cells.len();
-        let b = cell_false_alarm_for(&scenario.sensing, n_window, n_window);
-        let miss_odds = window.cells.iter().map(|c| miss_odds_factor(likelihood(c.p_d, b))).collect();
+        let b = filter_false_alarm(&scenario.sensing, n_window, n_window);
+        let miss_odds = window.cells.iter().map(|c| miss_odds_factor(reading_likelihood(scenario.sensing.likelihood, c.p_d, b))).collect();
         let mut prob = PlanProblem {
             grid: grid.clone(),
             window,

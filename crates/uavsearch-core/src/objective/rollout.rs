@@ -3,7 +3,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, cell_false_alarm_for, certainty_visit, likelihood, predict_with_field};
+use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field, reading_likelihood};
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
@@ -49,9 +49,9 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         let n_window = pb.window.cells.len();
         for &uav in &pb.searching {
             // The likelihood of a reading in this window (maps::likelihood).
-            let b = cell_false_alarm_for(&pb.sensing, pb.window.cells_around(g, poses[uav].cell).count(), n_window);
+            let b = filter_false_alarm(&pb.sensing, pb.window.cells_around(g, poses[uav].cell).count(), n_window);
             for (k, c, p_d) in pb.window.cells_around(g, poses[uav].cell) {
-                let l = likelihood(p_d, b);
+                let l = reading_likelihood(pb.sensing.likelihood, p_d, b);
                 s.seen[c] = true;
                 let (row, col) = g.row_col(c);
                 for fr in row * gt..(row + 1) * gt {

@@ -4,7 +4,8 @@
 //!
 //! Eq 12 is a likelihood ratio on the odds: with o = p / (1 - p), a visit
 //! without detection maps o to o (1 - P(alarm | target)) / (1 - P(alarm | no
-//! target)), which is 1 - p^D for every false-alarm model (maps::likelihood). A candidate keeps the
+//! target)): (1 - p^D) / (1 - p^F) with the paper's likelihood, 1 - p^D with
+//! the consistent one (maps::likelihood). A candidate keeps the
 //! product of these factors per mission cell and applies it to the shared map's
 //! odds; so its evidence is exact Bayes on the shared prediction, but does not
 //! move with the targets (the rollout mode moves it). Certainty and response,

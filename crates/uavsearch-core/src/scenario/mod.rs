@@ -11,8 +11,8 @@ pub use baseline_params::BaselineParams;
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
 pub use params::{
-    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, MapParams, MotionParams, NoFlyZone, Prior,
-    SensingParams,
+    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, LikelihoodModel, MapParams, MapPrior,
+    MissionParams, MotionParams, NoFlyZone, Prior, SensingParams,
 };
 
 use crate::error::ScenarioError;
@@ -39,6 +39,8 @@ pub struct Scenario {
     pub targets: Vec<Prior>,
     /// The step limit of a mission.
     pub steps: i64,
+    /// The search process's conventions (Table 2, Section 2.3).
+    pub mission: MissionParams,
     /// The MPC objective and its evaluation (Eq 19-25).
     pub planner: PlannerParams,
     /// IGAFA's parameters (Table 1); N_P, N_IT and N_L are shared by every optimizer.
@@ -59,6 +61,7 @@ impl Default for Scenario {
             uavs: paper_uavs(),
             targets: paper_targets(),
             steps: 100,
+            mission: MissionParams::default(),
             planner: PlannerParams::default(),
             igafa: IgafaParams::default(),
             baselines: BaselineParams::default(),

@@ -107,6 +107,20 @@ pub struct SensingParams {
     pub false_alarm_edge: FalseAlarmEdge,
     /// p^D_thold: a UAV locks on a cell of its window whose P(T_rc) reaches this.
     pub p_thold: f64,
+    /// The filter's likelihood of a reading (Eq 11-12); see [`LikelihoodModel`].
+    pub likelihood: LikelihoodModel,
+    /// p^F as the filter of Eq 11-12 takes it with `likelihood = "paper"`:
+    /// P(alarm | no target) of every window cell. Unset (the default): equal
+    /// to `p_false`, the paper's one p^F. Unused with "consistent".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_filter: Option<f64>,
+}
+
+impl SensingParams {
+    /// The filter's p^F (`p_filter`, or `p_false` when unset).
+    pub fn p_filter(&self) -> f64 {
+        self.p_filter.unwrap_or(self.p_false)
+    }
 }
 
 impl Default for SensingParams {
@@ -121,8 +135,25 @@ impl Default for SensingParams {
             false_alarm: FalseAlarmModel::PerUav,
             false_alarm_edge: FalseAlarmEdge::Inside,
             p_thold: 0.75,
+            likelihood: LikelihoodModel::Paper,
+            p_filter: None,
         }
     }
+}
+
+/// The likelihood of one reading that the filter (Eq 11-12) applies; the
+/// world's map update, both objective modes' virtual updates and hence the
+/// lock rule use it (maps::likelihood; docs/assumptions.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LikelihoodModel {
+    /// Eq 11 and Eq 12 exactly as printed: P(alarm | target) = p^D and
+    /// P(alarm | no target) = p^F (`sensing.p_filter`) in every window cell.
+    Paper,
+    /// The likelihood derived from the false-alarm model: P(alarm | no
+    /// target) = b, the probability that a false alarm lands on the cell
+    /// (p^F / n_i per UAV), and P(alarm | target) = p^D + b - p^D b.
+    Consistent,
 }
 
 /// How false alarms arise in one step (Section 2.3; docs/assumptions.md).
@@ -164,6 +195,21 @@ pub struct MapParams {
     /// Whether the probability map is predicted by Eq 10 each step. `false`
     /// reproduces "without motion prediction" of Fig 14.
     pub predict: bool,
+    /// What the probability map starts from (Table 2, line 1); see
+    /// [`MapPrior`]. Where the true targets start is `targets`, always.
+    pub prior: MapPrior,
+}
+
+/// The initial probability map: the UAVs' belief, which may differ from the
+/// distributions the true targets start from (Table 8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapPrior {
+    /// From the targets' priors (`targets`): the UAVs know them.
+    Targets,
+    /// Uniform over the free cells, one uniform prior per target: the UAVs
+    /// know how many targets there are but not where ("without prior information").
+    Uniform,
 }
 
 impl Default for MapParams {
@@ -173,8 +219,36 @@ impl Default for MapParams {
             eta_r1: 0.67,
             eta_r2: 0.9,
             predict: true,
+            prior: MapPrior::Targets,
         }
     }
+}
+
+/// The rules of the search process (Table 2) where the paper's conventions
+/// leave a choice.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MissionParams {
+    /// What a UAV does after a lock on a cell that holds no target; see [`FalseLock`].
+    pub false_lock: FalseLock,
+}
+
+impl Default for MissionParams {
+    fn default() -> Self {
+        MissionParams { false_lock: FalseLock::Detach }
+    }
+}
+
+/// A UAV's state after a false lock (Table 2, line 9 on an empty cell).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FalseLock {
+    /// Convention (iv) of Section 2.3: a UAV that "finds" a target detaches
+    /// from the search and tracks it; it cannot tell a false lock from a true
+    /// one, so it flies to the locked cell, holds it and searches no more.
+    Detach,
+    /// The UAV is told the lock was false and goes on searching.
+    Resume,
 }
 
 /// The prior of one target's initial position.

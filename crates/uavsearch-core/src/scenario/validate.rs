@@ -132,6 +132,9 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     probability("sensing.p_false", d.p_false)?;
+    if let Some(p_f) = d.p_filter {
+        probability("sensing.p_filter", p_f)?;
+    }
     open_unit("sensing.p_thold", d.p_thold)?;
 
     let mp = &s.maps;

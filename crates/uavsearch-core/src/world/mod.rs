@@ -103,7 +103,7 @@ impl World {
         check_memory(&scenario, None)?;
         let grid = Grid::of(&scenario);
         let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
-        let prob = crate::maps::prior::initial_probability_shared(&grid, &scenario.targets)?;
+        let prob = crate::maps::prior::initial_map(&grid, &scenario.targets, scenario.maps.prior)?;
         let uav_cells = scenario.uavs.iter().map(|&p| {
             let (r, c) = grid.cell_of(p);
             grid.index(r, c)
@@ -250,7 +250,7 @@ impl World {
             &mut self.rng_sensing,
         );
         // 5. Eq 11-18.
-        self.maps.update(&self.observations, &self.scenario.maps);
+        self.maps.update(&self.observations, &self.scenario.maps, self.scenario.sensing.likelihood);
         self.step += 1;
     }
 

@@ -1,7 +1,7 @@
 //! The sensing of one step (Section 2.3, Eq 6).
 
 use crate::grid::Grid;
-use crate::maps::{cell_false_alarm_for, Observation};
+use crate::maps::{filter_false_alarm, Observation};
 use crate::model::DetectionWindow;
 use crate::scenario::{FalseAlarmEdge, FalseAlarmModel, SensingParams};
 use rand::RngExt;
@@ -38,7 +38,7 @@ pub fn sense<R: RngExt + ?Sized>(
             place_cells[k] = Some((c, p_d));
         }
         let n_inside = place_cells.iter().filter(|p| p.is_some()).count();
-        let b = cell_false_alarm_for(s, n_inside, n_window);
+        let b = filter_false_alarm(s, n_inside, n_window);
         // per_uav: the window place of this UAV's false alarm, if it raises one.
         let mut false_place = None;
         if s.false_alarm == FalseAlarmModel::PerUav {
