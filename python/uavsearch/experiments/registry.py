@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from .ablations import ABLATIONS
+from .calibration import calibrate_pf
 from .common import Config, Outputs
 from .fig8 import fig8
 from .missions import fig12, fig13, fig14, table3, table4, table6, table7, table8
@@ -31,8 +32,9 @@ EXPERIMENTS: dict[str, tuple[Callable[[Config], Outputs], str]] = {
 #: The experiments of Section 6 (run by ``reproduce all``).
 SECTION6 = tuple(EXPERIMENTS)
 EXPERIMENTS.update(ABLATIONS)
+EXPERIMENTS["calibrate-pf"] = (calibrate_pf, "p^F fitted to Table 4 with the paper's filter (the presets' value)")
 #: Names that run several experiments.
-GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": tuple(ABLATIONS)}
+GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": (*ABLATIONS, "calibrate-pf")}
 
 
 def expand(name: str) -> list[str]:

@@ -1,0 +1,93 @@
+"""The calibration of p^F, the one value of the sensor model the paper does not
+give (Section 2.3): CSMTPE with the paper's filter (Eq 11-12 as printed, the
+filter's p^F equal to the rate of false alarms) over Table 4's five
+configurations, for each p^F of a grid, on the same seeds. The distance of
+each p^F to the paper is the root mean square over the fifteen cells of
+Table 4 (five configurations, steps 25, 50 and 100) of our mean minus the
+paper's; the value with the smallest distance is the presets' ``p_false``.
+
+This is a fit of one free parameter to one table. Tables 6, 7 and 8 are not
+used in it: they are the out-of-sample check.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..plots.experiments import _title, save
+from . import paper_values as P
+from .common import Config, Outputs, interval, markdown_table, small_n_note, write_csv, write_markdown
+from .missions import _paper_at, _rows, _select, _steps
+
+#: The p^F values tried (per UAV and step, as the paper words it).
+PF_GRID = (0.01, 0.02, 0.05, 0.1, 0.2)
+
+
+def distance(means: dict[tuple[str, int], float], steps) -> float:
+    """Root mean square over configurations and steps of ours minus the paper's (Table 4)."""
+    d = [means[(c, k)] - _paper_at(k, P.TABLE4[c]) for c in P.CONFIGS for k in steps if _paper_at(k, P.TABLE4[c])
+         is not None]
+    return float(np.sqrt(np.mean(np.square(d)))) if d else float("nan")
+
+
+def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
+    opts = lambda p: {"sensing.likelihood": "paper", "sensing.p_false": p}  # noqa: E731
+    specs = {(p, c, seed): cfg.spec(c, "csmtpe", seed, options=opts(p)) for p in grid for c in P.CONFIGS
+             for seed in cfg.seeds}
+    res = cfg.sweep("calibrate-pf", list(specs.values()))
+    out = Outputs("calibrate-pf")
+    rows = _rows(cfg, res, specs, ("p_false", "config", "seed"))
+    out.files.append(write_csv(cfg.out / "calibrate-pf" / "calibrate-pf.csv", rows))
+    steps = _steps(cfg)
+    means = {p: {(c, k): float(np.mean([x[f"found_{k}"] for x in _select(rows, p_false=p, config=c)]))
+                 for c in P.CONFIGS for k in steps} for p in grid}
+    dist = {p: distance(means[p], steps) for p in grid}
+    best = min(grid, key=lambda p: dist[p])
+    body = []
+    for p in grid:
+        cells = []
+        for c in P.CONFIGS:
+            nt = cfg.scenario(c).n_targets
+            cells.append(" / ".join(interval([x[f"found_{k}"] for x in _select(rows, p_false=p, config=c)], 0, nt)
+                                    .fmt() for k in steps))
+        mark = " (best)" if p == best else ""
+        body.append([f"{p}{mark}", f"{dist[p]:.3f}"] + cells)
+    paper_row = ["the paper", "-"] + [" / ".join(f"{_paper_at(k, P.TABLE4[c]):.2f}" for k in steps
+                                                if _paper_at(k, P.TABLE4[c]) is not None) for c in P.CONFIGS]
+    header = ["p^F", "distance (RMS)", *[f"{P.LABELS[c]}: steps {' / '.join(map(str, steps))}" for c in P.CONFIGS]]
+    main = markdown_table(header, body + [paper_row])
+    n_cells = sum(_paper_at(k, P.TABLE4[c]) is not None for c in P.CONFIGS for k in steps)
+    note = (f"CSMTPE with the paper's filter (Eq 11-12 as printed, filter p^F = p^F of the false alarms, per UAV), "
+            f"seeds 0-{cfg.runs - 1}. Distance: root mean square over the {n_cells} cells of "
+            f"Table 4 of our mean minus the paper's. Smallest: **p^F = {best}** ({dist[best]:.3f}). A fit of one "
+            "free parameter to one table: Tables 6, 7 and 8 are not used in it.")
+    out.markdown = main + "\n" + note + "\n"
+    out.files.append(write_markdown(cfg.out / "calibrate-pf" / "calibrate-pf.md",
+                                    f"Calibration of p^F to Table 4, {cfg.runs} runs", small_n_note(cfg) + out.markdown))
+    out.files.append(save(_plot(grid, dist, means, steps, best, cfg.runs), cfg.out / "calibrate-pf" / "calibrate-pf.png"))
+    return out
+
+
+def _plot(grid, dist, means, steps, best, runs):
+    fig, axes = plt.subplots(1, 1 + len(steps), figsize=(4.2 * (1 + len(steps)), 3.8), constrained_layout=True)
+    ax = axes[0]
+    ax.plot(grid, [dist[p] for p in grid], "o-", color="black")
+    ax.axvline(best, color="grey", ls=":")
+    ax.set_xscale("log")
+    ax.set_xlabel("p^F (per UAV and step)")
+    ax.set_ylabel("distance to Table 4 (RMS, targets)")
+    _title(ax, f"distance; smallest at p^F = {best}", 11)
+    for ax, k in zip(axes[1:], steps):
+        for i, c in enumerate(P.CONFIGS):
+            ax.plot(grid, [means[p][(c, k)] for p in grid], "o-", color=f"C{i}", label=P.LABELS[c])
+            paper = _paper_at(k, P.TABLE4[c])
+            if paper is not None:
+                ax.axhline(paper, color=f"C{i}", ls="--", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("p^F")
+        ax.set_ylabel(f"targets found at step {k}")
+        _title(ax, f"step {k} (dashed: the paper), mean of {runs} runs", 11)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8)
+    return fig
