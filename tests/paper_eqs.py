@@ -203,8 +203,17 @@ def alarm_likelihood(p_d, b):
     return 1 - (1 - p_d) * (1 - b), b
 
 
+def reading(p_d, p_f, n_inside, n_window=25, likelihood="paper", model="per_uav", edge="inside"):
+    """(P(alarm | T), P(alarm | no T)) the filter takes: Eq 11-12 as printed, p^D and p^F
+    ("paper"), or the likelihood derived from the false-alarm model ("consistent")."""
+    if likelihood == "paper":
+        return p_d, p_f
+    return alarm_likelihood(p_d, cell_false_alarm(p_f, n_inside, n_window, model=model, edge=edge))
+
+
 def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt=2, l_u=100.0, p_f=0.01,
-              eta_h=0.95, eta_r1=0.67, eta_r2=0.9, lam=(1.0, 0.5, 0.8, 0.1), false_alarm="per_uav"):
+              eta_h=0.95, eta_r1=0.67, eta_r2=0.9, lam=(1.0, 0.5, 0.8, 0.1), false_alarm="per_uav",
+              likelihood="paper"):
     """J of Eq 25 for a plan `controls[s][q]`, with the virtual search of Section 4.2
     (no target found): Eq 12, 14, 17 in the windows, Eq 13, 15, 18 elsewhere.
 
@@ -255,10 +264,9 @@ def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt
         seen = np.zeros(nx * ny, dtype=bool)
         for i in searching:
             win = list(window(cells[i], nx, ny, l_u=l_u))
-            b = cell_false_alarm(p_f, len(win), model=false_alarm)
             for c, pd in win:
                 seen[c] = True
-                hit, b = alarm_likelihood(pd, b)
+                hit, b = reading(pd, p_f, len(win), likelihood=likelihood, model=false_alarm)
                 if mode == "rollout":
                     for f in fine(c):
                         p[f] = eq12(p[f], hit, b)

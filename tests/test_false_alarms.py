@@ -63,10 +63,11 @@ def test_sensing_noise_is_aligned_across_paths():
 @settings(max_examples=200, deadline=None)
 @given(st.floats(0, 1), st.floats(0, 1), st.sampled_from(["per_uav", "per_cell"]), st.sampled_from(["inside", "lost"]),
        st.integers(1, 99).map(lambda h: 2 * (h // 2) + 1), st.data())
-def test_alarm_likelihood_matches_the_transcription(p_d, p_f, false_alarm, edge, side, data):
+def test_consistent_likelihood_matches_the_transcription(p_d, p_f, false_alarm, edge, side, data):
     n_window = side * side
     n_inside = data.draw(st.integers(1, n_window))
-    hit, b = model.alarm_likelihood(p_d, p_f, false_alarm=false_alarm, edge=edge, n_inside=n_inside, n_window=n_window)
+    hit, b = model.alarm_likelihood(p_d, p_f, likelihood="consistent", false_alarm=false_alarm, edge=edge,
+                                    n_inside=n_inside, n_window=n_window)
     b_ref = eq.cell_false_alarm(p_f, n_inside, n_window, model=false_alarm, edge=edge)
     hit_ref, _ = eq.alarm_likelihood(p_d, b_ref)
     assert b == pytest.approx(b_ref, rel=1e-15, abs=1e-300)
@@ -74,7 +75,24 @@ def test_alarm_likelihood_matches_the_transcription(p_d, p_f, false_alarm, edge,
     assert 0 <= b <= hit <= 1
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0, 1), st.floats(0, 1), st.sampled_from(["per_uav", "per_cell"]), st.integers(1, 25),
+       st.floats(0, 1), st.booleans())
+def test_paper_likelihood_is_eq_11_12_as_printed(p_d, p_f, false_alarm, n_inside, prior, alarm):
+    # The default: P(alarm | T) = p^D and P(alarm | no T) = p^F, whatever the false-alarm model and window.
+    assert model.alarm_likelihood(p_d, p_f, false_alarm=false_alarm, n_inside=n_inside) == (p_d, p_f)
+    # Eq 11 and 12 as printed, against the core's update (one fine cell).
+    den = (p_d - p_f) * prior + p_f if alarm else 1 + (p_f - p_d) * prior - p_f
+    got = model.bayes_update(np.array([prior]), np.array([p_d]), np.array([p_f]), np.array([alarm]))[0]
+    if den > 1e-9:
+        want = eq.eq11(prior, p_d, p_f) if alarm else eq.eq12(prior, p_d, p_f)
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
+    assert 0 <= got <= 1
+
+
 def test_alarm_likelihood_refuses_bad_arguments():
+    with pytest.raises(ModelError, match="likelihood"):
+        model.alarm_likelihood(0.9, 0.01, likelihood="literal")
     with pytest.raises(ModelError, match="false_alarm"):
         model.alarm_likelihood(0.9, 0.01, false_alarm="sometimes")
     with pytest.raises(ModelError, match="n_inside"):

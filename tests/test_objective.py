@@ -24,10 +24,11 @@ def _world(seed=4, moves=([1, 5], [0, 4])):
     return w
 
 
-@pytest.mark.parametrize("false_alarm", ["per_uav", "per_cell"])
+@pytest.mark.parametrize("likelihood,false_alarm", [("paper", "per_uav"), ("consistent", "per_uav"),
+                                                    ("consistent", "per_cell")])
 @pytest.mark.parametrize("mode", ["rollout", "shared"])
-def test_objective_matches_transcription(mode, false_alarm):
-    w = World(SMALL.replace(**{"sensing.false_alarm": false_alarm}), seed=4)
+def test_objective_matches_transcription(mode, likelihood, false_alarm):
+    w = World(SMALL.replace(**{"sensing.false_alarm": false_alarm, "sensing.likelihood": likelihood}), seed=4)
     for m in ([1, 5], [0, 4], [8, 8]):
         w.step(m)
     rng = np.random.default_rng(1)
@@ -36,7 +37,7 @@ def test_objective_matches_transcription(mode, false_alarm):
         plan = w.decode_priority(genes)
         got = w.objective(plan, mode=mode)
         ref = eq.objective(w.probability, w.certainty, w.response, w.uav_cells, w.last_controls, [0, 1], plan.tolist(),
-                           mode, nx=10, ny=8, p_f=0.05, false_alarm=false_alarm)
+                           mode, nx=10, ny=8, p_f=0.05, false_alarm=false_alarm, likelihood=likelihood)
         assert got == pytest.approx(ref, rel=1e-6)
 
 

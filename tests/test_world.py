@@ -15,9 +15,11 @@ SMALL = Scenario(
 )
 
 
-def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, false_alarm="per_uav"):
+def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, false_alarm="per_uav",
+             likelihood="paper"):
     """Eq 11-18 applied by hand from the world's reported alarms, UAV by UAV; Eq 11-12
-    with the reading's likelihood (P(alarm | T) for p^D, P(alarm | no T) for p^F)."""
+    with the reading's likelihood (P(alarm | T) for p^D, P(alarm | no T) for p^F):
+    as printed ("paper") or derived from the false-alarm model ("consistent")."""
     ny, nx = chi.shape
     gt = p_pred.shape[0] // ny
     p, chi, psi = p_pred.copy(), chi.copy(), psi.copy()
@@ -26,7 +28,7 @@ def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, 
     pd_win = np.array([[eq.eq6(100.0 * np.hypot(dr, dc)) for dc in range(-half, half + 1)] for dr in range(-half, half + 1)])
     for i, cell in enumerate(world.uav_cells):
         r0, c0 = divmod(int(cell), nx)
-        b = eq.cell_false_alarm(p_f, int((world.alarms[i] >= 0).sum()), model=false_alarm)
+        n_inside = int((world.alarms[i] >= 0).sum())
         for wr in range(2 * half + 1):
             for wc in range(2 * half + 1):
                 r, c = r0 + wr - half, c0 + wc - half
@@ -37,7 +39,7 @@ def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, 
                 p_d = pd_win[wr, wc]
                 seen[r, c] = True
                 block = p[r * gt:(r + 1) * gt, c * gt:(c + 1) * gt]
-                hit, b = eq.alarm_likelihood(p_d, b)
+                hit, b = eq.reading(p_d, p_f, n_inside, likelihood=likelihood, model=false_alarm)
                 block[:] = eq.eq11(block, hit, b) if alarm else eq.eq12(block, hit, b)
                 chi[r, c] = eq.eq14(chi[r, c], p_d)
                 psi[r, c] = eq.eq16(psi[r, c], p_d, eta_r1) if alarm else eq.eq17(psi[r, c], p_d, eta_r1)
@@ -46,16 +48,20 @@ def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, 
     return p, chi, psi
 
 
+@pytest.mark.parametrize("likelihood,p_filter", [("paper", None), ("paper", 0.07), ("consistent", None)])
 @pytest.mark.parametrize("false_alarm", ["per_uav", "per_cell"])
-def test_one_full_step_matches_the_transcription(false_alarm):
+def test_one_full_step_matches_the_transcription(false_alarm, likelihood, p_filter):
     w = World(SMALL.replace(**{"sensing.p_false": 0.6 if false_alarm == "per_uav" else 0.2,
-                               "sensing.false_alarm": false_alarm}), seed=5)
+                               "sensing.false_alarm": false_alarm, "sensing.likelihood": likelihood,
+                               "sensing.p_filter": p_filter}), seed=5)
+    s = w.scenario.sensing
+    p_f = s.p_filter if likelihood == "paper" and s.p_filter is not None else s.p_false
     for controls in ([1, 7, 4], [0, 6, 5], [2, 8, 3], [4, 4, 4], [5, 5, 5]):
         p0, chi0, psi0 = w.probability, w.certainty, w.response
         w.step(controls)
         # Eq 10 from the UAVs' new positions and headings, then the updates.
         p_pred = eq.eq10(p0, w.uav_positions, w.headings)
-        p, chi, psi = _updates(p_pred, chi0, psi0, w, p_f=w.scenario.sensing.p_false, false_alarm=false_alarm)
+        p, chi, psi = _updates(p_pred, chi0, psi0, w, p_f=p_f, false_alarm=false_alarm, likelihood=likelihood)
         np.testing.assert_allclose(w.probability, np.minimum(p, 1.0), rtol=1e-6, atol=1e-14)
         np.testing.assert_allclose(w.certainty, chi, rtol=1e-12)
         np.testing.assert_allclose(w.response, psi, rtol=1e-12, atol=1e-15)

@@ -100,7 +100,8 @@ pub fn paper_likelihood(p_d: f64, p_f: f64) -> Likelihood {
 /// P(alarm | target) = 1 - (1 - p^D)(1 - b) = p^D + b - p^D b.
 #[inline]
 pub fn likelihood(p_d: f64, b: f64) -> Likelihood {
-    Likelihood { hit: p_d + b - p_d * b, false_alarm: b, miss_hit: (1.0 - p_d) * (1.0 - b), miss_false: 1.0 - b }
+    // In exact arithmetic hit >= b; `max` keeps it so where rounding would not (b = 1).
+    Likelihood { hit: (p_d + b - p_d * b).max(b), false_alarm: b, miss_hit: (1.0 - p_d) * (1.0 - b), miss_false: 1.0 - b }
 }
 
 /// Eq 12 as a factor on the odds p / (1 - p): P(no alarm | target) / P(no
