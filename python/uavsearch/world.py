@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from ._core import WorldError
+from ._core import ScenarioError, WorldError
 from .scenario import Scenario
 
 
@@ -160,6 +160,28 @@ class World:
         d = None if driving is None else (np.asarray(driving).reshape(-1).tolist()
                                           if not isinstance(driving, (str, bytes)) else driving)
         return self._w.objective(c, self._searching(searching), mode or self.scenario.planner.mode, d)
+
+    #: The sections a planning step may change (World.plan_once).
+    PLAN_SECTIONS = ("planner", "igafa", "baselines")
+
+    def plan_once(self, method: str, *, seed: int = 0, step: int | None = None, searching=None,
+                  options: dict | None = None) -> dict:
+        """One planning step of ``method`` from the current state by a fresh
+        planner, as a mission's planner would plan at step ``step`` (default: the
+        world's) of a mission on ``seed`` (the same random stream), but with no
+        previous plan: in shared mode the prediction holds the UAVs in place.
+        ``options`` change the planner, optimizer and baseline parameters
+        (``{"igafa.n_it": 90, "planner.horizon": 10}``). Returns the best J, its
+        plan (N_S, N_K), the convergence curve and the candidates evaluated."""
+        opts = dict(options or {})
+        bad = [k for k in opts if str(k).split(".")[0] not in self.PLAN_SECTIONS]
+        if bad:
+            raise ScenarioError(f"{bad[0]}: World.plan_once changes only the {', '.join(self.PLAN_SECTIONS)} sections")
+        params = self.scenario.replace(**opts).to_json() if opts else None
+        idx = self._searching(searching)
+        out = self._w.plan_once(str(method), idx, self.step_count if step is None else int(step), int(seed), params)
+        out["plan"] = np.frombuffer(bytes(out["plan"]), dtype=np.uint8).astype(np.int64).reshape(len(idx), -1)
+        return out
 
     def decode_priority(self, genes, *, searching=None) -> np.ndarray:
         """The controls (N_S, N_K) a priority list of cells decodes to (Section 5.1.1)."""

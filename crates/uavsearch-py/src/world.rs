@@ -129,6 +129,40 @@ impl PyWorld {
         Ok(v)
     }
 
+    /// One planning step of `method` from the current state by a fresh planner
+    /// (api::plan_once), with the planner/optimizer sections of `params_json`.
+    #[pyo3(signature = (method, searching, step, seed, params_json=None))]
+    fn plan_once<'py>(
+        &self,
+        py: Python<'py>,
+        method: &str,
+        searching: &Bound<'_, PyAny>,
+        step: usize,
+        seed: u64,
+        params_json: Option<&str>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let searching = uavs_list(searching, self.inner.n_uavs())?;
+        let params = match params_json {
+            Some(j) => Some(Scenario::from_json(j).map_err(PyUavSearchErr::from)?),
+            None => None,
+        };
+        let w = &self.inner;
+        let once = py
+            .detach(|| api::plan_once(w, method, &searching, step, seed, params.as_ref()))
+            .map_err(PyUavSearchErr::from)?;
+        let out = once.output;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("j_stay", once.j_stay)?;
+        d.set_item("best", out.best)?;
+        d.set_item("plan", out.plan)?;
+        d.set_item("horizon", out.horizon)?;
+        d.set_item("evaluations", out.evaluations)?;
+        d.set_item("objective_calls", out.objective_calls)?;
+        d.set_item("convergence", out.convergence)?;
+        d.set_item("convergence_evaluations", out.convergence_evaluations)?;
+        Ok(d)
+    }
+
     /// The controls a priority list decodes to from the current state (Section 5.1.1).
     fn decode_priority(&self, genes: &Bound<'_, PyAny>, searching: &Bound<'_, PyAny>) -> PyResult<Vec<u8>> {
         let n = self.inner.grid.n_cells() as i128;

@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 from .ablations import ABLATIONS
 from .calibration import calibrate_pf
+from .situations import fig15_situations
 from .common import Config, Outputs
 from .fig8 import fig8
 from .missions import fig12, fig13, fig14, table3, table4, table6, table7, table8
@@ -33,8 +34,9 @@ EXPERIMENTS: dict[str, tuple[Callable[[Config], Outputs], str]] = {
 SECTION6 = tuple(EXPERIMENTS)
 EXPERIMENTS.update(ABLATIONS)
 EXPERIMENTS["calibrate-pf"] = (calibrate_pf, "p^F fitted to Table 4 with the paper's filter (the presets' value)")
+EXPERIMENTS["fig15-situations"] = (fig15_situations, "Fig 15 over many situations drawn from missions")
 #: Names that run several experiments.
-GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": (*ABLATIONS, "calibrate-pf")}
+GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": (*ABLATIONS, "calibrate-pf", "fig15-situations")}
 
 
 def expand(name: str) -> list[str]:

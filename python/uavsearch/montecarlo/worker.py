@@ -25,8 +25,37 @@ def window_coverage(trajectories: np.ndarray, scenario) -> np.ndarray:
     return out
 
 
+def plan_situation(spec, s) -> dict[str, Any]:
+    """A planning problem drawn from a mission (RunSpec.situation): the driver's
+    mission to step k, then one planning step of spec.method from that state."""
+    from .. import _core
+    from ..world import World
+
+    sit = spec.situation
+    k = int(sit["step"])
+    m = _core.Mission(spec.scenario_json, str(sit.get("driver", "csmtpe")), spec.seed, None, False)
+    while m.steps_run < k and m.step():
+        pass
+    searching = list(m.searching)
+    r = m.result()
+    # The driver's mission so far, in the fields every stored result has; then the planning problem's.
+    out: dict[str, Any] = {"found_per_step": [int(v) for v in r["found_per_step"]], "found_step": r["found_step"],
+                           "false_locks": int(r["false_locks"]), "steps_run": int(r["steps_run"]),
+                           "planning_ms": [round(float(v), 4) for v in r["planning_ms"]],
+                           "evaluations": [int(v) for v in r["evaluations"]], "n_searching": len(searching)}
+    if m.steps_run < k or not searching:
+        out["skipped"] = "the mission ended before the step" if m.steps_run < k else "no UAV searches"
+        return out
+    world = World._wrap(m.world(), s, spec.seed)
+    p = world.plan_once(spec.method, seed=spec.seed, step=k, searching=searching, options=sit.get("plan_options"))
+    out.update(best=float(p["best"]), j_stay=float(p["j_stay"]), plan_evaluations=int(p["evaluations"]),
+               convergence=[float(v) for v in p["convergence"]],
+               convergence_evaluations=[int(v) for v in p["convergence_evaluations"]])
+    return out
+
+
 def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
-    """Run one mission and return its compact, JSON-ready result."""
+    """Run one mission (or one planning problem drawn from a mission) and return its compact, JSON-ready result."""
     from ..mission import run_mission
     from ..provenance import run_version
     from ..scenario import Scenario
@@ -35,6 +64,10 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
     spec = RunSpec.from_dict(spec_dict)
     s = Scenario.model_validate_json(spec.scenario_json)
     t0 = time.perf_counter()
+    if spec.situation is not None:
+        out = plan_situation(spec, s)
+        out.update(wall_s=time.perf_counter() - t0, code_version=run_version(spec.method))
+        return out
     r = run_mission(s, spec.method, spec.seed, steps=spec.steps)
     out = {
         "found_per_step": r.found_per_step.tolist(),

@@ -75,3 +75,49 @@ pub fn decode(world: &World, searching: &[usize], genes: &[u32]) -> Result<Vec<u
     decode_priority(&world.grid, &world.uav_cells, searching, world.scenario.planner.horizon as usize, genes, &mut out);
     Ok(out)
 }
+
+/// What [`plan_once`] returns: the planner's output, and J of the plan in
+/// which every searching UAV stays put (the same problem: J_stay of Fig 15).
+#[derive(Clone, Debug)]
+pub struct PlanOnce {
+    pub output: crate::planner::PlanOutput,
+    pub j_stay: f64,
+}
+
+/// One planning step of method `method` from the world's current state, by a
+/// fresh planner (no previous plan: in shared mode the prediction holds the
+/// UAVs in place, as at a mission's first step), with the planner, optimizer
+/// and baseline parameters of `params` (the world's own if None; its other
+/// sections are ignored). The random stream is the mission's for `seed` and
+/// `step`. For experiments on planning problems drawn from missions (Fig 15
+/// over many situations).
+pub fn plan_once(
+    world: &World,
+    method: &str,
+    searching: &[usize],
+    step: usize,
+    seed: u64,
+    params: Option<&crate::Scenario>,
+) -> Result<PlanOnce, PlannerError> {
+    check_searching(world, searching)?;
+    let mut s = world.scenario.clone();
+    if let Some(p) = params {
+        p.validate().map_err(|e| PlannerError::OutOfRange { field: "params".into(), value: e.to_string(), allowed: "a valid scenario".into() })?;
+        s.planner = p.planner.clone();
+        s.igafa = p.igafa.clone();
+        s.baselines = p.baselines.clone();
+    }
+    let mut planner = crate::planner::build(method, &s)?;
+    let w = if params.is_some() {
+        let mut w = world.clone();
+        w.scenario = s;
+        std::borrow::Cow::Owned(w)
+    } else {
+        std::borrow::Cow::Borrowed(world)
+    };
+    let output = planner.plan(&crate::planner::PlanRequest { world: &w, searching, step, seed });
+    let pb = PlanProblem::new(&w.scenario, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), None);
+    let stay = vec![crate::grid::STAY as u8; searching.len() * pb.horizon];
+    let j_stay = pb.evaluate(&stay, &mut EvalScratch::default());
+    Ok(PlanOnce { output, j_stay })
+}

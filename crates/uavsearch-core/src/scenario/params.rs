@@ -112,7 +112,6 @@ pub struct SensingParams {
     /// p^F as the filter of Eq 11-12 takes it with `likelihood = "paper"`:
     /// P(alarm | no target) of every window cell. Unset (the default): equal
     /// to `p_false`, the paper's one p^F. Unused with "consistent".
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub p_filter: Option<f64>,
 }
 
