@@ -27,9 +27,10 @@ def legacy_motion_cost() -> list[list[float]]:
 
 def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str, dict]], baseline: str,
               presets: tuple[str, ...] = ("3v2",), note: str = "") -> Outputs:
-    """Missions of each variant (method, options) on each preset and seed, compared with `baseline`."""
-    specs = {(p, v, seed): cfg.spec(p, m, seed, options=opts) for p in presets for v, (m, opts) in variants.items()
-             for seed in cfg.seeds}
+    """Missions of each variant (method, options) on each preset and seed, compared with `baseline`.
+    The options may be a function of the preset's name."""
+    specs = {(p, v, seed): cfg.spec(p, m, seed, options=opts(p) if callable(opts) else opts) for p in presets
+             for v, (m, opts) in variants.items() for seed in cfg.seeds}
     res = cfg.sweep(name, list(specs.values()))
     out = Outputs(name)
     rows = _rows(cfg, res, specs, ("preset", "variant", "seed"))
@@ -140,6 +141,66 @@ def table3_pf(cfg: Config) -> Outputs:
                      "alarms; the paired differences are from lambda_R = 0.8 at the default p^F.")
 
 
+def false_lock(cfg: Config) -> Outputs:
+    return _ablation(cfg, "ablation-false-lock", "A false lock: detach and hold the cell (convention iv) or search on",
+                     {"detach (default)": ("csmtpe", {}), "resume": ("csmtpe", {"mission.false_lock": "resume"})},
+                     "detach (default)", ("3v2", "6v4", "3v2-noprior", "6v4-noprior"),
+                     "Detach: a UAV that locks on an empty cell cannot tell, flies to it, holds it and searches no "
+                     "more (Section 2.3, convention iv). Resume: it is told and searches on.")
+
+
+def _uniform_targets(preset: str, cfg: Config) -> dict:
+    return {"targets": [{"kind": "uniform"}] * cfg.scenario(preset).n_targets}
+
+
+def noprior_start(cfg: Config) -> Outputs:
+    """Table 8: the maps start uniform; do the targets start from Table 7's priors or uniformly?"""
+    from . import paper_values as P
+
+    methods = ("greedy", "parallel", "csmtpe")
+    starts = {"targets from the priors": lambda p: {}, "targets uniform": lambda p: _uniform_targets(p, cfg)}
+    variants = {f"{m}, {st}": (m, (lambda p, f=f: {"maps.prior": "uniform", **f(p)})) for m in methods
+                for st, f in starts.items()}
+    out = _ablation(cfg, "ablation-noprior-start",
+                    "Table 8: maps uniform, targets from Table 7's priors or uniform", variants,
+                    "csmtpe, targets from the priors", P.CONFIGS,
+                    "Every variant starts the UAVs' maps uniform (maps.prior = \"uniform\"); the targets start from "
+                    "the priors of Table 7 (the same presets with a prior) or uniformly over the area.")
+    rows = _rows_of(cfg, out)
+    last = _steps(cfg)[-1]
+    body = []
+    for st in starts:
+        cells, all_d = [], []
+        for m in methods:
+            d = [np.mean([x[f"found_{last}"] for x in _select(rows, preset=c, variant=f"{m}, {st}")]) - P.TABLE8[c][m]
+                 for c in P.CONFIGS]
+            all_d += d
+            cells.append(f"{np.sqrt(np.mean(np.square(d))):.3f}")
+        body.append([st] + cells + [f"{np.sqrt(np.mean(np.square(all_d))):.3f}"])
+    dist = markdown_table(["targets start", *[f"{m}: RMS to Table 8" for m in methods], "all three"], body)
+    note = (f"Distance to the paper's Table 8 (its step 100; ours at step {last}): root mean square over the five configurations of our mean "
+            "minus the paper's. Parallel search does not read the maps, so its numbers depend only on where the "
+            "targets start.")
+    out.markdown += "\n" + dist + "\n" + note + "\n"
+    md = cfg.out / "ablation-noprior-start" / "ablation-noprior-start.md"
+    md.write_text(md.read_text() + "\n" + dist + "\n" + note + "\n")
+    return out
+
+
+def _rows_of(cfg: Config, out: Outputs) -> list[dict]:
+    """The per-run rows an ablation wrote to its CSV."""
+    import csv
+
+    path = next(f for f in out.files if f.suffix == ".csv")
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k, v in r.items():
+            if k.startswith("found_") or k in ("seed",):
+                r[k] = int(v)
+    return rows
+
+
 ABLATIONS = {
     "ablation-lambda-r": (lambda_r, "CSMTPE without J_R"),
     "ablation-lambda-h": (lambda_h, "CSMTPE without J_H"),
@@ -150,4 +211,6 @@ ABLATIONS = {
     "ablation-rollout": (rollout, "shared against rollout evaluation (slow: rollout plans in seconds)"),
     "pf-sensitivity": (pf_sensitivity, "p^F for both false-alarm models"),
     "table3-pf": (table3_pf, "Table 3's lambda_R effect at higher false-alarm rates"),
+    "ablation-false-lock": (false_lock, "a false lock: detach (convention iv) or resume"),
+    "ablation-noprior-start": (noprior_start, "Table 8: targets from the priors or uniform, maps uniform"),
 }

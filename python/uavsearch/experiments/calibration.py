@@ -21,7 +21,7 @@ from .common import Config, Outputs, interval, markdown_table, small_n_note, wri
 from .missions import _paper_at, _rows, _select, _steps
 
 #: The p^F values tried (per UAV and step, as the paper words it).
-PF_GRID = (0.01, 0.02, 0.05, 0.1, 0.2)
+PF_GRID = (0.01, 0.02, 0.05, 0.07, 0.1, 0.15, 0.2)
 
 
 def distance(means: dict[tuple[str, int], float], steps) -> float:
@@ -29,6 +29,23 @@ def distance(means: dict[tuple[str, int], float], steps) -> float:
     d = [means[(c, k)] - _paper_at(k, P.TABLE4[c]) for c in P.CONFIGS for k in steps if _paper_at(k, P.TABLE4[c])
          is not None]
     return float(np.sqrt(np.mean(np.square(d)))) if d else float("nan")
+
+
+#: Bootstrap resamples of the seeds for the interval of a distance difference.
+BOOTSTRAP = 2000
+
+
+def distance_differences(found: dict, steps, best: float, seed: int = 0) -> dict[float, tuple[float, float]]:
+    """The 95% percentile-bootstrap interval of distance(p) - distance(best) for
+    each p: the seeds are resampled together (every p and configuration ran on
+    the same seeds, so the differences are paired). `found[p][(c, k)]` is the
+    array of found-by-step-k over the seeds."""
+    rng = np.random.default_rng(seed)
+    n = len(next(iter(next(iter(found.values())).values())))
+    idx = rng.integers(0, n, size=(BOOTSTRAP, n))
+    dist = {p: np.array([distance({ck: v[i].mean() for ck, v in f.items()}, steps) for i in idx])
+            for p, f in found.items()}
+    return {p: tuple(np.percentile(dist[p] - dist[best], [2.5, 97.5])) for p in found if p != best}
 
 
 def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
@@ -44,6 +61,9 @@ def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
                  for c in P.CONFIGS for k in steps} for p in grid}
     dist = {p: distance(means[p], steps) for p in grid}
     best = min(grid, key=lambda p: dist[p])
+    found = {p: {(c, k): np.array([x[f"found_{k}"] for x in _select(rows, p_false=p, config=c)], dtype=float)
+                 for c in P.CONFIGS for k in steps} for p in grid}
+    diff = distance_differences(found, steps, best) if cfg.runs > 1 else {}
     body = []
     for p in grid:
         cells = []
@@ -52,16 +72,20 @@ def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
             cells.append(" / ".join(interval([x[f"found_{k}"] for x in _select(rows, p_false=p, config=c)], 0, nt)
                                     .fmt() for k in steps))
         mark = " (best)" if p == best else ""
-        body.append([f"{p}{mark}", f"{dist[p]:.3f}"] + cells)
-    paper_row = ["the paper", "-"] + [" / ".join(f"{_paper_at(k, P.TABLE4[c]):.2f}" for k in steps
+        d = diff.get(p)
+        dcell = "-" if d is None else f"{dist[p] - dist[best]:+.3f} [{d[0]:+.3f}, {d[1]:+.3f}]"
+        body.append([f"{p}{mark}", f"{dist[p]:.3f}", dcell] + cells)
+    paper_row = ["the paper", "-", "-"] + [" / ".join(f"{_paper_at(k, P.TABLE4[c]):.2f}" for k in steps
                                                 if _paper_at(k, P.TABLE4[c]) is not None) for c in P.CONFIGS]
-    header = ["p^F", "distance (RMS)", *[f"{P.LABELS[c]}: steps {' / '.join(map(str, steps))}" for c in P.CONFIGS]]
+    header = ["p^F", "distance (RMS)", "minus the best's [95% bootstrap]", *[f"{P.LABELS[c]}: steps {' / '.join(map(str, steps))}" for c in P.CONFIGS]]
     main = markdown_table(header, body + [paper_row])
     n_cells = sum(_paper_at(k, P.TABLE4[c]) is not None for c in P.CONFIGS for k in steps)
     note = (f"CSMTPE with the paper's filter (Eq 11-12 as printed, filter p^F = p^F of the false alarms, per UAV), "
             f"seeds 0-{cfg.runs - 1}. Distance: root mean square over the {n_cells} cells of "
-            f"Table 4 of our mean minus the paper's. Smallest: **p^F = {best}** ({dist[best]:.3f}). A fit of one "
-            "free parameter to one table: Tables 6, 7 and 8 are not used in it.")
+            f"Table 4 of our mean minus the paper's. Smallest: **p^F = {best}** ({dist[best]:.3f}). The third column: "
+            f"each distance minus the smallest, with a 95% percentile-bootstrap interval ({BOOTSTRAP} resamples of "
+            "the seeds, paired across p^F). A fit of one free parameter to one table: Tables 6, 7 and 8 are not "
+            "used in it.")
     out.markdown = main + "\n" + note + "\n"
     out.files.append(write_markdown(cfg.out / "calibrate-pf" / "calibrate-pf.md",
                                     f"Calibration of p^F to Table 4, {cfg.runs} runs", small_n_note(cfg) + out.markdown))

@@ -98,7 +98,8 @@ pub struct SensingParams {
     /// p^F: the false-alarm probability (Section 2.3). With `false_alarm =
     /// "per_uav"` (the default) it is the probability that a UAV raises a false
     /// alarm somewhere in its window in one step; with "per_cell", that one window
-    /// cell does. The value is not in the paper; see docs/assumptions.md.
+    /// cell does. The value is not in the paper: 0.15 is fitted to Table 4 with
+    /// the paper's filter (`uavsearch reproduce calibrate-pf`; docs/assumptions.md).
     pub p_false: f64,
     /// How false alarms arise; see [`FalseAlarmModel`].
     pub false_alarm: FalseAlarmModel,
@@ -130,7 +131,7 @@ impl Default for SensingParams {
             p_min: 0.2,
             d_min: 100.0,
             d_max: 400.0,
-            p_false: 0.01,
+            p_false: 0.15,
             false_alarm: FalseAlarmModel::PerUav,
             false_alarm_edge: FalseAlarmEdge::Inside,
             p_thold: 0.75,
