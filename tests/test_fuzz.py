@@ -98,7 +98,7 @@ def _toml(data):
     body = []
     for k, v in data.items():
         if isinstance(v, dict):
-            body += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in v.items()]
+            body += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in v.items() if vv is not None]
     if isinstance(data.get("targets"), list) and all(isinstance(t, dict) for t in data["targets"]):
         for t in data["targets"]:
             body += ["", "[[targets]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items()]

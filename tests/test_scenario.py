@@ -15,7 +15,9 @@ def test_paper_defaults():
     m = s.motion
     assert (m.l_tmax, m.a_a, m.delta_a, m.a_b, m.delta_b1, m.delta_b2) == (40, 1, 600, 0.8, 500, 300)
     d = s.sensing
-    assert (d.gamma_d, d.p_max, d.p_min, d.d_min, d.d_max, d.p_thold, d.p_false) == (5, 0.95, 0.2, 100, 400, 0.75, 0.01)
+    assert (d.gamma_d, d.p_max, d.p_min, d.d_min, d.d_max, d.p_thold) == (5, 0.95, 0.2, 100, 400, 0.75)
+    # Eq 11-12 as printed; p^F, not in the paper, fitted to Table 4 (reproduce calibrate-pf).
+    assert (d.likelihood, d.p_filter, d.p_false, s.mission.false_lock) == ("paper", None, 0.15, "detach")
     assert (s.maps.eta_h, s.maps.eta_r1, s.maps.eta_r2) == (0.95, 0.67, 0.9)
     assert s.uavs == ((850, 850), (1850, 3550), (1250, 2250))
     assert s.targets[0].mean == (2500, 1500) and s.targets[1].cov == ((160000, -128000), (-128000, 160000))

@@ -25,10 +25,10 @@ def legacy_motion_cost() -> list[list[float]]:
     return c.tolist()
 
 
-def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str, dict]], baseline: str,
+def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str, dict]], baseline: str | dict,
               presets: tuple[str, ...] = ("3v2",), note: str = "") -> Outputs:
-    """Missions of each variant (method, options) on each preset and seed, compared with `baseline`.
-    The options may be a function of the preset's name."""
+    """Missions of each variant (method, options) on each preset and seed, compared with `baseline` (a
+    variant, or per variant the variant it is compared with). The options may be a function of the preset's name."""
     specs = {(p, v, seed): cfg.spec(p, m, seed, options=opts(p) if callable(opts) else opts) for p in presets
              for v, (m, opts) in variants.items() for seed in cfg.seeds}
     res = cfg.sweep(name, list(specs.values()))
@@ -46,9 +46,11 @@ def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str,
                                   for k in _steps(cfg)] + [locks.fmt()])
             bars.setdefault(p, {})[v] = mean_interval([x[f"found_{last}"] for x in sel], 0, nt, warn=False)
             key = f"{p} {v}"
-            groups[key], base[key], nts[key] = sel, f"{p} {baseline}", nt
+            b = baseline if isinstance(baseline, str) else baseline.get(v)
+            groups[key], base[key], nts[key] = sel, (f"{p} {b}" if b else None), nt
     main = markdown_table(["scenario", "setting", *[f"found at step {k}" for k in _steps(cfg)], "false locks"], body)
-    detail, _ = detail_table(groups, base, nts, last, f"'{baseline}' on the same scenario")
+    what = f"'{baseline}'" if isinstance(baseline, str) else "the setting named in the note"
+    detail, _ = detail_table(groups, base, nts, last, f"{what} on the same scenario")
     out.markdown = main + "\n" + detail
     out.files.append(write_markdown(cfg.out / name / f"{name}.md", f"{title}, {cfg.runs} runs",
                                     small_n_note(cfg) + out.markdown, note))
@@ -76,13 +78,15 @@ def prediction(cfg: Config) -> Outputs:
 
 def false_alarms(cfg: Config) -> Outputs:
     return _ablation(cfg, "ablation-false-alarms", "Ablation: false alarms per UAV (default) or per cell",
-                     {"per UAV, p^F = 0.01": ("csmtpe", {}),
-                      "per cell, p^F = 0.01": ("csmtpe", {"sensing.false_alarm": "per_cell"}),
-                      "per cell, p^F = 0.0004": ("csmtpe", {"sensing.false_alarm": "per_cell",
-                                                            "sensing.p_false": 0.0004})},
-                     "per UAV, p^F = 0.01", ("3v2", "3v2-noprior"),
-                     "Per cell at 0.0004 raises, over a whole 5 x 5 window, as many false alarms a step as per UAV "
-                     "at 0.01; per cell at 0.01 raises 25 times as many (the default before the fix).")
+                     {"per UAV (default)": ("csmtpe", {}),
+                      "per cell, the same p^F": ("csmtpe", {"sensing.false_alarm": "per_cell"}),
+                      "per cell, p^F / 25, the same filter": ("csmtpe", {"sensing.false_alarm": "per_cell",
+                                                                         "sensing.p_false": 0.006,
+                                                                         "sensing.p_filter": 0.15})},
+                     "per UAV (default)", ("3v2", "3v2-noprior"),
+                     "The default: per UAV, p^F = 0.15, the paper's filter with the same p^F. Per cell at p^F / 25 = "
+                     "0.006 raises, over a whole 5 x 5 window, as many false alarms a step as per UAV at 0.15, and its "
+                     "filter keeps p^F = 0.15 (sensing.p_filter); per cell at 0.15 raises 25 times as many.")
 
 
 def me_pso_revisits(cfg: Config) -> Outputs:
@@ -112,7 +116,7 @@ def rollout(cfg: Config) -> Outputs:
 
 
 #: The p^F grids: per UAV, and per cell (per cell p equals per UAV 25 p in false alarms a step).
-PF = {"per_uav": (0.01, 0.05, 0.1, 0.25, 0.5, 1.0), "per_cell": (0.0004, 0.002, 0.01, 0.05, 0.1)}
+PF = {"per_uav": (0.01, 0.05, 0.15, 0.25, 0.5), "per_cell": (0.0004, 0.002, 0.006, 0.01, 0.05)}
 
 
 def _pf_variants(method: str, extra: dict | None = None, label: str = "") -> dict[str, tuple[str, dict]]:
@@ -124,29 +128,38 @@ def _pf_variants(method: str, extra: dict | None = None, label: str = "") -> dic
 def pf_sensitivity(cfg: Config) -> Outputs:
     """CSMTPE on 3:2 over p^F, for both false-alarm models."""
     return _ablation(cfg, "pf-sensitivity", "Sensitivity to p^F, both false-alarm models (CSMTPE)", _pf_variants("csmtpe"),
-                     "per uav, p^F = 0.01", ("3v2",),
+                     "per uav, p^F = 0.15", ("3v2",),
                      "Per UAV, p^F is the chance that a UAV raises one false alarm in its window in a step; per cell, "
-                     "the chance for each window cell (25 of them), so per cell 0.0004 raises as many as per UAV 0.01, "
-                     "and per cell 0.01 as many as per UAV 0.25.")
+                     "the chance for each window cell (25 of them), so per cell 0.006 raises as many as per UAV 0.15, "
+                     "and per cell 0.01 as many as per UAV 0.25. The paper's filter takes the same p^F.")
 
 
 def table3_pf(cfg: Config) -> Outputs:
     """Table 3's lambda_R effect (PE-GA, lambda_H = 0.5) at higher per-UAV false-alarm rates."""
     variants = {f"lambda_R = {r}, p^F = {p}": ("pe-ga", {"planner.lambda_h": 0.5, "planner.lambda_r": r,
                                                           "sensing.p_false": p})
-                for p in (0.01, 0.1, 0.3, 1.0) for r in (0.2, 0.8)}
+                for p in (0.01, 0.15, 0.3, 0.5) for r in (0.2, 0.8)}
+    baseline = {f"lambda_R = 0.2, p^F = {p}": f"lambda_R = 0.8, p^F = {p}" for p in (0.01, 0.15, 0.3, 0.5)}
     return _ablation(cfg, "table3-pf", "Table 3's lambda_R effect against the false-alarm rate (PE-GA, lambda_H = 0.5)",
-                     variants, "lambda_R = 0.8, p^F = 0.01", ("3v2",),
+                     variants, baseline, ("3v2",),
                      "The paper finds 1.28 targets at lambda_R = 0.2 and 1.68 at 0.8 (lambda_H = 0.5). Per-UAV false "
-                     "alarms; the paired differences are from lambda_R = 0.8 at the default p^F.")
+                     "alarms, the paper's filter with the same p^F; each lambda_R = 0.2 is compared with lambda_R = 0.8 "
+                     "at the same p^F.")
 
 
 def false_lock(cfg: Config) -> Outputs:
+    old = {"sensing.likelihood": "consistent", "sensing.p_false": 0.01}
+    variants = {"detach (default)": ("csmtpe", {}), "resume": ("csmtpe", {"mission.false_lock": "resume"}),
+                "consistent filter, p^F = 0.01, detach": ("csmtpe", old),
+                "consistent filter, p^F = 0.01, resume": ("csmtpe", {**old, "mission.false_lock": "resume"})}
+    baseline = {"resume": "detach (default)",
+                "consistent filter, p^F = 0.01, resume": "consistent filter, p^F = 0.01, detach"}
     return _ablation(cfg, "ablation-false-lock", "A false lock: detach and hold the cell (convention iv) or search on",
-                     {"detach (default)": ("csmtpe", {}), "resume": ("csmtpe", {"mission.false_lock": "resume"})},
-                     "detach (default)", ("3v2", "6v4", "3v2-noprior", "6v4-noprior"),
+                     variants, baseline, ("3v2", "6v4", "3v2-noprior", "6v4-noprior"),
                      "Detach: a UAV that locks on an empty cell cannot tell, flies to it, holds it and searches no "
-                     "more (Section 2.3, convention iv). Resume: it is told and searches on.")
+                     "more (Section 2.3, convention iv). Resume: it is told and searches on. Each resume setting is "
+                     "compared with detach under the same filter; the consistent filter at p^F = 0.01 (the default "
+                     "before) makes false locks, the paper's filter at the default p^F hardly any.")
 
 
 def _uniform_targets(preset: str, cfg: Config) -> dict:

@@ -20,6 +20,8 @@ from . import paper_values as P
 from .common import Config, Outputs, interval, markdown_table, small_n_note, write_csv, write_markdown
 from .missions import _paper_at, _rows, _select, _steps
 
+#: The methods run at each p^F as an out-of-sample check (Table 7; not in the fit).
+OUT_OF_SAMPLE = ("greedy", "parallel")
 #: The p^F values tried (per UAV and step, as the paper words it).
 PF_GRID = (0.01, 0.02, 0.05, 0.07, 0.1, 0.15, 0.2)
 
@@ -52,9 +54,13 @@ def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
     opts = lambda p: {"sensing.likelihood": "paper", "sensing.p_false": p}  # noqa: E731
     specs = {(p, c, seed): cfg.spec(c, "csmtpe", seed, options=opts(p)) for p in grid for c in P.CONFIGS
              for seed in cfg.seeds}
-    res = cfg.sweep("calibrate-pf", list(specs.values()))
+    # Out of sample (not in the fit): Table 7's greedy and parallel search at each p^F.
+    oos = {(p, m, c, seed): cfg.spec(c, m, seed, options=opts(p)) for p in grid for m in OUT_OF_SAMPLE
+           for c in P.CONFIGS for seed in cfg.seeds}
+    res = cfg.sweep("calibrate-pf", list(specs.values()) + list(oos.values()))
     out = Outputs("calibrate-pf")
     rows = _rows(cfg, res, specs, ("p_false", "config", "seed"))
+    oos_rows = _rows(cfg, res, oos, ("p_false", "method", "config", "seed"))
     out.files.append(write_csv(cfg.out / "calibrate-pf" / "calibrate-pf.csv", rows))
     steps = _steps(cfg)
     means = {p: {(c, k): float(np.mean([x[f"found_{k}"] for x in _select(rows, p_false=p, config=c)]))
@@ -86,7 +92,26 @@ def calibrate_pf(cfg: Config, grid: tuple[float, ...] = PF_GRID) -> Outputs:
             f"each distance minus the smallest, with a 95% percentile-bootstrap interval ({BOOTSTRAP} resamples of "
             "the seeds, paired across p^F). A fit of one free parameter to one table: Tables 6, 7 and 8 are not "
             "used in it.")
-    out.markdown = main + "\n" + note + "\n"
+    last = steps[-1]
+    obody = []
+    for p in grid:
+        cells, all_d = [], []
+        for m in OUT_OF_SAMPLE:
+            d = [np.mean([x[f"found_{last}"] for x in _select(oos_rows, p_false=p, method=m, config=c)])
+                 - P.TABLE7[c][m] for c in P.CONFIGS]
+            all_d += d
+            per = ", ".join(f"{P.LABELS[c]} {P.TABLE7[c][m] + v:.2f}" for c, v in zip(P.CONFIGS, d))
+            cells.append(f"{np.sqrt(np.mean(np.square(d))):.3f} ({per})")
+        obody.append([f"{p}" + (" (best for Table 4)" if p == best else ""), *cells])
+    paper7 = ["the paper", *[", ".join(f"{P.LABELS[c]} {P.TABLE7[c][m]:.2f}" for c in P.CONFIGS)
+                             for m in OUT_OF_SAMPLE]]
+    oos_table = markdown_table(["p^F", *[f"{m}: RMS to Table 7 (ours at step {last})" for m in OUT_OF_SAMPLE]],
+                               obody + [paper7])
+    oos_note = ("Out of sample: the same p^F grid with greedy and parallel search (Table 7, with a prior), not used "
+                "in the fit; the distance is the root mean square over the five configurations of our mean at step "
+                f"{last} minus the paper's Table 7 (its step 100).")
+    out.markdown = main + "\n" + note + "\n\n" + oos_table + "\n" + oos_note + "\n"
+    out.files.append(write_csv(cfg.out / "calibrate-pf" / "calibrate-pf-out-of-sample.csv", oos_rows))
     out.files.append(write_markdown(cfg.out / "calibrate-pf" / "calibrate-pf.md",
                                     f"Calibration of p^F to Table 4, {cfg.runs} runs", small_n_note(cfg) + out.markdown))
     out.files.append(save(_plot(grid, dist, means, steps, best, cfg.runs), cfg.out / "calibrate-pf" / "calibrate-pf.png"))

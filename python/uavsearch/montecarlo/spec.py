@@ -27,15 +27,15 @@ class RunSpec:
     steps: int | None = None
     #: Keep the first planning step's convergence curve (Fig 9, 10, 15).
     keep_convergence: bool = False
+    #: A label for reports: what varies in this experiment (not part of the key).
+    label: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
+    #: The code version the run is computed with (uavsearch.provenance).
+    code_version: str = field(default_factory=_code_version)
     #: A planning problem drawn from a mission instead of a mission: {"step": k,
     #: "driver": method, "plan_options": {...}}: the driver method's mission on
     #: this scenario and seed is run to step k, and `method` then plans once
     #: from that state with `plan_options` (World.plan_once). None: a mission.
     situation: dict[str, Any] | None = field(default=None, hash=False)
-    #: A label for reports: what varies in this experiment (not part of the key).
-    label: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
-    #: The code version the run is computed with (uavsearch.provenance).
-    code_version: str = field(default_factory=_code_version)
 
     @property
     def run_id(self) -> str:
@@ -69,7 +69,7 @@ class RunSpec:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "RunSpec":
         return cls(d["scenario_json"], d["method"], d["seed"], d.get("steps"), d.get("keep_convergence", False),
-                   d.get("situation"), d.get("label", {}), d.get("code_version") or _code_version())
+                   d.get("label", {}), d.get("code_version") or _code_version(), situation=d.get("situation"))
 
     def to_stored(self) -> dict[str, Any]:
         """The spec as the store keeps it: one JSON object (the scenario is an object in it, not a string)."""
@@ -89,7 +89,7 @@ class RunSpec:
             scenario = d["scenario_json"]
         version = d.get("code_version") or code_version or "unknown"
         return cls(scenario, d["method"], int(d["seed"]), d.get("steps"), bool(d.get("keep_convergence", False)),
-                   d.get("situation"), dict(d.get("label") or {}), version)
+                   dict(d.get("label") or {}), version, situation=d.get("situation"))
 
 
 def make_spec(scenario, method: str, seed: int, *, steps: int | None = None, options: dict | None = None,
@@ -98,5 +98,5 @@ def make_spec(scenario, method: str, seed: int, *, steps: int | None = None, opt
     from ..provenance import run_version
 
     s = scenario.replace(**options) if options else scenario
-    return RunSpec(s.to_json(), method, int(seed), steps, keep_convergence, situation, dict(label or {}),
-                   run_version(method))
+    return RunSpec(s.to_json(), method, int(seed), steps, keep_convergence, dict(label or {}), run_version(method),
+                   situation=situation)
