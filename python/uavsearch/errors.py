@@ -23,3 +23,9 @@ class MissingExtraError(UavSearchError):
     """A command needs an optional dependency that is not installed (pip install 'uavsearch[EXTRA]')."""
 
     exit_code = 1
+
+
+class BaseBuildError(UavSearchError):
+    """An older commit could not be built for ``uavsearch bench --against``."""
+
+    exit_code = 1

@@ -1,0 +1,82 @@
+"""An older commit of uavsearch built once into ``build/base-<commit>/`` (its
+own venv, release build), so that ``uavsearch bench --against COMMIT`` can
+time it side by side with the current code in one run.
+
+The old tree is taken with ``git archive`` (no worktree, nothing checked out),
+built with its own ``pip install`` (maturin, release) and installed with the
+``env`` extra into ``build/base-<commit>/venv``. Cargo's target folder is kept
+beside it, so a rebuild after a failed install is incremental. A stamp file
+marks a finished build; later runs reuse it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from .errors import BaseBuildError
+
+
+def repo_root() -> Path:
+    """The source checkout this package runs from (bench --against needs one)."""
+    here = Path(__file__).resolve().parents[2]
+    if not (here / ".git").exists() or not (here / "Cargo.toml").exists():
+        raise BaseBuildError(f"bench --against needs a git checkout of uavsearch; {here} is not one")
+    return here
+
+
+def resolve(commit: str, root: Path | None = None) -> str:
+    """The full hash of ``commit`` (a hash, branch or tag) in the checkout."""
+    root = root or repo_root()
+    r = subprocess.run(["git", "-C", str(root), "rev-parse", "--verify", f"{commit}^{{commit}}"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise BaseBuildError(f"--against {commit}: not a commit of {root}")
+    return r.stdout.strip()
+
+
+def base_dir(sha: str, root: Path | None = None) -> Path:
+    return (root or repo_root()) / "build" / f"base-{sha[:12]}"
+
+
+def base_python(commit: str, log=None) -> Path:
+    """The interpreter of ``commit``'s build, building it first if needed."""
+    root = repo_root()
+    sha = resolve(commit, root)
+    d = base_dir(sha, root)
+    py = d / "venv" / "bin" / "python"
+    stamp = d / ".built"
+    if stamp.exists() and py.exists():
+        return py
+    d.mkdir(parents=True, exist_ok=True)
+    src = d / "src"
+    logf = d / "build.log"
+    say = log or (lambda s: None)
+    with open(logf, "w") as lf:
+        def run(cmd, **kw):
+            lf.write("$ " + " ".join(map(str, cmd)) + "\n")
+            lf.flush()
+            r = subprocess.run(cmd, stdout=lf, stderr=subprocess.STDOUT, **kw)
+            if r.returncode != 0:
+                raise BaseBuildError(f"building {sha[:12]} failed at `{' '.join(map(str, cmd[:3]))} ...` (see {logf})")
+
+        if not (src / "Cargo.toml").exists():
+            say(f"extracting {sha[:12]} into {src}")
+            src.mkdir(parents=True, exist_ok=True)
+            archive = subprocess.Popen(["git", "-C", str(root), "archive", sha], stdout=subprocess.PIPE)
+            run(["tar", "-x", "-C", str(src)], stdin=archive.stdout)
+            archive.wait()
+        if not py.exists():
+            run([sys.executable, "-m", "venv", str(d / "venv")])
+        say(f"building {sha[:12]} (release; a few minutes) into {d}")
+        env = dict(os.environ, CARGO_TARGET_DIR=str(d / "target"))
+        env.pop("VIRTUAL_ENV", None)
+        run([str(py), "-m", "pip", "install", "-q", "--upgrade", "pip"], env=env)
+        run([str(py), "-m", "pip", "install", "-q", f"{src}[env]"], env=env)
+    stamp.touch()
+    return py
+
+
+if __name__ == "__main__":  # python -m uavsearch.bench_base COMMIT: build it, print its interpreter
+    print(base_python(sys.argv[1] if len(sys.argv) > 1 else "main", log=lambda s: print(s, file=sys.stderr)))
