@@ -75,8 +75,22 @@ impl ForceField {
 
     /// Add the force of a UAV in mission cell (`ur`, `uc`) that last applied
     /// `control`, on every cell of fine row `fr`, into `fx` and `fy` (one per fine column).
-    #[inline]
+    #[inline(always)]
     pub fn add_row(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {
+        let i = fr + self.off_r - ur * self.gamma_t;
+        let start = i * self.cols + self.off_c - uc * self.gamma_t;
+        let n = fx.len();
+        for (o, f) in fx.iter_mut().zip(&self.tx[control][start..start + n]) {
+            *o += f;
+        }
+        for (o, f) in fy.iter_mut().zip(&self.ty[control][start..start + n]) {
+            *o += f;
+        }
+    }
+
+    /// [`Self::add_row`] as it was at 8f46c54 (the oracle of `prediction_reference`).
+    #[cfg(test)]
+    pub(crate) fn add_row_reference(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {
         let i = fr + self.off_r - ur * self.gamma_t;
         let start = i * self.cols + self.off_c - uc * self.gamma_t;
         let n = fx.len();

@@ -4,6 +4,8 @@ pub mod certainty;
 pub mod force_field;
 pub mod likelihood;
 pub mod prediction;
+#[cfg(test)]
+mod prediction_reference;
 pub mod prior;
 pub mod probability;
 pub mod response;

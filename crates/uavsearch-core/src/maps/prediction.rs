@@ -2,22 +2,28 @@
 //!
 //! Both entry points work row by row: the force on each source cell of a row
 //! (Eq 1-3) is gathered first, then Eq 5 and the axis weights of Eq 8-9 are
-//! computed for the whole row, and the row's mass is scattered through the
-//! separable 3 x 3 stencils.
+//! computed for the whole row, which is kept in a ring of the last three
+//! source rows. Each output row is then summed once from the source rows
+//! above, at and below it, in the order in which scattering every source row
+//! into the map in turn adds them (source row by row; within one, the offsets
+//! dx = -1, 0, +1), so the sums are bit for bit those of that scatter, without
+//! reading and writing the map nine times per cell.
 //!
 //! On an area with a mask (`grid::mask`), a masked cell takes no mass, as a
 //! place outside the map does (Eq 9 at the border): the stencil of a source
 //! cell with a masked neighbour is renormalised over its free neighbours. Such
 //! a stencil is no longer a product of two axes, so those sources (the mask's
-//! edge cells) are scattered one by one ([`scatter_edges`]); the others keep
-//! the separable path. Mass is conserved and masked cells stay at 0.
+//! edge cells) are spread one by one ([`edge_terms`]), after the separable
+//! terms of their source row; the others keep the separable path. Mass is
+//! conserved and masked cells stay at 0.
 
 use super::force_field::ForceField;
+use crate::grid::mask::Mask;
 use crate::grid::Grid;
 use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
-use crate::model::fastmath::tanh_pos;
-use crate::model::gtable::g_in_place;
+use crate::model::fastmath::{tanh_pos, tanh_pos_lanes, LANES};
+use crate::model::gtable::g_rows_in_place;
 use crate::scenario::MotionParams;
 
 /// A probability map's shape and cell size.
@@ -36,7 +42,30 @@ pub struct UavPose {
     pub control: usize,
 }
 
-/// Scratch space of one row, reused across rows and calls (structure of arrays).
+/// A masked-edge source's share of Eq 10 ([`edge_terms`]).
+#[derive(Clone, Copy, Debug)]
+enum EdgeTerm {
+    /// Its mass `p Phi` on the stencil cells, `[dy * 3 + dx]`, and which
+    /// cells take any (bit dy * 3 + dx).
+    Spread { col: usize, mass: [f64; 9], takes: u16 },
+    /// Every stencil cell is masked: the mass stays in place.
+    Keep { col: usize, p: f64 },
+}
+
+/// One source row's part of Eq 10, ready to be summed into the output rows
+/// around it: the x weights, and the mass times each y weight, padded by a
+/// zero on either side (index c + 1 holds column c).
+#[derive(Clone, Debug, Default)]
+struct SourceRow {
+    /// Whether the row is in the sum (a row of zeros adds nothing and is skipped).
+    live: bool,
+    wx: [Vec<f64>; 3],
+    /// `p[c] wy[dy][c]`, the first product of `p wy wx`; 0 for masked-edge sources.
+    sw: [Vec<f64>; 3],
+    edges: Vec<EdgeTerm>,
+}
+
+/// Scratch space of the rows, reused across rows and calls (structure of arrays).
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
     fx: Vec<f64>,
@@ -48,21 +77,30 @@ pub struct RowScratch {
     /// The five z values of each axis, `z[j * cols + c]`, then G of them (Eq 8).
     gx: Vec<f64>,
     gy: Vec<f64>,
-    wx: [Vec<f64>; 3],
+    /// The y weights of the current source row (the masked edges read them).
     wy: [Vec<f64>; 3],
-    scale: Vec<f64>,
+    /// The last three source rows, row r at `ring[r % 3]`.
+    ring: [SourceRow; 3],
 }
 
 impl RowScratch {
     fn reset(&mut self, cols: usize) {
-        let singles = [&mut self.fx, &mut self.fy, &mut self.sx, &mut self.sy, &mut self.inv, &mut self.scale];
-        for v in singles.into_iter().chain(self.wx.iter_mut()).chain(self.wy.iter_mut()) {
+        let singles = [&mut self.fx, &mut self.fy, &mut self.sx, &mut self.sy, &mut self.inv];
+        for v in singles.into_iter().chain(self.wy.iter_mut()) {
             v.clear();
             v.resize(cols, 0.0);
         }
         for v in [&mut self.gx, &mut self.gy] {
             v.clear();
             v.resize(5 * cols, 0.0);
+        }
+        for row in &mut self.ring {
+            row.live = false;
+            row.edges.clear();
+            for v in row.wx.iter_mut().chain(row.sw.iter_mut()) {
+                v.clear();
+                v.resize(cols + 2, 0.0);
+            }
         }
     }
 
@@ -84,10 +122,23 @@ fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
     let floor = cell * 1e-100;
     let (fx, fy) = (&s.fx[..cols], &s.fy[..cols]);
     let (sxv, syv, invv) = (&mut s.sx[..cols], &mut s.sy[..cols], &mut s.inv[..cols]);
+    // In three passes (norm, tanh, the rest), so that each loop's body is
+    // short and the CPU overlaps many cells' long chains (exp's polynomial,
+    // the divisions); each value is computed exactly as in one pass.
+    for c in 0..cols {
+        invv[c] = (fx[c] * fx[c] + fy[c] * fy[c]).sqrt();
+    }
+    let n16 = cols / LANES * LANES;
+    for c in (0..n16).step_by(LANES) {
+        let x: &[f64; LANES] = invv[c..c + LANES].try_into().expect("LANES values");
+        sxv[c..c + LANES].copy_from_slice(&tanh_pos_lanes(x));
+    }
+    for c in n16..cols {
+        sxv[c] = tanh_pos(invv[c]);
+    }
     for c in 0..cols {
         // Eq 5: omega_sat = tanh |F|, mu - x = L_Tmax omega_sat F / |F|, 3 sigma = (1 - omega_sat) L_Tmax.
-        let norm = (fx[c] * fx[c] + fy[c] * fy[c]).sqrt();
-        let w = tanh_pos(norm);
+        let (norm, w) = (invv[c], sxv[c]);
         let k = if norm > 0.0 { l_tmax * w / norm } else { 0.0 };
         sxv[c] = k * fx[c];
         syv[c] = k * fy[c];
@@ -113,16 +164,24 @@ fn five(v: &[f64], cols: usize) -> [&[f64]; 5] {
     [&v[..cols], &v[cols..2 * cols], &v[2 * cols..3 * cols], &v[3 * cols..4 * cols], &v[4 * cols..5 * cols]]
 }
 
-/// Eq 8's second differences and Eq 9's renormalisation for a row.
+/// Eq 8's second differences and Eq 9's renormalisation for source row `r`,
+/// into its ring slot: the x weights, and the mass `p` times each y weight
+/// (0 for the masked-edge sources, which [`edge_terms`] spreads).
 #[inline(always)]
-fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, top: bool, bottom: bool) {
-    let [g0, g1, g2, g3, g4] = five(&s.gx, cols);
-    let [h0, h1, h2, h3, h4] = five(&s.gy, cols);
-    let [wx0, wx1, wx2] = &mut s.wx;
-    let [wy0, wy1, wy2] = &mut s.wy;
-    let (wx0, wx1, wx2) = (&mut wx0[..cols], &mut wx1[..cols], &mut wx2[..cols]);
+fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
+    let (top, bottom) = (r > 0, r + 1 < rows);
+    let RowScratch { gx, gy, wy, ring, .. } = s;
+    let src = &mut ring[r % 3];
+    src.live = true;
+    let [g0, g1, g2, g3, g4] = five(gx, cols);
+    let [h0, h1, h2, h3, h4] = five(gy, cols);
+    let [wx0, wx1, wx2] = &mut src.wx;
+    let (wx0, wx1, wx2) = (&mut wx0[1..cols + 1], &mut wx1[1..cols + 1], &mut wx2[1..cols + 1]);
+    let [sw0, sw1, sw2] = &mut src.sw;
+    let (sw0, sw1, sw2) = (&mut sw0[1..cols + 1], &mut sw1[1..cols + 1], &mut sw2[1..cols + 1]);
+    let [wy0, wy1, wy2] = wy;
     let (wy0, wy1, wy2) = (&mut wy0[..cols], &mut wy1[..cols], &mut wy2[..cols]);
-    let scale = &mut s.scale[..cols];
+    let p_row = &p_row[..cols];
     let (ty, by) = (if top { 1.0 } else { 0.0 }, if bottom { 1.0 } else { 0.0 });
     for c in 0..cols {
         // Offsets outside the map take no mass (Eq 9 at the border).
@@ -151,62 +210,26 @@ fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, top: bool, bottom
         // saturates), so neither their product nor p / product may be formed.
         let (ix, iy) = (1.0 / sx, 1.0 / sy);
         (wx0[c], wx1[c], wx2[c]) = (x0 * ix, x1 * ix, x2 * ix);
-        (wy0[c], wy1[c], wy2[c]) = (y0 * iy, y1 * iy, y2 * iy);
-        scale[c] = p_row[c];
+        let (v0, v1, v2) = (y0 * iy, y1 * iy, y2 * iy);
+        (wy0[c], wy1[c], wy2[c]) = (v0, v1, v2);
+        let p = p_row[c];
+        (sw0[c], sw1[c], sw2[c]) = (p * v0, p * v1, p * v2);
     }
-}
-
-/// Eq 10 for one row of sources: each source's mass times Phi goes to its 3 x 3 neighbours.
-#[inline(always)]
-fn row_scatter(s: &RowScratch, cols: usize, r: usize, top: bool, bottom: bool, out: &mut [f64]) {
-    let scale = &s.scale[..cols];
-    let (wx0, wx1, wx2) = (&s.wx[0][..cols], &s.wx[1][..cols], &s.wx[2][..cols]);
-    for dy in 0..3 {
-        if (dy == 0 && !top) || (dy == 2 && !bottom) {
-            continue;
-        }
-        let row_out = &mut out[(r + dy - 1) * cols..(r + dy) * cols];
-        let wy = &s.wy[dy][..cols];
-        // dx = 0: source c feeds c - 1; dx = 1: c; dx = 2: c + 1.
-        for c in 1..cols {
-            row_out[c - 1] += scale[c] * wy[c] * wx0[c];
-        }
-        for c in 0..cols {
-            row_out[c] += scale[c] * wy[c] * wx1[c];
-        }
-        for c in 0..cols - 1 {
-            row_out[c + 1] += scale[c] * wy[c] * wx2[c];
-        }
-    }
-}
-
-/// The separable path for a row; the sources in `edges` (columns) are left
-/// out of the scatter (their weights stay in the scratch for [`scatter_edges`]).
-#[inline(always)]
-fn scatter_row_body(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
-    let (rows, cols, cell) = (shape.rows, shape.cols, shape.cell);
-    let (top, bottom) = (r > 0, r + 1 < rows);
-    row_z(s, cols, cell, l_tmax);
-    g_in_place(&mut s.gx);
-    g_in_place(&mut s.gy);
-    row_weights(p_row, s, cols, top, bottom);
     for &c in edges {
-        s.scale[c] = 0.0;
+        for sw in src.sw.iter_mut() {
+            sw[c + 1] = 0.0;
+        }
     }
-    row_scatter(s, cols, r, top, bottom, out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn scatter_row_avx2(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
-    scatter_row_body(p_row, shape, r, l_tmax, s, out, edges)
 }
 
 /// Eq 9-10 for the sources of row `r` whose stencil reaches a masked cell:
 /// the axis weights of [`row_weights`] (already 0 outside the map), times 0
 /// on masked cells, renormalised to 1 over the free cells; a source whose
 /// every stencil cell is masked keeps its mass in place.
-fn scatter_edges(p_row: &[f64], cols: usize, r: usize, s: &RowScratch, mask: &crate::grid::mask::Mask, edges: &[usize], out: &mut [f64]) {
+fn edge_terms(p_row: &[f64], r: usize, s: &mut RowScratch, mask: &Mask, edges: &[usize]) {
+    let RowScratch { wy, ring, .. } = s;
+    let src = &mut ring[r % 3];
+    src.edges.clear();
     for &c in edges {
         let p = p_row[c];
         if p == 0.0 {
@@ -217,49 +240,170 @@ fn scatter_edges(p_row: &[f64], cols: usize, r: usize, s: &RowScratch, mask: &cr
         for (dy, wr) in w.iter_mut().enumerate() {
             for (dx, v) in wr.iter_mut().enumerate() {
                 if mask.fine_free(r as i64 + dy as i64 - 1, c as i64 + dx as i64 - 1) {
-                    *v = s.wy[dy][c] * s.wx[dx][c];
+                    *v = wy[dy][c] * src.wx[dx][c + 1];
                     total += *v;
                 }
             }
         }
         if !(total > 0.0) {
-            out[r * cols + c] += p;
+            src.edges.push(EdgeTerm::Keep { col: c, p });
             continue;
         }
         let k = p / total;
+        let (mut mass, mut takes) = ([0.0; 9], 0u16);
         for (dy, wr) in w.iter().enumerate() {
             for (dx, &v) in wr.iter().enumerate() {
                 if v > 0.0 {
-                    out[(r + dy - 1) * cols + c + dx - 1] += k * v;
+                    mass[dy * 3 + dx] = k * v;
+                    takes |= 1 << (dy * 3 + dx);
+                }
+            }
+        }
+        src.edges.push(EdgeTerm::Spread { col: c, mass, takes });
+    }
+}
+
+/// Add one source row's terms of offset `dy` into an output row, in Eq 10's
+/// order: dx = -1, 0, +1 (source columns m + 1, m, m - 1), then the
+/// masked-edge sources in their order.
+#[inline(always)]
+fn add_source(src: &SourceRow, dy: usize, cols: usize, out: &mut [f64]) {
+    let sw = &src.sw[dy];
+    let (a, b, c) = (&sw[2..cols + 2], &sw[1..cols + 1], &sw[..cols]);
+    let (x0, x1, x2) = (&src.wx[0][2..cols + 2], &src.wx[1][1..cols + 1], &src.wx[2][..cols]);
+    let out = &mut out[..cols];
+    for m in 0..cols {
+        out[m] = ((out[m] + a[m] * x0[m]) + b[m] * x1[m]) + c[m] * x2[m];
+    }
+    for e in &src.edges {
+        match *e {
+            EdgeTerm::Keep { col, p } => {
+                if dy == 1 {
+                    out[col] += p;
+                }
+            }
+            EdgeTerm::Spread { col, mass, takes } => {
+                for dx in 0..3 {
+                    if takes & (1 << (dy * 3 + dx)) != 0 {
+                        out[col + dx - 1] += mass[dy * 3 + dx];
+                    }
                 }
             }
         }
     }
 }
 
+/// An output row summed in one pass from N source rows without masked edges
+/// (`(source, dy)` in Eq 10's order), the sums kept in registers.
 #[inline(always)]
-fn force_row_body(xs: &[f64], y: f64, uavs: &[[f64; 2]], headings: &[[f64; 2]], m: &MotionParams, s: &mut RowScratch) {
-    for (u, h) in uavs.iter().zip(headings) {
-        add_force_row(xs, y, *u, *h, m, &mut s.fx, &mut s.fy);
+fn sum_fused<const N: usize>(srcs: [(&SourceRow, usize); N], cols: usize, out: &mut [f64]) {
+    let parts: [[&[f64]; 6]; N] = srcs.map(|(src, dy)| {
+        let sw = &src.sw[dy];
+        [&sw[2..cols + 2], &src.wx[0][2..cols + 2], &sw[1..cols + 1], &src.wx[1][1..cols + 1], &sw[..cols], &src.wx[2][..cols]]
+    });
+    let out = &mut out[..cols];
+    for m in 0..cols {
+        let mut v = 0.0;
+        for p in &parts {
+            v = ((v + p[0][m] * p[1][m]) + p[2][m] * p[3][m]) + p[4][m] * p[5][m];
+        }
+        out[m] = v;
+    }
+}
+
+/// Eq 10 for output row `rr`, once the source rows rr - 1, rr and rr + 1
+/// (those inside the map) are in the ring: they add in that order, with
+/// offsets dy = +1, 0, -1 (the scatter's order, source row by source row).
+#[inline(always)]
+fn emit_row(s: &RowScratch, rr: usize, rows: usize, cols: usize, out: &mut [f64]) {
+    let out_row = &mut out[rr * cols..(rr + 1) * cols];
+    let mut srcs: [(usize, usize); 3] = [(0, 0); 3];
+    let mut n = 0;
+    for (src, dy) in [(rr as i64 - 1, 2), (rr as i64, 1), (rr as i64 + 1, 0)] {
+        if src >= 0 && (src as usize) < rows && s.ring[src as usize % 3].live {
+            srcs[n] = (src as usize % 3, dy);
+            n += 1;
+        }
+    }
+    let ring = &s.ring;
+    if srcs[..n].iter().all(|&(k, _)| ring[k].edges.is_empty()) {
+        let at = |i: usize| (&ring[srcs[i].0], srcs[i].1);
+        match n {
+            0 => out_row.fill(0.0),
+            1 => sum_fused([at(0)], cols, out_row),
+            2 => sum_fused([at(0), at(1)], cols, out_row),
+            _ => sum_fused([at(0), at(1), at(2)], cols, out_row),
+        }
+        return;
+    }
+    out_row.fill(0.0);
+    for &(k, dy) in &srcs[..n] {
+        add_source(&ring[k], dy, cols, out_row);
+    }
+}
+
+/// What a source row's force comes from.
+enum Forces<'a> {
+    /// UAVs anywhere (Eq 1-3 per cell).
+    Generic { xs: &'a [f64], uavs: &'a [[f64; 2]], headings: &'a [[f64; 2]], motion: &'a MotionParams },
+    /// UAVs at mission-cell centres: (row, col, control) of each, read from the tables.
+    Field { field: &'a ForceField, poses: &'a [(usize, usize, usize)], mask: Option<&'a Mask> },
+}
+
+/// Eq 10 over the whole map (the loop of both entry points). Rows of zeros
+/// are skipped by the field path (as before; the generic path computes every row).
+#[inline(always)]
+fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    let FineShape { rows, cols, cell } = shape;
+    s.reset(cols);
+    for r in 0..rows {
+        let p_row = &p[r * cols..(r + 1) * cols];
+        let src = r % 3;
+        s.ring[src].live = false;
+        s.ring[src].edges.clear();
+        let edges = match forces {
+            Forces::Generic { xs, uavs, headings, motion } => {
+                s.clear_force();
+                let y = (r as f64 + 0.5) * cell;
+                for (u, h) in uavs.iter().zip(headings.iter()) {
+                    add_force_row(xs, y, *u, *h, motion, &mut s.fx, &mut s.fy);
+                }
+                &[][..]
+            }
+            Forces::Field { field, poses, mask } => {
+                if p_row.iter().all(|&v| v == 0.0) {
+                    if r >= 1 {
+                        emit_row(s, r - 1, rows, cols, out);
+                    }
+                    continue;
+                }
+                s.clear_force();
+                for &(ur, uc, u) in poses.iter() {
+                    field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+                }
+                mask.map_or(&[][..], |m| m.edge_cols(r))
+            }
+        };
+        row_z(s, cols, cell, l_tmax);
+        g_rows_in_place(&mut s.gx, cols);
+        g_rows_in_place(&mut s.gy, cols);
+        row_weights(p_row, s, cols, r, rows, edges);
+        if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
+            edge_terms(p_row, r, s, m, edges);
+        }
+        if r >= 1 {
+            emit_row(s, r - 1, rows, cols, out);
+        }
+    }
+    if rows >= 1 {
+        emit_row(s, rows - 1, rows, cols, out);
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn force_row_avx2(xs: &[f64], y: f64, uavs: &[[f64; 2]], headings: &[[f64; 2]], m: &MotionParams, s: &mut RowScratch) {
-    force_row_body(xs, y, uavs, headings, m, s)
-}
-
-/// Eq 1-3 on every cell of a row, for UAVs anywhere (AVX2 build where available).
-fn force_row(xs: &[f64], y: f64, uavs: &[[f64; 2]], headings: &[[f64; 2]], m: &MotionParams, s: &mut RowScratch) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if has_avx2() {
-            // SAFETY: the features were detected.
-            return unsafe { force_row_avx2(xs, y, uavs, headings, m, s) };
-        }
-    }
-    force_row_body(xs, y, uavs, headings, m, s)
+unsafe fn predict_avx2(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_body(p, shape, l_tmax, forces, s, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -268,18 +412,16 @@ fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
-/// Eq 5, 8 and 9 for every source cell of row `r`, then the scatter of Eq 10
-/// (of the sources not in `edges`). The same code is compiled twice; the AVX2
-/// build runs where the CPU has it.
-fn scatter_row(p_row: &[f64], shape: FineShape, r: usize, l_tmax: f64, s: &mut RowScratch, out: &mut [f64], edges: &[usize]) {
+/// The same code compiled twice; the AVX2 build runs where the CPU has it.
+fn predict_rows(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
         if has_avx2() {
             // SAFETY: the features were just detected.
-            return unsafe { scatter_row_avx2(p_row, shape, r, l_tmax, s, out, edges) };
+            return unsafe { predict_avx2(p, shape, l_tmax, forces, s, out) };
         }
     }
-    scatter_row_body(p_row, shape, r, l_tmax, s, out, edges)
+    predict_body(p, shape, l_tmax, forces, s, out)
 }
 
 /// Eq 10: `out[m, n] = sum over the 3 x 3 sources (r, c) of Phi_rc^mn * p[r, c]`,
@@ -299,17 +441,11 @@ pub fn predict(
     let FineShape { rows, cols, cell } = shape;
     assert_eq!(p.len(), rows * cols);
     assert_eq!(out.len(), rows * cols);
-    out.fill(0.0);
     let mut s = RowScratch::default();
-    s.reset(cols);
     let xs: Vec<f64> = (0..cols).map(|c| (c as f64 + 0.5) * cell).collect();
-    for r in 0..rows {
-        let p_row = &p[r * cols..(r + 1) * cols];
-        let y = (r as f64 + 0.5) * cell;
-        s.clear_force();
-        force_row(&xs, y, uavs, headings, motion, &mut s);
-        scatter_row(p_row, shape, r, motion.l_tmax, &mut s, out, &[]);
-    }
+    let n = uavs.len().min(headings.len());
+    let forces = Forces::Generic { xs: &xs, uavs: &uavs[..n], headings: &headings[..n], motion };
+    predict_rows(p, shape, motion.l_tmax, &forces, &mut s, out);
 }
 
 /// Eq 10 for UAVs at mission-cell centres, with the forces read from the
@@ -327,8 +463,6 @@ pub fn predict_with_field(
     let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
     assert_eq!(p.len(), shape.rows * shape.cols);
     assert_eq!(out.len(), p.len());
-    out.fill(0.0);
-    scratch.reset(shape.cols);
     let poses: Vec<(usize, usize, usize)> = uavs
         .iter()
         .map(|u| {
@@ -336,19 +470,116 @@ pub fn predict_with_field(
             (r, c, u.control)
         })
         .collect();
-    for r in 0..shape.rows {
-        let p_row = &p[r * shape.cols..(r + 1) * shape.cols];
-        if p_row.iter().all(|&v| v == 0.0) {
-            continue;
+    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref() };
+    predict_rows(p, shape, l_tmax, &forces, scratch, out);
+}
+
+#[cfg(test)]
+mod tests {
+    //! Bit-for-bit identity with the implementation this one replaced (the
+    //! frozen copy in `prediction_reference`), over maps of every shape the
+    //! validation accepts, with and without masks, zero rows and saturated forces.
+    use super::*;
+    use crate::maps::prediction_reference as reference;
+    use crate::scenario::{AreaParams, NoFlyZone, Scenario};
+    use proptest::prelude::*;
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    fn map(n: usize, seed: u64, zero_rows: usize, cols: usize) -> Vec<f64> {
+        let mut rng = crate::rng::from_seed(seed);
+        use rand::RngExt;
+        let mut p: Vec<f64> = (0..n).map(|_| if rng.random::<f64>() < 0.1 { 0.0 } else { rng.random::<f64>().powi(3) }).collect();
+        for r in 0..zero_rows.min(n / cols.max(1)) {
+            let row = (r * 7) % (n / cols);
+            p[row * cols..(row + 1) * cols].fill(0.0);
         }
-        scratch.clear_force();
-        for &(ur, uc, u) in &poses {
-            field.add_row(u, ur, uc, r, &mut scratch.fx, &mut scratch.fy);
+        p
+    }
+
+    fn motion(strength: f64) -> MotionParams {
+        MotionParams { a_a: strength, a_b: 0.8 * strength, ..MotionParams::default() }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        #[test]
+        fn the_field_path_is_the_old_one_bit_for_bit(
+            nx in 1usize..14, ny in 1usize..14, gt in 1usize..4, seed in 0u64..1000, zero_rows in 0usize..4,
+            strength in prop::sample::select(vec![0.0, 0.3, 1.0, 5.0, 40.0]),
+            masked in any::<bool>(), n_uavs in 0usize..4,
+        ) {
+            let l_u = 100.0;
+            let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new() };
+            let mut sc = Scenario { area, ..Scenario::paper() };
+            sc.motion = motion(strength);
+            if masked && nx > 2 && ny > 2 {
+                let (w, h) = (sc.area.width, sc.area.height);
+                sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
+            }
+            let grid = Grid::of(&sc);
+            let field = ForceField::new(&grid, &sc.motion);
+            let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
+            prop_assume!(!free.is_empty());
+            let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
+            if let Some(m) = grid.mask.as_deref() {
+                for fr in 0..grid.my {
+                    for fc in 0..grid.mx {
+                        if !m.fine_free(fr as i64, fc as i64) {
+                            p[fr * grid.mx + fc] = 0.0;
+                        }
+                    }
+                }
+            }
+            let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
+            let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
+            let mut s = RowScratch::default();
+            predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+            let mut rs = reference::RowScratch::default();
+            reference::predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
+            prop_assert_eq!(bits(&a), bits(&b));
+            // The scratch is reused across calls and shapes.
+            predict_with_field(&b, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+            let b2 = b.clone();
+            reference::predict_with_field(&b2, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
+            prop_assert_eq!(bits(&a), bits(&b));
         }
-        let edges = grid.mask.as_deref().map_or(&[][..], |m| m.edge_cols(r));
-        scatter_row(p_row, shape, r, l_tmax, scratch, out, edges);
-        if let Some(m) = grid.mask.as_deref().filter(|_| !edges.is_empty()) {
-            scatter_edges(p_row, shape.cols, r, scratch, m, edges, out);
+
+        #[test]
+        fn the_generic_path_is_the_old_one_bit_for_bit(
+            rows in 1usize..30, cols in 1usize..30, seed in 0u64..1000,
+            strength in prop::sample::select(vec![0.0, 1.0, 8.0, 60.0]), n_uavs in 0usize..4,
+        ) {
+            let cell = 50.0;
+            let p = map(rows * cols, seed, 1, cols);
+            let mut rng = crate::rng::from_seed(seed + 1);
+            use rand::RngExt;
+            let uavs: Vec<[f64; 2]> = (0..n_uavs).map(|_| [rng.random::<f64>() * cols as f64 * cell, rng.random::<f64>() * rows as f64 * cell]).collect();
+            let headings: Vec<[f64; 2]> = (0..n_uavs).map(|i| if i == 0 { [0.0, 0.0] } else { [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5] }).collect();
+            let shape = FineShape { rows, cols, cell };
+            let m = motion(strength);
+            let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
+            predict(&p, shape, &uavs, &headings, &m, &mut a);
+            reference::predict(&p, shape, &uavs, &headings, &m, &mut b);
+            prop_assert_eq!(bits(&a), bits(&b));
+        }
+    }
+
+    #[test]
+    fn the_paper_map_is_the_old_one_bit_for_bit() {
+        let w = crate::World::new(Scenario::paper(), 3).unwrap();
+        let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+        let (mut a, mut b) = (vec![0.0; w.maps.prob.len()], vec![0.0; w.maps.prob.len()]);
+        let mut p = w.maps.prob.clone();
+        let (mut s, mut rs) = (RowScratch::default(), reference::RowScratch::default());
+        for _ in 0..5 {
+            predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut a, &mut s);
+            reference::predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut b, &mut rs);
+            assert_eq!(bits(&a), bits(&b));
+            p = a.clone();
         }
     }
 }

@@ -96,15 +96,171 @@ pub fn g_in_place(z: &mut [f64]) {
     }
 }
 
+/// [`g_in_place`] on the five rows of Eq 8's points of a row of cells
+/// (`z[j * cols + c]`, j = 0..5), bit for bit: the same value at every index
+/// (the vector evaluation below the last multiple of four, the scalar one
+/// above it), but the middle rows (j = 1, 2, 3), whose points lie inside the
+/// table almost always, without the branch that skips four points outside it.
+#[inline]
+pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
+    let t = table();
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected.
+            unsafe { simd::g_rows_avx2(t, z, cols) };
+            return;
+        }
+    }
+    for v in z.iter_mut() {
+        *v = g_with(t, *v);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use super::{g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
     use std::arch::x86_64::*;
 
-    /// Four lanes at a time: clamp, locate the interval, gather its six
+    /// G of four lanes: clamp, locate the interval, load its six
     /// coefficients, evaluate by Estrin's scheme, then take 0 or z outside.
+    ///
+    /// The coefficients of the four lanes' intervals are loaded as pairs
+    /// (a0 a1, a2 a3, a4 a5), two lanes to a register, and interleaved: on
+    /// this kind of CPU twelve 16-byte loads and six shuffles cost well under
+    /// the six gathers they replace, and give the same values.
+    #[inline(always)]
+    unsafe fn four(base: *const f64, v: __m256d) -> __m256d {
+        let lo = _mm256_set1_pd(-Z_MAX);
+        let hi = _mm256_set1_pd(Z_MAX);
+        let top = _mm256_set1_pd(Z_MAX - 1e-9);
+        let steps = _mm256_set1_pd(STEPS_PER_UNIT);
+        let last = _mm_set1_epi32((N_INTERVALS - 1) as i32);
+        let six = _mm_set1_epi32(6);
+        let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
+        let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
+        let c = _mm256_min_pd(_mm256_max_pd(v, lo), top);
+        let x = _mm256_mul_pd(_mm256_add_pd(c, hi), steps);
+        let fl = _mm256_floor_pd(x);
+        let u = _mm256_sub_pd(x, fl);
+        let i = _mm_mullo_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(fl), last), six);
+        // SAFETY: 0 <= i < N_INTERVALS (clamped above), so each lane's six
+        // coefficients lie inside the table.
+        let c0 = base.add(_mm_cvtsi128_si32(i) as usize);
+        let c1 = base.add(_mm_extract_epi32::<1>(i) as usize);
+        let c2 = base.add(_mm_extract_epi32::<2>(i) as usize);
+        let c3 = base.add(_mm_extract_epi32::<3>(i) as usize);
+        // (a_j a_j+1) of lanes 0 and 2 in one register, of lanes 1 and 3 in another.
+        let pair = |j: usize| {
+            let l02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(c0.add(j))), _mm_loadu_pd(c2.add(j)));
+            let l13 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(c1.add(j))), _mm_loadu_pd(c3.add(j)));
+            (_mm256_unpacklo_pd(l02, l13), _mm256_unpackhi_pd(l02, l13))
+        };
+        let (a0, a1) = pair(0);
+        let (a2, a3) = pair(2);
+        let (a4, a5) = pair(4);
+        let u2 = _mm256_mul_pd(u, u);
+        let p01 = _mm256_fmadd_pd(u, a1, a0);
+        let p23 = _mm256_fmadd_pd(u, a3, a2);
+        let p45 = _mm256_fmadd_pd(u, a5, a4);
+        let g = _mm256_fmadd_pd(u2, _mm256_fmadd_pd(u2, p45, p23), p01);
+        _mm256_blendv_pd(_mm256_blendv_pd(g, _mm256_setzero_pd(), below), v, above)
+    }
+
+    /// [`four`] on each point of `z`, four at a time; with `skip_outside`, four
+    /// points all outside the table take 0 or z without the loads. The last
+    /// (fewer than four) points go through [`four`] one by one: each lane's
+    /// value depends on that lane alone, so the grouping does not matter.
+    #[inline(always)]
+    unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool) {
+        let lo = _mm256_set1_pd(-Z_MAX);
+        let hi = _mm256_set1_pd(Z_MAX);
+        let n4 = z.len() / 4 * 4;
+        let p = z.as_mut_ptr();
+        let mut k = 0;
+        while k < n4 {
+            let v = _mm256_loadu_pd(p.add(k));
+            if skip_outside {
+                let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
+                let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
+                if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
+                    _mm256_storeu_pd(p.add(k), _mm256_blendv_pd(_mm256_setzero_pd(), v, above));
+                    k += 4;
+                    continue;
+                }
+            }
+            _mm256_storeu_pd(p.add(k), four(base, v));
+            k += 4;
+        }
+        for v in &mut z[n4..] {
+            *v = _mm256_cvtsd_f64(four(base, _mm256_set1_pd(*v)));
+        }
+    }
+
+    /// Every point of `z`: the vector evaluation up to the last multiple of
+    /// four, the scalar one ([`g_with`]) after it.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
+        let n4 = z.len() / 4 * 4;
+        let (head, tail) = z.split_at_mut(n4);
+        points(t.coef.as_ptr() as *const f64, head, true);
+        for v in tail {
+            *v = g_with(t, *v);
+        }
+    }
+
+    /// [`g_in_place_avx2`] with the five rows of `cols` points each taken
+    /// apart: the middle three without the skip (their points are inside).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize) {
+        let base = t.coef.as_ptr() as *const f64;
+        let n4 = z.len() / 4 * 4;
+        let (head, tail) = z.split_at_mut(n4);
+        let mut rest = head;
+        for j in 0..5 {
+            let take = cols.min(rest.len());
+            let (row, more) = rest.split_at_mut(take);
+            points(base, row, !(1..=3).contains(&j));
+            rest = more;
+        }
+        points(base, rest, true);
+        for v in tail {
+            *v = g_with(t, *v);
+        }
+    }
+}
+
+/// G as it was computed at 8f46c54 (AVX2 gathers), for the oracle of
+/// `maps::prediction_reference`.
+#[cfg(test)]
+pub(crate) mod reference {
+    use super::{build, g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
+    use std::sync::OnceLock;
+
+    fn table() -> &'static Table {
+        static T: OnceLock<Table> = OnceLock::new();
+        T.get_or_init(build)
+    }
+
+    pub fn g_in_place(z: &mut [f64]) {
+        let t = table();
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were just detected.
+                unsafe { g_in_place_avx2(t, z) };
+                return;
+            }
+        }
+        for v in z.iter_mut() {
+            *v = g_with(t, *v);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
+        use std::arch::x86_64::*;
         let base = t.coef.as_ptr() as *const f64;
         let lo = _mm256_set1_pd(-Z_MAX);
         let hi = _mm256_set1_pd(Z_MAX);
@@ -121,7 +277,6 @@ mod simd {
             let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
             let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
             if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
-                // No lane inside the table (common for the outer points): no gathers.
                 _mm256_storeu_pd(p.add(k), _mm256_blendv_pd(zero, v, above));
                 k += 4;
                 continue;
@@ -171,6 +326,44 @@ pub fn axis_second_differences(shift: f64, inv_sigma: f64, cell: f64) -> [f64; 3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_loads_give_the_gathers_bits() {
+        // Every interval, its ends and points between, the outside and the
+        // scalar tail (lengths not a multiple of 4), against the gathers of 8f46c54.
+        let mut z: Vec<f64> = Vec::new();
+        let mut x = -7.6;
+        while x < 7.6 {
+            z.push(x);
+            x += 1.0 / 97.0;
+        }
+        for i in 0..=N_INTERVALS {
+            let z0 = -Z_MAX + i as f64 / STEPS_PER_UNIT;
+            z.extend([z0, z0.next_up(), z0.next_down(), z0 + 0.5 / STEPS_PER_UNIT]);
+        }
+        z.extend([f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300, -1e300, Z_MAX, -Z_MAX]);
+        for len in [z.len(), z.len() - 1, z.len() - 2, z.len() - 3] {
+            let (mut a, mut b) = (z[..len].to_vec(), z[..len].to_vec());
+            g_in_place(&mut a);
+            reference::g_in_place(&mut b);
+            for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(x.to_bits(), y.to_bits(), "z = {}", z[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_rows_give_the_gathers_bits() {
+        let mut rng = crate::rng::from_seed(5);
+        use rand::RngExt;
+        for cols in 1..40 {
+            let z: Vec<f64> = (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 18.0).collect();
+            let (mut a, mut b) = (z.clone(), z.clone());
+            g_rows_in_place(&mut a, cols);
+            reference::g_in_place(&mut b);
+            assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "cols = {cols}");
+        }
+    }
 
     #[test]
     fn matches_exact_everywhere() {
