@@ -69,6 +69,14 @@ pub const LANES: usize = 16;
 /// leaves the CPU waiting on each step's latency).
 #[inline(always)]
 pub fn tanh_pos_lanes(x: &[f64; LANES]) -> [f64; LANES] {
+    let small = |x: f64| {
+        let x2 = x * x;
+        x * (1.0 + x2 * (-1.0 / 3.0 + x2 * (2.0 / 15.0 - x2 * (17.0 / 315.0))))
+    };
+    if x.iter().all(|&x| x < 0.01) {
+        // Far from every UAV the force is weak: tanh_pos takes the series.
+        return lanes(|i| small(x[i]));
+    }
     // exp(-2 min(x, 19)), as exp().
     let a = lanes(|i| (-2.0 * x[i].min(19.0)).clamp(-700.0, 700.0));
     let k = lanes(|i| (a[i] * INV_LN2).round());
@@ -93,10 +101,8 @@ pub fn tanh_pos_lanes(x: &[f64; LANES]) -> [f64; LANES] {
     let e = lanes(|i| p[i] * f64::from_bits(((k[i] + 1023.0) + 4_503_599_627_370_496.0).to_bits() << 52));
     lanes(|i| {
         let x = x[i];
-        let x2 = x * x;
-        let small = x * (1.0 + x2 * (-1.0 / 3.0 + x2 * (2.0 / 15.0 - x2 * (17.0 / 315.0))));
         let large = (1.0 - e[i]) / (1.0 + e[i]);
-        let t = if x < 0.01 { small } else { large };
+        let t = if x < 0.01 { small(x) } else { large };
         if x > 19.0 {
             1.0
         } else {
@@ -139,6 +145,8 @@ mod tests {
     fn the_lanes_are_tanh_pos_bit_for_bit() {
         let mut xs: Vec<f64> = (0..20000).map(|k| k as f64 * 0.00137).collect();
         xs.extend([0.0, 0.01, 0.01f64.next_down(), 19.0, 19.0f64.next_up(), 1e-300, 1e300, f64::INFINITY, 5e-324]);
+        // Whole chunks of weak forces (the series alone).
+        xs.extend((0..64).map(|k| k as f64 * 1.5e-4));
         while xs.len() % LANES != 0 {
             xs.push(0.5);
         }

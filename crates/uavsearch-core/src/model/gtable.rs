@@ -122,7 +122,25 @@ mod simd {
     use super::{g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
     use std::arch::x86_64::*;
 
-    /// G of four lanes: clamp, locate the interval, load its six
+    /// Where four lanes fall in the table: u in [0, 1) within the interval,
+    /// and the index 6 i of the interval's first coefficient (the low bits of
+    /// 6 i + 2^52, exact: 6 i < 2^52). The clamp keeps x < N_INTERVALS, so
+    /// 0 <= i < N_INTERVALS for every lane, inside the table or not.
+    #[inline(always)]
+    unsafe fn locate(v: __m256d) -> (__m256d, __m256i) {
+        let lo = _mm256_set1_pd(-Z_MAX);
+        let hi = _mm256_set1_pd(Z_MAX);
+        let top = _mm256_set1_pd(Z_MAX - 1e-9);
+        let c = _mm256_min_pd(_mm256_max_pd(v, lo), top);
+        let x = _mm256_mul_pd(_mm256_add_pd(c, hi), _mm256_set1_pd(STEPS_PER_UNIT));
+        let fl = _mm256_floor_pd(x);
+        let u = _mm256_sub_pd(x, fl);
+        let magic = _mm256_set1_pd(4_503_599_627_370_496.0);
+        let six_i = _mm256_castpd_si256(_mm256_fmadd_pd(fl, _mm256_set1_pd(6.0), magic));
+        (u, _mm256_sub_epi64(six_i, _mm256_set1_epi64x(0x4330_0000_0000_0000)))
+    }
+
+    /// G of four lanes from [`locate`]'s u and indices: load the six
     /// coefficients, evaluate by Estrin's scheme, then take 0 or z outside.
     ///
     /// The coefficients of the four lanes' intervals are loaded as pairs
@@ -130,26 +148,11 @@ mod simd {
     /// this kind of CPU twelve 16-byte loads and six shuffles cost well under
     /// the six gathers they replace, and give the same values.
     #[inline(always)]
-    unsafe fn four(base: *const f64, v: __m256d) -> __m256d {
-        let lo = _mm256_set1_pd(-Z_MAX);
-        let hi = _mm256_set1_pd(Z_MAX);
-        let top = _mm256_set1_pd(Z_MAX - 1e-9);
-        let steps = _mm256_set1_pd(STEPS_PER_UNIT);
-        let last = _mm_set1_epi32((N_INTERVALS - 1) as i32);
-        let six = _mm_set1_epi32(6);
-        let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
-        let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
-        let c = _mm256_min_pd(_mm256_max_pd(v, lo), top);
-        let x = _mm256_mul_pd(_mm256_add_pd(c, hi), steps);
-        let fl = _mm256_floor_pd(x);
-        let u = _mm256_sub_pd(x, fl);
-        let i = _mm_mullo_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(fl), last), six);
-        // SAFETY: 0 <= i < N_INTERVALS (clamped above), so each lane's six
-        // coefficients lie inside the table.
-        let c0 = base.add(_mm_cvtsi128_si32(i) as usize);
-        let c1 = base.add(_mm_extract_epi32::<1>(i) as usize);
-        let c2 = base.add(_mm_extract_epi32::<2>(i) as usize);
-        let c3 = base.add(_mm_extract_epi32::<3>(i) as usize);
+    unsafe fn evaluate(base: *const f64, v: __m256d, u: __m256d, at: &[u64]) -> __m256d {
+        let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, _mm256_set1_pd(-Z_MAX));
+        let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, _mm256_set1_pd(Z_MAX));
+        // SAFETY: each lane's six coefficients lie inside the table (locate).
+        let (c0, c1, c2, c3) = (base.add(at[0] as usize), base.add(at[1] as usize), base.add(at[2] as usize), base.add(at[3] as usize));
         // (a_j a_j+1) of lanes 0 and 2 in one register, of lanes 1 and 3 in another.
         let pair = |j: usize| {
             let l02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(c0.add(j))), _mm_loadu_pd(c2.add(j)));
@@ -167,30 +170,53 @@ mod simd {
         _mm256_blendv_pd(_mm256_blendv_pd(g, _mm256_setzero_pd(), below), v, above)
     }
 
-    /// [`four`] on each point of `z`, four at a time; with `skip_outside`, four
-    /// points all outside the table take 0 or z without the loads. The last
-    /// (fewer than four) points go through [`four`] one by one: each lane's
-    /// value depends on that lane alone, so the grouping does not matter.
+    /// G of four lanes ([`locate`], then [`evaluate`]).
+    #[inline(always)]
+    unsafe fn four(base: *const f64, v: __m256d) -> __m256d {
+        let (u, i) = locate(v);
+        let at: [u64; 4] = std::mem::transmute(i);
+        evaluate(base, v, u, &at)
+    }
+
+    /// Points located at once before any is evaluated.
+    const CHUNK: usize = 64;
+
+    /// G of each point of `z`, four at a time: first every point of a chunk
+    /// is located, then evaluated, so that the loads of one group do not wait
+    /// on the arithmetic that locates it. With `skip_outside`, four points
+    /// all outside the table take 0 or z without the loads. The last (fewer
+    /// than four) points go through [`four`] one by one: each lane's value
+    /// depends on that lane alone, so the grouping does not matter.
     #[inline(always)]
     unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool) {
         let lo = _mm256_set1_pd(-Z_MAX);
         let hi = _mm256_set1_pd(Z_MAX);
         let n4 = z.len() / 4 * 4;
         let p = z.as_mut_ptr();
+        let mut us = [0.0f64; CHUNK];
+        let mut at = [0u64; CHUNK];
         let mut k = 0;
         while k < n4 {
-            let v = _mm256_loadu_pd(p.add(k));
-            if skip_outside {
-                let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
-                let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
-                if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
-                    _mm256_storeu_pd(p.add(k), _mm256_blendv_pd(_mm256_setzero_pd(), v, above));
-                    k += 4;
-                    continue;
-                }
+            let m = (n4 - k).min(CHUNK);
+            for g in (0..m).step_by(4) {
+                let (u, i) = locate(_mm256_loadu_pd(p.add(k + g)));
+                _mm256_storeu_pd(us.as_mut_ptr().add(g), u);
+                _mm256_storeu_si256(at.as_mut_ptr().add(g) as *mut __m256i, i);
             }
-            _mm256_storeu_pd(p.add(k), four(base, v));
-            k += 4;
+            for g in (0..m).step_by(4) {
+                let v = _mm256_loadu_pd(p.add(k + g));
+                if skip_outside {
+                    let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
+                    let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
+                    if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
+                        _mm256_storeu_pd(p.add(k + g), _mm256_blendv_pd(_mm256_setzero_pd(), v, above));
+                        continue;
+                    }
+                }
+                let u = _mm256_loadu_pd(us.as_ptr().add(g));
+                _mm256_storeu_pd(p.add(k + g), evaluate(base, v, u, &at[g..g + 4]));
+            }
+            k += m;
         }
         for v in &mut z[n4..] {
             *v = _mm256_cvtsd_f64(four(base, _mm256_set1_pd(*v)));
