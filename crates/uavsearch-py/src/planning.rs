@@ -98,29 +98,29 @@ impl PyBridge {
     /// Candidates evaluated so far (the budget used).
     #[getter]
     fn evaluations(&self) -> usize {
-        self.inner.evaluations
+        self.inner.scorer.evaluations
     }
 
     /// Distinct plans whose objective was computed.
     #[getter]
     fn objective_calls(&self) -> usize {
-        self.inner.objective_calls
+        self.inner.scorer.objective_calls
     }
 
     /// The best J so far (inf before any evaluation).
     #[getter]
     fn best(&self) -> f64 {
-        self.inner.best
+        self.inner.scorer.best
     }
 
     /// The best plan so far, (N_S, N_K); every UAV stays if nothing was evaluated.
     #[getter]
     fn best_plan<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
         let (ns, nk) = (self.inner.problem.n_searching(), self.inner.problem.horizon);
-        let plan: Vec<i64> = if self.inner.best_plan.is_empty() {
+        let plan: Vec<i64> = if self.inner.scorer.best_plan.is_empty() {
             vec![uavsearch_core::grid::STAY as i64; ns * nk]
         } else {
-            self.inner.best_plan.iter().map(|&u| u as i64).collect()
+            self.inner.scorer.best_plan.iter().map(|&u| u as i64).collect()
         };
         vecn(py, plan, &[ns, nk])
     }
@@ -128,7 +128,7 @@ impl PyBridge {
     /// The best J after each batch evaluated, and the candidates up to it.
     #[getter]
     fn convergence(&self) -> (Vec<f64>, Vec<usize>) {
-        (self.inner.convergence.clone(), self.inner.convergence_evaluations.clone())
+        (self.inner.scorer.convergence.clone(), self.inner.scorer.convergence_evaluations.clone())
     }
 }
 

@@ -7,28 +7,20 @@
 
 use crate::encoding::decode_priority;
 use crate::error::PlannerError;
-use crate::objective::{EvalScratch, PlanProblem};
+use crate::objective::PlanProblem;
 use crate::optim::SearchSpace;
 use crate::planner::mpc::shifted_plan;
+use crate::planner::BatchScorer;
 use crate::scenario::EvalMode;
 use crate::world::World;
-use rayon::prelude::*;
 use std::collections::HashMap;
 
 pub struct BridgeProblem {
     pub problem: PlanProblem,
     pub space: SearchSpace,
     cells: Vec<usize>,
-    cache: HashMap<Vec<u8>, f64>,
-    pool: Option<rayon::ThreadPool>,
-    /// Candidates evaluated (the budget used), distinct plans computed.
-    pub evaluations: usize,
-    pub objective_calls: usize,
-    /// The best J so far and its plan (`[s * N_K + q]`); the best after each batch.
-    pub best: f64,
-    pub best_plan: Vec<u8>,
-    pub convergence: Vec<f64>,
-    pub convergence_evaluations: Vec<usize>,
+    /// The scores, the best so far and the convergence curve (the MPC's scorer).
+    pub scorer: BatchScorer,
 }
 
 impl BridgeProblem {
@@ -56,21 +48,7 @@ impl BridgeProblem {
         let cells: Vec<usize> = searching.iter().map(|&i| world.uav_cells[i]).collect();
         let others: Vec<usize> = (0..world.n_uavs()).filter(|i| !searching.contains(i)).map(|i| world.uav_cells[i]).collect();
         let space = SearchSpace::with_obstacles(&world.grid, cells, others, nk, s.igafa.n_l as usize);
-        let threads = s.planner.threads.max(0) as usize;
-        let pool = (threads > 0).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool"));
-        Ok(BridgeProblem {
-            problem,
-            space,
-            cells: world.uav_cells.clone(),
-            cache: HashMap::new(),
-            pool,
-            evaluations: 0,
-            objective_calls: 0,
-            best: f64::INFINITY,
-            best_plan: Vec::new(),
-            convergence: Vec::new(),
-            convergence_evaluations: Vec::new(),
-        })
+        Ok(BridgeProblem { problem, space, cells: world.uav_cells.clone(), scorer: BatchScorer::new(s.planner.threads) })
     }
 
     /// N_L, the genes of a priority list.
@@ -120,29 +98,7 @@ impl BridgeProblem {
     }
 
     fn evaluate_plans(&mut self, plans: Vec<Vec<u8>>) -> Vec<f64> {
-        let mut todo: Vec<&Vec<u8>> = plans.iter().filter(|c| !self.cache.contains_key(*c)).collect();
-        todo.sort();
-        todo.dedup();
-        let pb = &self.problem;
-        let run = || todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect::<Vec<f64>>();
-        let values = match &self.pool {
-            Some(p) => p.install(run),
-            None => run(),
-        };
-        self.objective_calls += todo.len();
-        for (c, v) in todo.into_iter().zip(values) {
-            self.cache.insert(c.clone(), v);
-        }
-        let fitness: Vec<f64> = plans.iter().map(|c| self.cache[c]).collect();
-        for (c, &f) in plans.iter().zip(&fitness) {
-            if f < self.best {
-                self.best = f;
-                self.best_plan = c.clone();
-            }
-        }
-        self.evaluations += plans.len();
-        self.convergence.push(self.best);
-        self.convergence_evaluations.push(self.evaluations);
-        fitness
+        let plans: Vec<Option<Vec<u8>>> = plans.into_iter().map(Some).collect();
+        self.scorer.score(&self.problem, &plans)
     }
 }

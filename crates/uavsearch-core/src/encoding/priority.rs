@@ -75,6 +75,18 @@ pub fn step_towards_with(grid: &Grid, cells: &[usize], uav: usize, dest: usize, 
     }
     let want = control_of_step(ddc.signum() as i32, ddr.signum() as i32) as i64;
     let field = moves_to_dest.filter(|d| d[cells[uav]] != UNREACHABLE);
+    if field.is_none() {
+        // Without a field the move straight towards `dest` (turn 0) beats
+        // every other when it is legal: the loop below would pick it.
+        let (sc, sr) = CONTROL_STEPS[want as usize];
+        let (tr, tc) = (r + sr as i64, c + sc as i64);
+        if tr >= 0 && tc >= 0 && tr < ny && tc < nx {
+            let to = (tr * nx + tc) as usize;
+            if grid.is_free(to) && cells.iter().enumerate().all(|(j, &o)| j == uav || o != to) {
+                return want as usize;
+            }
+        }
+    }
     let mut best: Option<(u32, i64, i64, usize)> = None;
     for u in 0..STAY {
         // Turn from the wanted direction, in 45-degree units (0..=4).
@@ -85,10 +97,14 @@ pub fn step_towards_with(grid: &Grid, cells: &[usize], uav: usize, dest: usize, 
         }
         let (sc, sr) = CONTROL_STEPS[u];
         let (tr, tc) = (r + sr as i64, c + sc as i64);
-        if tr < 0 || tc < 0 || tr >= ny || tc >= nx || !grid.legal(cells, uav, u) {
+        if tr < 0 || tc < 0 || tr >= ny || tc >= nx {
             continue;
         }
         let to = (tr * nx + tc) as usize;
+        // Grid::legal for a move already inside the grid: a free cell no other UAV holds.
+        if !grid.is_free(to) || cells.iter().enumerate().any(|(j, &o)| j != uav && o == to) {
+            continue;
+        }
         let moves = match field {
             Some(d) if d[to] > d[cells[uav]] => continue,
             Some(d) => d[to],
@@ -150,5 +166,56 @@ mod tests {
         // UAV 0 wants east, where UAV 1 sits: it goes north-east or south-east.
         let u = step_towards(&g, &[a, b], 0, g.index(5, 9));
         assert!(u == 1 || u == 7);
+    }
+}
+
+#[cfg(test)]
+mod step_tests {
+    use super::*;
+    use crate::scenario::AreaParams;
+    use proptest::prelude::*;
+
+    /// step_towards_with as it was at 8f46c54 (the full search over the eight moves).
+    fn reference(grid: &Grid, cells: &[usize], uav: usize, dest: usize) -> usize {
+        let (nx, ny) = (grid.nx as i64, grid.ny as i64);
+        let here = cells[uav] as i64;
+        let (r, c) = (here / nx, here % nx);
+        let (dr, dc) = (dest as i64 / nx, dest as i64 % nx);
+        if dr == r && dc == c {
+            return STAY;
+        }
+        let want = control_of_step((dc - c).signum() as i32, (dr - r).signum() as i32) as i64;
+        let mut best: Option<(i64, i64, usize)> = None;
+        for u in 0..STAY {
+            let turn = (u as i64 - want).rem_euclid(8);
+            let turn = turn.min(8 - turn);
+            if turn > 2 {
+                continue;
+            }
+            let (sc, sr) = CONTROL_STEPS[u];
+            let (tr, tc) = (r + sr as i64, c + sc as i64);
+            if tr < 0 || tc < 0 || tr >= ny || tc >= nx || !grid.legal(cells, uav, u) {
+                continue;
+            }
+            let dist = (dr - tr) * (dr - tr) + (dc - tc) * (dc - tc);
+            if best.is_none_or(|b| (turn, dist) < (b.0, b.1)) {
+                best = Some((turn, dist, u));
+            }
+        }
+        best.map_or(STAY, |b| b.2)
+    }
+
+    proptest! {
+        #[test]
+        fn the_straight_move_shortcut_picks_what_the_search_picks(
+            side in 1usize..7, cells in prop::collection::vec(0usize..49, 1..6), dest in 0usize..49, uav in 0usize..6,
+        ) {
+            let g = Grid::new(&AreaParams { width: side as f64 * 100.0, height: side as f64 * 100.0, ..AreaParams::default() });
+            let n = g.n_cells();
+            let mut cs: Vec<usize> = cells.iter().map(|&c| c % n).collect();
+            cs.dedup();
+            let uav = uav % cs.len();
+            prop_assert_eq!(step_towards(&g, &cs, uav, dest % n), reference(&g, &cs, uav, dest % n));
+        }
     }
 }

@@ -119,7 +119,7 @@ pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
 
 #[cfg(target_arch = "x86_64")]
 mod simd {
-    use super::{g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
+    use super::{g_with, Table, STEPS_PER_UNIT, Z_MAX};
     use std::arch::x86_64::*;
 
     /// Where four lanes fall in the table: u in [0, 1) within the interval,

@@ -56,6 +56,8 @@ pub struct PlanProblem {
     /// model and window size (maps::likelihood), so one value per place serves
     /// windows cut by the area's edge too.
     pub miss_odds: Vec<f64>,
+    /// p^D of each window place (row-major), as the shared evaluation reads it.
+    pub window_p_d: Vec<f64>,
 }
 
 impl PlanProblem {
@@ -80,6 +82,7 @@ impl PlanProblem {
         let n_window = window.cells.len();
         let b = cell_false_alarm_for(&scenario.sensing, n_window, n_window);
         let miss_odds = window.cells.iter().map(|c| miss_odds_factor(likelihood(c.p_d, b))).collect();
+        let window_p_d = window.cells.iter().map(|c| c.p_d).collect();
         let mut prob = PlanProblem {
             grid: grid.clone(),
             window,
@@ -107,6 +110,7 @@ impl PlanProblem {
             base: Vec::new(),
             packed: Vec::new(),
             miss_odds,
+            window_p_d,
         };
         if prob.mode == EvalMode::Shared {
             prob.base = super::shared::base_sequence(&prob, driving);

@@ -141,7 +141,7 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
     let gt = g.gamma_t;
     let n_cells = g.n_cells();
     let side = pb.window.side();
-    let p_ds: Vec<f64> = pb.window.cells.iter().map(|w| w.p_d).collect();
+    let p_ds = &pb.window_p_d;
     assert!(chi0.len() == n_cells && psi0.len() == n_cells && s.cells.len() == n_cells);
     assert!(p_ds.len() == side * side && pb.miss_odds.len() == side * side && pb.miss_response.len() == side * side);
     let reach = 2 * pb.window.half as i64;

@@ -9,12 +9,14 @@ pub mod greedy;
 pub mod mpc;
 pub mod random_walk;
 pub mod registry;
+pub mod scorer;
 
 pub use coverage::Coverage;
 pub use greedy::Greedy;
 pub use mpc::MpcPlanner;
 pub use random_walk::RandomWalk;
 pub use registry::{build, optimizer, METHODS};
+pub use scorer::BatchScorer;
 
 use crate::world::World;
 

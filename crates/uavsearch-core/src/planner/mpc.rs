@@ -1,14 +1,13 @@
 //! The MPC planner of Section 4 (Eq 19): an optimizer minimises J (Eq 25)
 //! over candidates, and the first control of the best is applied.
 
-use super::{PlanOutput, PlanRequest, Planner};
+use super::{BatchScorer, PlanOutput, PlanRequest, Planner};
 use crate::encoding::decode_priority;
 use crate::grid::STAY;
-use crate::objective::{EvalScratch, PlanProblem};
+use crate::objective::PlanProblem;
 use crate::optim::{Genome, Optimizer, SearchSpace};
 use crate::rng::sub_stream;
 use crate::scenario::{EvalMode, Scenario};
-use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// Builds a fresh optimizer for each planning step.
@@ -20,14 +19,13 @@ pub struct MpcPlanner {
     factory: OptimizerFactory,
     /// The previous best plan, per UAV: the controls it had not yet applied.
     previous: HashMap<usize, Vec<u8>>,
-    pool: rayon::ThreadPool,
+    scorer: BatchScorer,
 }
 
 impl MpcPlanner {
     pub fn new(name: impl Into<String>, scenario: Scenario, factory: OptimizerFactory) -> Self {
-        let threads = scenario.planner.threads.max(0) as usize;
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool");
-        MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), pool }
+        let scorer = BatchScorer::new(scenario.planner.threads);
+        MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), scorer }
     }
 
     /// The previous plan shifted by one step (staying at its end), in the
@@ -107,40 +105,27 @@ impl Planner for MpcPlanner {
         space.self_avoiding = s.baselines.me_reject_revisits;
         let mut rng = sub_stream(req.seed, 0x5EA2_0000 + req.step as u64);
         let mut opt = (self.factory)(s);
-        let mut cache: HashMap<Vec<u8>, f64> = HashMap::new();
-        let mut out = PlanOutput { horizon: nk, best: f64::INFINITY, ..PlanOutput::default() };
+        self.scorer.reset();
         while !opt.done() {
             let batch = opt.ask(&space, &mut rng);
             if batch.is_empty() {
                 break;
             }
             let controls: Vec<Option<Vec<u8>>> = batch.iter().map(|g| self.controls_of(&pb, &space, g)).collect();
-            // Evaluate each new decoded plan once, in parallel; the order of the
-            // results does not depend on the thread count.
-            let mut todo: Vec<&Vec<u8>> = controls.iter().flatten().filter(|c| !cache.contains_key(*c)).collect();
-            todo.sort();
-            todo.dedup();
-            let values: Vec<f64> = self.pool.install(|| {
-                todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()
-            });
-            out.objective_calls += todo.len();
-            for (c, v) in todo.into_iter().zip(values) {
-                cache.insert(c.clone(), v);
-            }
-            let fitness: Vec<f64> = controls.iter().map(|c| c.as_ref().map_or(f64::INFINITY, |c| cache[c])).collect();
-            for (c, &f) in controls.iter().zip(&fitness) {
-                if let Some(c) = c {
-                    if f < out.best {
-                        out.best = f;
-                        out.plan = c.clone();
-                    }
-                }
-            }
-            out.evaluations += batch.len();
-            out.convergence.push(out.best);
-            out.convergence_evaluations.push(out.evaluations);
+            let fitness = self.scorer.score(&pb, &controls);
             opt.tell(&space, batch, fitness, &mut rng);
         }
+        let sc = &mut self.scorer;
+        let mut out = PlanOutput {
+            horizon: nk,
+            best: sc.best,
+            plan: std::mem::take(&mut sc.best_plan),
+            evaluations: sc.evaluations,
+            objective_calls: sc.objective_calls,
+            convergence: std::mem::take(&mut sc.convergence),
+            convergence_evaluations: std::mem::take(&mut sc.convergence_evaluations),
+            ..PlanOutput::default()
+        };
         if out.plan.is_empty() {
             out.plan = vec![STAY as u8; req.searching.len() * nk];
         }

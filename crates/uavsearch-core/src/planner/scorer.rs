@@ -1,0 +1,156 @@
+//! The one batch scorer of the MPC step (Eq 19): J (Eq 25) of a batch of
+//! decoded candidates, each distinct plan computed once per planning step,
+//! the best so far and the convergence curve. Both the built-in MPC
+//! ([`super::MpcPlanner`]) and the optimizer bridge
+//! ([`crate::api::bridge::BridgeProblem`]) score their batches here.
+//!
+//! Threads: with `planner.threads = 1` (the default) the plans are scored on
+//! the calling thread, in order, with one scratch kept across batches: no
+//! thread pool and no wake-ups. With more, on a pool of that many threads
+//! (built once per process and thread count); with 0, on rayon's global pool
+//! (every core). A plan's J does not depend on where it is computed, so the
+//! results are the same on any thread count.
+
+use crate::objective::{EvalScratch, PlanProblem};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// A fast hash for the plans (short byte strings; FxHash's multiply and
+/// rotate): the cache is only looked up, never iterated, so the hash does
+/// not change any result.
+#[derive(Default, Clone, Copy)]
+struct PlanHasher(u64);
+
+impl std::hash::Hasher for PlanHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.add(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+        }
+        for &b in chunks.remainder() {
+            self.add(b as u64);
+        }
+    }
+
+    #[inline]
+    fn write_usize(&mut self, n: usize) {
+        self.add(n as u64);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl PlanHasher {
+    #[inline]
+    fn add(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+type PlanCache = HashMap<Vec<u8>, f64, std::hash::BuildHasherDefault<PlanHasher>>;
+
+/// Where a scorer computes: here, on a pool, or on rayon's global pool.
+#[derive(Clone)]
+enum Workers {
+    Here,
+    Pool(Arc<rayon::ThreadPool>),
+    Global,
+}
+
+/// The pool of `threads` threads, built once per process.
+fn shared_pool(threads: usize) -> Arc<rayon::ThreadPool> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut p = pools.lock().unwrap_or_else(|e| e.into_inner());
+    p.entry(threads)
+        .or_insert_with(|| Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool")))
+        .clone()
+}
+
+/// Scores batches of plans for one planning step and keeps the best.
+pub struct BatchScorer {
+    workers: Workers,
+    cache: PlanCache,
+    scratch: EvalScratch,
+    /// Candidates scored (the budget used), distinct plans computed.
+    pub evaluations: usize,
+    pub objective_calls: usize,
+    /// The best J so far and its plan (`[s * N_K + q]`, empty before any).
+    pub best: f64,
+    pub best_plan: Vec<u8>,
+    /// The best after each batch, and the candidates scored up to it.
+    pub convergence: Vec<f64>,
+    pub convergence_evaluations: Vec<usize>,
+}
+
+impl BatchScorer {
+    /// A scorer on `threads` threads (`planner.threads`: 0 all cores).
+    pub fn new(threads: i64) -> Self {
+        let workers = match threads {
+            t if t <= 0 => Workers::Global,
+            1 => Workers::Here,
+            t => Workers::Pool(shared_pool(t as usize)),
+        };
+        BatchScorer {
+            workers,
+            cache: PlanCache::default(),
+            scratch: EvalScratch::default(),
+            evaluations: 0,
+            objective_calls: 0,
+            best: f64::INFINITY,
+            best_plan: Vec::new(),
+            convergence: Vec::new(),
+            convergence_evaluations: Vec::new(),
+        }
+    }
+
+    /// Start a new planning step (forget the plans scored and the best).
+    pub fn reset(&mut self) {
+        self.cache.clear();
+        self.evaluations = 0;
+        self.objective_calls = 0;
+        self.best = f64::INFINITY;
+        self.best_plan.clear();
+        self.convergence.clear();
+        self.convergence_evaluations.clear();
+    }
+
+    /// J of each plan of a batch (`None`, an illegal candidate: infinity),
+    /// in order; the best so far and the convergence curve are updated.
+    pub fn score(&mut self, pb: &PlanProblem, plans: &[Option<Vec<u8>>]) -> Vec<f64> {
+        // Each new plan once; sorted, so that the work does not depend on the batch's order.
+        let mut todo: Vec<&Vec<u8>> = plans.iter().flatten().filter(|c| !self.cache.contains_key(*c)).collect();
+        todo.sort();
+        todo.dedup();
+        let values: Vec<f64> = match &self.workers {
+            Workers::Here => {
+                let sc = &mut self.scratch;
+                todo.iter().map(|c| pb.evaluate(c, sc)).collect()
+            }
+            Workers::Pool(p) => p.install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
+            Workers::Global => todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect(),
+        };
+        self.objective_calls += todo.len();
+        for (c, v) in todo.into_iter().zip(values) {
+            self.cache.insert(c.clone(), v);
+        }
+        let fitness: Vec<f64> = plans.iter().map(|c| c.as_ref().map_or(f64::INFINITY, |c| self.cache[c])).collect();
+        for (c, &f) in plans.iter().zip(&fitness) {
+            if let Some(c) = c {
+                if f < self.best {
+                    self.best = f;
+                    self.best_plan.clone_from(c);
+                }
+            }
+        }
+        self.evaluations += plans.len();
+        self.convergence.push(self.best);
+        self.convergence_evaluations.push(self.evaluations);
+        fitness
+    }
+}
