@@ -150,6 +150,8 @@ class MapParams(_Frozen):
     eta_r1: Num = _default("maps", "eta_r1")
     eta_r2: Num = _default("maps", "eta_r2")
     predict: Bool = _default("maps", "predict")
+    #: Opt-in fast physics of Eq 10: cells where |F| is below this take the stencil of no force (0: exact).
+    force_cutoff: Num = _default("maps", "force_cutoff")
 
 
 class PlannerParams(_Frozen):

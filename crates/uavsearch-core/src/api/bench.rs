@@ -2,7 +2,7 @@
 //! is timed by the Python side in the same run).
 
 use crate::grid::heading_of;
-use crate::maps::{predict, predict_with_field, FineShape, RowScratch, UavPose};
+use crate::maps::{predict, predict_with_field_cut, FineShape, RowScratch, UavPose};
 use crate::world::{CreateError, World};
 use crate::Scenario;
 use std::time::Instant;
@@ -33,7 +33,10 @@ pub fn time_predict(scenario: &Scenario, controls: &[usize], repeats: usize, pat
     let mut rows = RowScratch::default();
     let mut step = || {
         match path {
-            PredictPath::Field => predict_with_field(&w.maps.prob, &w.grid, &w.field, &poses, w.scenario.motion.l_tmax, &mut out, &mut rows),
+            PredictPath::Field => {
+                let m = &w.scenario;
+                predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, m.motion.l_tmax, m.maps.force_cutoff, &mut out, &mut rows)
+            }
             PredictPath::Generic => predict(&w.maps.prob, shape, &uavs, &headings, &w.scenario.motion, &mut out),
         }
         std::hint::black_box(&out);

@@ -13,7 +13,7 @@ pub mod response;
 pub use certainty::{certainty_decay, certainty_visit};
 pub use force_field::ForceField;
 pub use likelihood::{cell_false_alarm, cell_false_alarm_for, likelihood, miss_odds_factor, Likelihood};
-pub use prediction::{predict, predict_with_field, FineShape, RowScratch, UavPose};
+pub use prediction::{predict, predict_with_field, predict_with_field_cut, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_of};
 pub use response::{response_decay, response_visit};
 

@@ -23,7 +23,7 @@ use crate::grid::Grid;
 use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
 use crate::model::fastmath::{tanh_pos, tanh_pos_lanes, LANES};
-use crate::model::gtable::g_rows_in_place;
+use crate::model::gtable::g_rows_except;
 use crate::scenario::MotionParams;
 
 /// A probability map's shape and cell size.
@@ -81,10 +81,17 @@ pub struct RowScratch {
     wy: [Vec<f64>; 3],
     /// The last three source rows, row r at `ring[r % 3]`.
     ring: [SourceRow; 3],
+    /// Fast physics (`maps.force_cutoff`): which cells of the row are cut to
+    /// no force, and the weights of no force of the top, a middle and the
+    /// bottom row (`(wx padded, wy)`; they differ at the map's border).
+    cut: Vec<bool>,
+    still: [([Vec<f64>; 3], [Vec<f64>; 3]); 3],
 }
 
 impl RowScratch {
     fn reset(&mut self, cols: usize) {
+        self.cut.clear();
+        self.cut.resize(cols, false);
         let singles = [&mut self.fx, &mut self.fy, &mut self.sx, &mut self.sy, &mut self.inv];
         for v in singles.into_iter().chain(self.wy.iter_mut()) {
             v.clear();
@@ -347,7 +354,60 @@ enum Forces<'a> {
     /// UAVs anywhere (Eq 1-3 per cell).
     Generic { xs: &'a [f64], uavs: &'a [[f64; 2]], headings: &'a [[f64; 2]], motion: &'a MotionParams },
     /// UAVs at mission-cell centres: (row, col, control) of each, read from the tables.
-    Field { field: &'a ForceField, poses: &'a [(usize, usize, usize)], mask: Option<&'a Mask> },
+    /// `cutoff` > 0: the fast physics of `maps.force_cutoff`.
+    Field { field: &'a ForceField, poses: &'a [(usize, usize, usize)], mask: Option<&'a Mask>, cutoff: f64 },
+}
+
+/// The class of row r for the weights of no force: top, middle or bottom.
+#[inline(always)]
+fn row_class(r: usize, rows: usize) -> usize {
+    if r == 0 {
+        0
+    } else if r + 1 == rows {
+        2
+    } else {
+        1
+    }
+}
+
+/// The weights of no force of each row class, by the same code as every row
+/// (so a cut cell gets the very weights of F = 0).
+#[inline(always)]
+fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
+    let FineShape { rows, cols, cell } = shape;
+    let zeros = vec![0.0; cols];
+    for (class, r) in [(0, 0), (1, 1.min(rows - 1)), (2, rows - 1)] {
+        s.clear_force();
+        row_z(s, cols, cell, l_tmax);
+        g_rows_except(&mut s.gx, cols, None);
+        g_rows_except(&mut s.gy, cols, None);
+        row_weights(&zeros, s, cols, r, rows, &[]);
+        let (wx, wy) = (s.ring[r % 3].wx.clone(), s.wy.clone());
+        s.still[class] = (wx, wy);
+        s.ring[r % 3].live = false;
+    }
+}
+
+/// Fast physics: the cut cells of row r take the weights of no force.
+#[inline(always)]
+fn apply_cut(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
+    let RowScratch { cut, still, ring, wy, .. } = s;
+    let (swx, swy) = &still[row_class(r, rows)];
+    let src = &mut ring[r % 3];
+    for c in 0..cols {
+        if cut[c] {
+            for k in 0..3 {
+                src.wx[k][c + 1] = swx[k][c + 1];
+                wy[k][c] = swy[k][c];
+                src.sw[k][c + 1] = p_row[c] * swy[k][c];
+            }
+        }
+    }
+    for &c in edges {
+        for sw in src.sw.iter_mut() {
+            sw[c + 1] = 0.0;
+        }
+    }
 }
 
 /// Eq 10 over the whole map (the loop of both entry points). Rows of zeros
@@ -356,6 +416,13 @@ enum Forces<'a> {
 fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     let FineShape { rows, cols, cell } = shape;
     s.reset(cols);
+    let cutoff = match forces {
+        Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => {
+            still_weights(shape, l_tmax, s);
+            *cutoff
+        }
+        _ => 0.0,
+    };
     for r in 0..rows {
         let p_row = &p[r * cols..(r + 1) * cols];
         let src = r % 3;
@@ -370,7 +437,7 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                 }
                 &[][..]
             }
-            Forces::Field { field, poses, mask } => {
+            Forces::Field { field, poses, mask, .. } => {
                 if p_row.iter().all(|&v| v == 0.0) {
                     if r >= 1 {
                         emit_row(s, r - 1, rows, cols, out);
@@ -384,10 +451,24 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
+        let any_cut = cutoff > 0.0 && {
+            let c2 = cutoff * cutoff;
+            let RowScratch { fx, fy, cut, .. } = &mut *s;
+            let mut any = false;
+            for c in 0..cols {
+                cut[c] = fx[c] * fx[c] + fy[c] * fy[c] < c2;
+                any |= cut[c];
+            }
+            any
+        };
         row_z(s, cols, cell, l_tmax);
-        g_rows_in_place(&mut s.gx, cols);
-        g_rows_in_place(&mut s.gy, cols);
+        let skip = if any_cut { Some(&s.cut[..]) } else { None };
+        g_rows_except(&mut s.gx, cols, skip);
+        g_rows_except(&mut s.gy, cols, skip);
         row_weights(p_row, s, cols, r, rows, edges);
+        if any_cut {
+            apply_cut(p_row, s, cols, r, rows, edges);
+        }
         if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
             edge_terms(p_row, r, s, m, edges);
         }
@@ -460,6 +541,23 @@ pub fn predict_with_field(
     out: &mut [f64],
     scratch: &mut RowScratch,
 ) {
+    predict_with_field_cut(p, grid, field, uavs, l_tmax, 0.0, out, scratch)
+}
+
+/// [`predict_with_field`] with the opt-in fast physics of `maps.force_cutoff`
+/// (`cutoff` > 0; 0 is the exact prediction): source cells where |F| is
+/// below `cutoff` take the stencil of no force.
+#[allow(clippy::too_many_arguments)]
+pub fn predict_with_field_cut(
+    p: &[f64],
+    grid: &Grid,
+    field: &ForceField,
+    uavs: &[UavPose],
+    l_tmax: f64,
+    cutoff: f64,
+    out: &mut [f64],
+    scratch: &mut RowScratch,
+) {
     let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
     assert_eq!(p.len(), shape.rows * shape.cols);
     assert_eq!(out.len(), p.len());
@@ -470,7 +568,7 @@ pub fn predict_with_field(
             (r, c, u.control)
         })
         .collect();
-    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref() };
+    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff };
     predict_rows(p, shape, l_tmax, &forces, scratch, out);
 }
 
@@ -566,6 +664,31 @@ mod tests {
             reference::predict(&p, shape, &uavs, &headings, &m, &mut b);
             prop_assert_eq!(bits(&a), bits(&b));
         }
+    }
+
+    #[test]
+    fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
+        let w = crate::World::new(Scenario::paper(), 3).unwrap();
+        let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+        let n = w.maps.prob.len();
+        let (mut exact, mut cut, mut none) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut s = RowScratch::default();
+        predict_with_field(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, &mut exact, &mut s);
+        // A cut-off no force reaches changes nothing.
+        predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-300, &mut cut, &mut s);
+        assert_eq!(bits(&cut), bits(&exact));
+        // A cut-off above every force is the prediction with no UAV, bit for bit.
+        predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 10.0, &mut cut, &mut s);
+        let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
+        predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
+        assert_eq!(bits(&cut), bits(&none));
+        // In between: close to the exact map, mass kept, and not the same.
+        predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
+        let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let top = exact.iter().copied().fold(0.0, f64::max);
+        assert!(worst > 0.0 && worst < 1e-3 * top, "worst {worst:e} of {top:e}");
+        let (ma, mb): (f64, f64) = (cut.iter().sum(), exact.iter().sum());
+        assert!((ma - mb).abs() < 1e-9 * mb);
     }
 
     #[test]

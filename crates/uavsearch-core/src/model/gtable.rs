@@ -103,15 +103,24 @@ pub fn g_in_place(z: &mut [f64]) {
 /// table almost always, without the branch that skips four points outside it.
 #[inline]
 pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
+    g_rows_except(z, cols, None)
+}
+
+/// [`g_rows_in_place`], except that with `skip`, four columns in a row all
+/// marked in it may be left as they are (the fast physics of Eq 10 fills
+/// them in; see `maps::prediction`).
+#[inline]
+pub fn g_rows_except(z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
     let t = table();
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected.
-            unsafe { simd::g_rows_avx2(t, z, cols) };
+            unsafe { simd::g_rows_avx2(t, z, cols, skip) };
             return;
         }
     }
+    let _ = (cols, skip); // skipping is only a saving
     for v in z.iter_mut() {
         *v = g_with(t, *v);
     }
@@ -188,7 +197,7 @@ mod simd {
     /// than four) points go through [`four`] one by one: each lane's value
     /// depends on that lane alone, so the grouping does not matter.
     #[inline(always)]
-    unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool) {
+    unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool, skip: Option<&[bool]>) {
         let lo = _mm256_set1_pd(-Z_MAX);
         let hi = _mm256_set1_pd(Z_MAX);
         let n4 = z.len() / 4 * 4;
@@ -204,6 +213,9 @@ mod simd {
                 _mm256_storeu_si256(at.as_mut_ptr().add(g) as *mut __m256i, i);
             }
             for g in (0..m).step_by(4) {
+                if skip.is_some_and(|s| s[k + g..k + g + 4].iter().all(|&x| x)) {
+                    continue;
+                }
                 let v = _mm256_loadu_pd(p.add(k + g));
                 if skip_outside {
                     let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
@@ -229,7 +241,7 @@ mod simd {
     pub(super) unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
         let n4 = z.len() / 4 * 4;
         let (head, tail) = z.split_at_mut(n4);
-        points(t.coef.as_ptr() as *const f64, head, true);
+        points(t.coef.as_ptr() as *const f64, head, true, None);
         for v in tail {
             *v = g_with(t, *v);
         }
@@ -238,7 +250,7 @@ mod simd {
     /// [`g_in_place_avx2`] with the five rows of `cols` points each taken
     /// apart: the middle three without the skip (their points are inside).
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize) {
+    pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
         let base = t.coef.as_ptr() as *const f64;
         let n4 = z.len() / 4 * 4;
         let (head, tail) = z.split_at_mut(n4);
@@ -246,10 +258,11 @@ mod simd {
         for j in 0..5 {
             let take = cols.min(rest.len());
             let (row, more) = rest.split_at_mut(take);
-            points(base, row, !(1..=3).contains(&j));
+            // A row cut short by the scalar tail keeps whole groups of four.
+            points(base, row, !(1..=3).contains(&j), skip.map(|s| &s[..take]));
             rest = more;
         }
-        points(base, rest, true);
+        points(base, rest, true, None);
         for v in tail {
             *v = g_with(t, *v);
         }

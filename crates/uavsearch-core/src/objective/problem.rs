@@ -39,6 +39,8 @@ pub struct PlanProblem {
     pub eta_r2: f64,
     pub l_tmax: f64,
     pub predict: bool,
+    /// `maps.force_cutoff` (0: the exact Eq 10).
+    pub force_cutoff: f64,
     /// omega_IC^q for q = 1..=N_K, at index q (index 0 unused).
     pub omega: Vec<f64>,
     /// Eq 17's factor 1 - (p^D)^(1 / eta_R1) of each window place (row-major).
@@ -103,6 +105,7 @@ impl PlanProblem {
             eta_r2: scenario.maps.eta_r2,
             l_tmax: scenario.motion.l_tmax,
             predict: scenario.maps.predict,
+            force_cutoff: scenario.maps.force_cutoff,
             // Eq 21.
             omega: (0..=horizon).map(|q| influence(q as f64, horizon as f64)).collect(),
             pow_h: (0..=horizon).map(|j| scenario.maps.eta_h.powi(j as i32)).collect(),

@@ -3,7 +3,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, cell_false_alarm_for, certainty_visit, likelihood, predict_with_field};
+use crate::maps::{cap_at_one, cell_false_alarm_for, certainty_visit, likelihood, predict_with_field_cut};
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
@@ -32,7 +32,7 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         }
         // p^-(t_{k+q} | t_k) by Eq 10 from the candidate's UAV state.
         if pb.predict {
-            predict_with_field(&s.p, g, &pb.field, &poses, pb.l_tmax, &mut s.p2, &mut s.rows);
+            predict_with_field_cut(&s.p, g, &pb.field, &poses, pb.l_tmax, pb.force_cutoff, &mut s.p2, &mut s.rows);
             cap_at_one(&mut s.p2);
             std::mem::swap(&mut s.p, &mut s.p2);
         }

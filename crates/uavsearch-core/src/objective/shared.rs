@@ -12,7 +12,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, predict_with_field, RowScratch};
+use crate::maps::{cap_at_one, certainty_visit, predict_with_field_cut, RowScratch};
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
 /// previous plan shifted by one step) or by UAVs holding their cells.
@@ -42,7 +42,7 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec
             }
         }
         if pb.predict {
-            predict_with_field(&p, g, &pb.field, &poses, pb.l_tmax, &mut p2, &mut rows);
+            predict_with_field_cut(&p, g, &pb.field, &poses, pb.l_tmax, pb.force_cutoff, &mut p2, &mut rows);
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }

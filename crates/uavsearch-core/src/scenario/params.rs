@@ -164,6 +164,11 @@ pub struct MapParams {
     /// Whether the probability map is predicted by Eq 10 each step. `false`
     /// reproduces "without motion prediction" of Fig 14.
     pub predict: bool,
+    /// Opt-in fast physics for Eq 10 (not in the paper; docs/assumptions.md,
+    /// "Fast physics"): source cells where the evasive force |F| (Eq 1-3) is
+    /// below this take the stencil of no force, computed once, instead of
+    /// their own. 0 (the default) is the exact prediction.
+    pub force_cutoff: f64,
 }
 
 impl Default for MapParams {
@@ -173,6 +178,7 @@ impl Default for MapParams {
             eta_r1: 0.67,
             eta_r2: 0.9,
             predict: true,
+            force_cutoff: 0.0,
         }
     }
 }

@@ -24,6 +24,9 @@ fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
+/// The largest `maps.force_cutoff`: a force of 0.1 still moves a target 4% of L_Tmax.
+const MAX_FORCE_CUTOFF: f64 = 0.1;
+
 fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
     finite(field, v)?;
     if v >= 0.0 {
@@ -138,6 +141,10 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     probability("maps.eta_h", mp.eta_h)?;
     open_unit("maps.eta_r1", mp.eta_r1)?;
     probability("maps.eta_r2", mp.eta_r2)?;
+    non_negative("maps.force_cutoff", mp.force_cutoff)?;
+    if mp.force_cutoff > MAX_FORCE_CUTOFF {
+        return Err(ScenarioError::range("maps.force_cutoff", mp.force_cutoff, format!("in [0, {MAX_FORCE_CUTOFF}] (0: the exact Eq 10)")));
+    }
 
     limits::STEPS.check(s.steps as i128)?;
 

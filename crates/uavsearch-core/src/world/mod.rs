@@ -14,7 +14,7 @@ pub mod targets;
 
 use crate::error::{ScenarioError, WorldError};
 use crate::grid::{heading_of, Grid, N_CONTROLS};
-use crate::maps::{predict_with_field, ForceField, Observation, RowScratch, SearchMaps, UavPose};
+use crate::maps::{predict_with_field_cut, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::rng::{stream, Stream};
 use crate::scenario::Scenario;
@@ -233,7 +233,8 @@ impl World {
         // 3. Eq 10, from the same UAV state.
         if self.scenario.maps.predict {
             let poses = self.poses();
-            predict_with_field(&self.maps.prob, &self.grid, &self.field, &poses, motion.l_tmax, &mut self.scratch, &mut self.rows);
+            let cut = self.scenario.maps.force_cutoff;
+            predict_with_field_cut(&self.maps.prob, &self.grid, &self.field, &poses, motion.l_tmax, cut, &mut self.scratch, &mut self.rows);
             std::mem::swap(&mut self.maps.prob, &mut self.scratch);
             // Eq 10 moves mass; where near-certain cells converge it can exceed 1,
             // which convention iii forbids (docs/assumptions.md): cap it.
