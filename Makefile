@@ -48,7 +48,7 @@ demo: build
 	$(VENV)/bin/uavsearch demo --out $(CURDIR)/out/demo
 
 rust-test:
-	cargo test --release --workspace -q
+	cargo test --profile test-release --workspace -q
 
 system-deps:
 	@mkdir -p $(BUILD)
@@ -60,8 +60,10 @@ system-deps:
 	  else echo "could not install$$missing with apt (see $(BUILD)/apt.log): the tests that need them will be skipped"; fi; \
 	fi
 
+# The tests run on every core (pytest-xdist); PYTEST_WORKERS=0 runs them in one process.
+PYTEST_WORKERS ?= auto
 py-test: build test-deps system-deps
-	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest
+	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest -n $(PYTEST_WORKERS) --durations=15
 
 test: build test-deps rust-test py-test
 

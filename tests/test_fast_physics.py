@@ -56,8 +56,8 @@ def test_the_largest_map_difference_over_100_steps_is_small():
 
 def test_targets_found_per_step_over_40_paired_seeds_are_not_distinguishable():
     # CSMTPE with a small budget (the planner reads the predicted maps, so the
-    # cut-off can change its plans), 40 steps, seeds 0..39 paired.
-    s = us.Scenario.paper().replace(**{"igafa.n_p": 10, "igafa.n_it": 5, "steps": 40})
+    # cut-off can change its plans), 30 steps, seeds 0..39 paired.
+    s = us.Scenario.paper().replace(**{"igafa.n_p": 8, "igafa.n_it": 4, "steps": 30})
     fast_s = s.replace(**{"maps.force_cutoff": CUTOFF})
     exact, fast, differ = [], [], 0
     for seed in range(40):

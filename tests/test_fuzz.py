@@ -10,7 +10,7 @@ import os
 import re
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
 from uavsearch import Scenario, ScenarioError, UavSearchError, World, load_scenario
@@ -202,7 +202,9 @@ def fast(monkeypatch):
     monkeypatch.setattr(experiments, "run_experiment", lambda name, cfg: Outputs(name, markdown="| x |\n"))
     monkeypatch.setattr(experiments, "write_fig8", lambda out: type("R", (), {"png": out / "fig8.png"})())
     monkeypatch.setattr(bench, "bench_predict", lambda **kw: {"case": "c", "rust_field_us": 1.0, "rust_generic_us": 1.0,
-                                                               "numpy_us": 2.0, "ratio_field": 2.0, "ratio_generic": 2.0})
+                                                               "numpy_us": 2.0, "ratio_field": 2.0, "ratio_generic": 2.0,
+                                                               "rust_fast_us": 1.0, "fast_cutoff": 1e-3, "ratio_fast": 2.0,
+                                                               "ratio_fast_to_field": 1.0})
     monkeypatch.setattr(bench, "bench_plan", lambda **kw: [])
 
 
@@ -268,12 +270,20 @@ def argvs(draw, tokens):
     return argv
 
 
-def test_cli_fuzz(tmp_path, monkeypatch, capsys, fast):
+#: The CLI fuzz in shards of their own (each its own seed and a quarter of
+#: the examples), so that pytest-xdist spreads them over the cores.
+CLI_SHARDS = 4
+
+
+@pytest.mark.parametrize("shard", range(CLI_SHARDS))
+def test_cli_fuzz(tmp_path, monkeypatch, capsys, fast, shard):
     monkeypatch.chdir(tmp_path)
     tokens = _tokens(tmp_path)
     seen = {"cases": 0, "tracebacks": 0, "exit": {}}
+    examples = max(EXAMPLES // 4, 250) // CLI_SHARDS
 
-    @settings(max_examples=max(EXAMPLES // 4, 250), deadline=None, suppress_health_check=list(HealthCheck))
+    @seed(7919 * shard + 1)
+    @settings(max_examples=examples, deadline=None, suppress_health_check=list(HealthCheck), database=None)
     @given(argvs(tokens))
     def one(argv):
         rc = main(argv)
@@ -290,4 +300,4 @@ def test_cli_fuzz(tmp_path, monkeypatch, capsys, fast):
 
     one()
     _record("cli", cases=seen["cases"], **{f"exit_{k}": v for k, v in seen["exit"].items()})
-    assert seen["cases"] >= 250 and set(seen["exit"]) >= {0, 2}
+    assert seen["cases"] >= examples and set(seen["exit"]) >= {0, 2}

@@ -1,6 +1,14 @@
 """uavsearch: multi-UAV cooperative search of moving targets that perceive and
 evade (Wang, Guo, Zou, Li, Intell Robot 2023), with a Rust core."""
 
+import os as _os
+
+# numpy's OpenBLAS starts a thread per core that spins waiting for work; the
+# Rust core does the numerics, so in a process that imports uavsearch before
+# numpy, OpenBLAS gets one thread (no spinning beside the core's threads).
+# A value the user set is kept (docs/user-guide.md, "Threads").
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from . import model
 from ._core import ModelError, PlannerError, ScenarioError, UavSearchError, WorldError
 from ._core import __version__

@@ -13,6 +13,9 @@ from .reference import predict_numpy
 from .scenario import Scenario
 from .world import CONTROL_STEPS, World
 
+#: The cut-off of the fast physics row (maps.force_cutoff; docs/assumptions.md, "Fast physics").
+FAST_CUTOFF = 1e-3
+
 #: Last controls of the three paper UAVs in the predict benchmark: NE, SE, E.
 PREDICT_CONTROLS = (1, 7, 0)
 
@@ -27,7 +30,11 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
     """One Eq 10 step on the 80 x 80 paper map with three UAVs."""
     s = scenario or Scenario.paper()
     controls = list(PREDICT_CONTROLS[: len(s.uavs)])
-    field = _core.bench_predict(s.to_json(), controls, repeats, "field")
+    fast_s = s.replace(**{"maps.force_cutoff": FAST_CUTOFF})
+    field, fast = [], []
+    for _ in range(5):  # the exact and the fast path alternately, so that the load falls on both alike
+        field += _core.bench_predict(s.to_json(), controls, max(repeats // 5, 1), "field")
+        fast += _core.bench_predict(fast_s.to_json(), controls, max(repeats // 5, 1), "field")
     generic = _core.bench_predict(s.to_json(), controls, repeats, "generic")
     w = World(s, seed=0)
     p, uavs, headings = w.probability, w.uav_positions, _headings(controls)
@@ -39,7 +46,7 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
         t = time.perf_counter()
         predict_numpy(p, uavs, headings, **kw)
         ref.append(time.perf_counter() - t)
-    f_med, g_med, n_med = median(field), median(generic), median(ref)
+    f_med, g_med, n_med, x_med = median(field), median(generic), median(ref), median(fast)
     return {
         "case": f"predict {w.probability.shape[0]}x{w.probability.shape[1]}, {len(uavs)} UAVs",
         "rust_field_us": f_med * 1e6,
@@ -47,6 +54,10 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
         "numpy_us": n_med * 1e6,
         "ratio_field": n_med / f_med,
         "ratio_generic": n_med / g_med,
+        "rust_fast_us": x_med * 1e6,
+        "fast_cutoff": FAST_CUTOFF,
+        "ratio_fast": n_med / x_med,
+        "ratio_fast_to_field": f_med / x_med,
         "repeats": repeats,
         "numpy_repeats": numpy_repeats,
     }

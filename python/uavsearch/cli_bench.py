@@ -27,11 +27,18 @@ def bench(
     env_steps: int = typer.Option(1000, "--env-steps", min=100, help="Env steps timed per round (7 rounds)."),
     peer_python: Optional[Path] = typer.Option(None, "--peer-python",
                                                help="A Python that has dsse 1.1.9 (default: this one, or build/peer from make peer)."),
+    against: Optional[str] = typer.Option(None, "--against", metavar="COMMIT",
+                                          help="Time this build side by side with COMMIT's (built once into build/base-COMMIT) "
+                                               "and check that both give the same missions; nothing else is timed."),
+    rounds: int = typer.Option(5, "--rounds", min=1, help="Rounds of each case with --against (alternating the builds)."),
 ):
     """Time the Rust core against the numpy transcriptions in one run (medians, one core)."""
     from rich.progress import Progress
 
     from .bench import HORIZONS, PLAN_GRID, bench_plan, bench_predict
+
+    if against is not None:
+        return _bench_against(against, rounds, as_json)
 
     repeats = _int("repeats", repeats, "--repeats")
     numpy_repeats = _int("numpy_repeats", numpy_repeats, "--numpy-repeats")
@@ -59,6 +66,8 @@ def bench(
         t.add_column(col)
     t.add_row("Rust core, world path (force tables)", f"{r['rust_field_us']:.0f} µs", f"{r['ratio_field']:.1f}x")
     t.add_row("Rust core, model.predict (any UAV pose)", f"{r['rust_generic_us']:.0f} µs", f"{r['ratio_generic']:.1f}x")
+    t.add_row(f"Rust core, fast physics (maps.force_cutoff = {r['fast_cutoff']:g}; {r['ratio_fast_to_field']:.2f}x the exact path)",
+              f"{r['rust_fast_us']:.0f} µs", f"{r['ratio_fast']:.1f}x")
     t.add_row("numpy transcription", f"{r['numpy_us']:.0f} µs", "1.0x")
     out.print(t)
     if rows:
@@ -107,3 +116,31 @@ def _print_envs(e: dict) -> None:
     else:
         t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
     out.print(t)
+
+
+def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
+    from rich.progress import Progress
+
+    from .bench_against import CASES, bench_against
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task(f"timing this build against {commit}", total=len(CASES) * rounds)
+        r = bench_against(commit, rounds, progress=lambda: bar.advance(task), log=lambda s: err.print(s))
+    if as_json:
+        print(json.dumps(r))
+        return
+    t = Table(title=f"This build against {r['against'][:12]}: medians of {rounds} alternating rounds, one run",
+              caption="ratio: the older build's time over this one's (> 1: this is faster); paired: the median of the rounds' ratios")
+    for col in ("case", f"{r['against'][:8]}", "this", "ratio", "paired", "CPU ratio"):
+        t.add_column(col)
+    for x in r["rows"]:
+        unit = 1e3 if x["args"][0] == "plan" else 1e6
+        u = "ms" if x["args"][0] == "plan" else "µs"
+        cpu = f"{x['ratio_cpu']:.2f}x" if x["ratio_cpu"] else "-"
+        t.add_row(x["case"], f"{x['old_s'] * unit:.1f} {u}", f"{x['new_s'] * unit:.1f} {u}", f"{x['ratio']:.2f}x",
+                  f"{x['ratio_paired']:.2f}x", cpu)
+    out.print(t)
+    m = r["missions"]
+    if m is not None:
+        out.print(f"missions, env observations and Eq 10 ({m['compared']} digests): "
+                  + ("identical" if m["identical"] else "DIFFER: " + ", ".join(m["differ"])))

@@ -86,6 +86,9 @@ pub struct RowScratch {
     /// bottom row (`(wx padded, wy)`; they differ at the map's border).
     cut: Vec<bool>,
     still: [([Vec<f64>; 3], [Vec<f64>; 3]); 3],
+    /// Fast physics: the columns computed (not cut), and their masses.
+    live: Vec<usize>,
+    p_live: Vec<f64>,
 }
 
 impl RowScratch {
@@ -388,6 +391,58 @@ fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
     }
 }
 
+/// Fast physics: mark the cells of the row whose |F| is below the cut-off,
+/// but never the first or the last column (they keep the map's border in
+/// [`compute_live`]); whether any is marked.
+#[inline(always)]
+fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
+    let c2 = cutoff * cutoff;
+    let RowScratch { fx, fy, cut, .. } = s;
+    let mut any = false;
+    for c in 0..cols {
+        cut[c] = fx[c] * fx[c] + fy[c] * fy[c] < c2 && c > 0 && c + 1 < cols;
+        any |= cut[c];
+    }
+    any
+}
+
+/// Fast physics: Eq 5, 8 and 9 for the cells not cut only, side by side
+/// (the first and last column are among them, so the border rules of
+/// [`row_weights`] fall on the right cells), then moved to their columns.
+#[inline(always)]
+fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64) {
+    let FineShape { rows, cols, cell } = shape;
+    s.live.clear();
+    s.p_live.clear();
+    for c in 0..cols {
+        if !s.cut[c] {
+            s.live.push(c);
+            s.p_live.push(p_row[c]);
+        }
+    }
+    let n = s.live.len();
+    for (i, &c) in s.live.iter().enumerate() {
+        s.fx[i] = s.fx[c];
+        s.fy[i] = s.fy[c];
+    }
+    row_z(s, n, cell, l_tmax);
+    g_rows_except(&mut s.gx[..5 * n], n, None);
+    g_rows_except(&mut s.gy[..5 * n], n, None);
+    let p_live = std::mem::take(&mut s.p_live);
+    row_weights(&p_live, s, n, r, rows, &[]);
+    s.p_live = p_live;
+    let RowScratch { live, ring, wy, .. } = s;
+    let src = &mut ring[r % 3];
+    for i in (0..n).rev() {
+        let c = live[i];
+        for k in 0..3 {
+            src.wx[k][c + 1] = src.wx[k][i + 1];
+            src.sw[k][c + 1] = src.sw[k][i + 1];
+            wy[k][c] = wy[k][i];
+        }
+    }
+}
+
 /// Fast physics: the cut cells of row r take the weights of no force.
 #[inline(always)]
 fn apply_cut(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
@@ -451,23 +506,15 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
-        let any_cut = cutoff > 0.0 && {
-            let c2 = cutoff * cutoff;
-            let RowScratch { fx, fy, cut, .. } = &mut *s;
-            let mut any = false;
-            for c in 0..cols {
-                cut[c] = fx[c] * fx[c] + fy[c] * fy[c] < c2;
-                any |= cut[c];
-            }
-            any
-        };
-        row_z(s, cols, cell, l_tmax);
-        let skip = if any_cut { Some(&s.cut[..]) } else { None };
-        g_rows_except(&mut s.gx, cols, skip);
-        g_rows_except(&mut s.gy, cols, skip);
-        row_weights(p_row, s, cols, r, rows, edges);
+        let any_cut = cutoff > 0.0 && mark_cut(s, cols, cutoff);
         if any_cut {
+            compute_live(p_row, s, shape, r, l_tmax);
             apply_cut(p_row, s, cols, r, rows, edges);
+        } else {
+            row_z(s, cols, cell, l_tmax);
+            g_rows_except(&mut s.gx, cols, None);
+            g_rows_except(&mut s.gy, cols, None);
+            row_weights(p_row, s, cols, r, rows, edges);
         }
         if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
             edge_terms(p_row, r, s, m, edges);
@@ -677,11 +724,14 @@ mod tests {
         // A cut-off no force reaches changes nothing.
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-300, &mut cut, &mut s);
         assert_eq!(bits(&cut), bits(&exact));
-        // A cut-off above every force is the prediction with no UAV, bit for bit.
+        // A cut-off above every force is the prediction with no UAV, bit for
+        // bit, away from the first and last columns (never cut: they carry the border).
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 10.0, &mut cut, &mut s);
         let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
         predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
-        assert_eq!(bits(&cut), bits(&none));
+        let mx = w.grid.mx;
+        let inner = |v: &[f64]| v.iter().enumerate().filter(|(i, _)| (2..mx - 2).contains(&(i % mx))).map(|(_, x)| x.to_bits()).collect::<Vec<_>>();
+        assert!(inner(&cut) == inner(&none), "the cut map differs from the map of no UAV inside");
         // In between: close to the exact map, mass kept, and not the same.
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
         let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -1,0 +1,91 @@
+"""``uavsearch bench --against COMMIT``: this build timed side by side with an
+older commit's, in one run. The older commit is built once into
+``build/base-<commit>/`` (:mod:`uavsearch.bench_base`); each case of
+:mod:`uavsearch.bench_side` then runs in both interpreters, alternately, round
+after round, so that the machine's load falls on both alike. Reported: medians
+of wall and CPU seconds per step and their ratios (older / this, > 1 is
+faster), and whether both builds give the very same missions (digests).
+
+The child processes run with one BLAS thread each (OPENBLAS_NUM_THREADS and
+friends), as every process of uavsearch does."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from statistics import median
+
+from .bench_base import base_python, resolve
+
+SIDE = Path(__file__).with_name("bench_side.py")
+
+#: (label, bench_side arguments, per-step unit)
+CASES = (
+    ("World.step (paper)", ["world", "2000"], "step"),
+    ("CSMTPE planning step, N_U = 3, N_K = 10, shared", ["plan", "3v2", "10", "shared", "5"], "plan"),
+    ("CSMTPE planning step, N_U = 6, N_K = 20, shared", ["plan", "6v2", "20", "shared", "3"], "plan"),
+    ("CSMTPE planning step, N_U = 3, N_K = 10, rollout", ["plan", "3v2", "10", "rollout", "1"], "plan"),
+    ("one env (PettingZoo, paper)", ["env", "1000"], "step"),
+    ("16 envs batched", ["batched", "1000"], "step"),
+)
+
+
+def _run(python: Path, args: list[str]) -> dict:
+    env = dict(os.environ)
+    env.pop("VIRTUAL_ENV", None)
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")
+    out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True, env=env, timeout=1800,
+                         cwd=str(SIDE.parent.parent.parent if (SIDE.parent.parent.parent / "Cargo.toml").exists() else Path.cwd()))
+    if out.returncode != 0:
+        last = (out.stderr.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"{python} {' '.join(args)}: {last}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _per_step(r: dict, unit: str) -> tuple[float, float | None]:
+    """Median wall seconds per step (plan: per planning step) and CPU seconds if known."""
+    if unit == "plan":
+        return median(r["seconds"]), None
+    return r["seconds"] / r["steps"], r["cpu_seconds"] / r["steps"]
+
+
+def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: bool = True, progress=None,
+                  log=None) -> dict:
+    """Time every case `rounds` times in both builds, alternately, and compare."""
+    sha = resolve(commit)
+    old = base_python(commit, log=log)
+    new = Path(sys.executable)
+    rows = []
+    for label, args, unit in cases:
+        wall: dict[str, list[float]] = {"old": [], "new": []}
+        cpu: dict[str, list[float]] = {"old": [], "new": []}
+        for r in range(rounds):
+            # Alternate which build goes first, so that neither always runs on a warmer machine.
+            order = (("old", old), ("new", new)) if r % 2 == 0 else (("new", new), ("old", old))
+            for side, py in order:
+                w, c = _per_step(_run(py, args), unit)
+                wall[side].append(w)
+                if c is not None:
+                    cpu[side].append(c)
+            if progress:
+                progress()
+        mw = {k: median(v) for k, v in wall.items()}
+        mc = {k: median(v) for k, v in cpu.items() if v}
+        paired = median(o / n for o, n in zip(wall["old"], wall["new"]))
+        rows.append({
+            "case": label, "args": args, "rounds": rounds,
+            "old_s": mw["old"], "new_s": mw["new"], "ratio": mw["old"] / mw["new"], "ratio_paired": paired,
+            "old_cpu_s": mc.get("old"), "new_cpu_s": mc.get("new"),
+            "ratio_cpu": (mc["old"] / mc["new"]) if mc else None,
+            "wall_old": wall["old"], "wall_new": wall["new"],
+        })
+    same = None
+    if check_missions:
+        a, b = _run(old, ["digests", "100"]), _run(new, ["digests", "100"])
+        same = {"identical": a == b, "compared": len(a), "differ": sorted(k for k in a if a[k] != b.get(k))}
+    return {"against": sha, "rows": rows, "missions": same}
+
