@@ -412,6 +412,18 @@ fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
 #[inline(always)]
 fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64) {
     let FineShape { rows, cols, cell } = shape;
+    // Computed in groups of 16 (tanh) and 4 (G): a few cut cells are computed
+    // too, so that no group is partial (their own weights are then kept).
+    let mut extra = (LANES - (s.cut.iter().filter(|&&x| !x).count() % LANES)) % LANES;
+    for c in 0..cols {
+        if extra == 0 {
+            break;
+        }
+        if s.cut[c] {
+            s.cut[c] = false;
+            extra -= 1;
+        }
+    }
     s.live.clear();
     s.p_live.clear();
     for c in 0..cols {
@@ -433,12 +445,14 @@ fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l
     s.p_live = p_live;
     let RowScratch { live, ring, wy, .. } = s;
     let src = &mut ring[r % 3];
-    for i in (0..n).rev() {
-        let c = live[i];
-        for k in 0..3 {
-            src.wx[k][c + 1] = src.wx[k][i + 1];
-            src.sw[k][c + 1] = src.sw[k][i + 1];
-            wy[k][c] = wy[k][i];
+    let live = &live[..n];
+    for k in 0..3 {
+        let (wx, sw, wy) = (&mut src.wx[k][..cols + 1], &mut src.sw[k][..cols + 1], &mut wy[k][..cols]);
+        for i in (0..n).rev() {
+            let c = live[i];
+            wx[c + 1] = wx[i + 1];
+            sw[c + 1] = sw[i + 1];
+            wy[c] = wy[i];
         }
     }
 }
@@ -449,12 +463,15 @@ fn apply_cut(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usi
     let RowScratch { cut, still, ring, wy, .. } = s;
     let (swx, swy) = &still[row_class(r, rows)];
     let src = &mut ring[r % 3];
-    for c in 0..cols {
-        if cut[c] {
-            for k in 0..3 {
-                src.wx[k][c + 1] = swx[k][c + 1];
-                wy[k][c] = swy[k][c];
-                src.sw[k][c + 1] = p_row[c] * swy[k][c];
+    let (cut, p_row) = (&cut[..cols], &p_row[..cols]);
+    for k in 0..3 {
+        let (wx, sw, wy) = (&mut src.wx[k][1..cols + 1], &mut src.sw[k][1..cols + 1], &mut wy[k][..cols]);
+        let (sx, sy) = (&swx[k][1..cols + 1], &swy[k][..cols]);
+        for c in 0..cols {
+            if cut[c] {
+                wx[c] = sx[c];
+                wy[c] = sy[c];
+                sw[c] = p_row[c] * sy[c];
             }
         }
     }

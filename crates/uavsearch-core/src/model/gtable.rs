@@ -202,15 +202,18 @@ mod simd {
         let hi = _mm256_set1_pd(Z_MAX);
         let n4 = z.len() / 4 * 4;
         let p = z.as_mut_ptr();
-        let mut us = [0.0f64; CHUNK];
-        let mut at = [0u64; CHUNK];
+        // Written before they are read (pass one fills what pass two reads);
+        // left uninitialised, so that each call does not clear 1 KB.
+        let mut us = std::mem::MaybeUninit::<[f64; CHUNK]>::uninit();
+        let mut at = std::mem::MaybeUninit::<[u64; CHUNK]>::uninit();
+        let (us, at) = (us.as_mut_ptr() as *mut f64, at.as_mut_ptr() as *mut u64);
         let mut k = 0;
         while k < n4 {
             let m = (n4 - k).min(CHUNK);
             for g in (0..m).step_by(4) {
                 let (u, i) = locate(_mm256_loadu_pd(p.add(k + g)));
-                _mm256_storeu_pd(us.as_mut_ptr().add(g), u);
-                _mm256_storeu_si256(at.as_mut_ptr().add(g) as *mut __m256i, i);
+                _mm256_storeu_pd(us.add(g), u);
+                _mm256_storeu_si256(at.add(g) as *mut __m256i, i);
             }
             for g in (0..m).step_by(4) {
                 if skip.is_some_and(|s| s[k + g..k + g + 4].iter().all(|&x| x)) {
@@ -225,8 +228,9 @@ mod simd {
                         continue;
                     }
                 }
-                let u = _mm256_loadu_pd(us.as_ptr().add(g));
-                _mm256_storeu_pd(p.add(k + g), evaluate(base, v, u, &at[g..g + 4]));
+                let u = _mm256_loadu_pd(us.add(g));
+                // SAFETY: lanes g..g + 4 of the chunk were written by the first pass.
+                _mm256_storeu_pd(p.add(k + g), evaluate(base, v, u, std::slice::from_raw_parts(at.add(g), 4)));
             }
             k += m;
         }
