@@ -412,18 +412,6 @@ fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
 #[inline(always)]
 fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64) {
     let FineShape { rows, cols, cell } = shape;
-    // Computed in groups of 16 (tanh) and 4 (G): a few cut cells are computed
-    // too, so that no group is partial (their own weights are then kept).
-    let mut extra = (LANES - (s.cut.iter().filter(|&&x| !x).count() % LANES)) % LANES;
-    for c in 0..cols {
-        if extra == 0 {
-            break;
-        }
-        if s.cut[c] {
-            s.cut[c] = false;
-            extra -= 1;
-        }
-    }
     s.live.clear();
     s.p_live.clear();
     for c in 0..cols {
