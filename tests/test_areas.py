@@ -88,6 +88,8 @@ def areas(draw):
     angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * np.pi, exclude_max=True), min_size=k, max_size=k, unique=True))))
     # Sorted by angle around the middle with every gap below pi: a simple polygon.
     assume(np.diff(np.append(angles, angles[0] + 2 * np.pi)).max() < np.pi * 0.95)
+    # Distinct angles can still round to one vertex (which validation refuses).
+    assume(np.diff(angles).min(initial=1.0) > 1e-6)
     radii = np.array(draw(st.lists(st.floats(300, 740), min_size=k, max_size=k)))
     c = SIDE / 2
     boundary = [[c + r * np.cos(t), c + r * np.sin(t)] for r, t in zip(radii, angles)]
