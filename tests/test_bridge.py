@@ -128,8 +128,17 @@ def test_bad_batches_name_the_step(ask, match):
 def test_a_shifted_plan_the_uavs_can_no_longer_follow_drives_as_in_the_built_in_mpc():
     """Seed 1, step 9: the last step's best plan, shifted, moves a UAV into a
     cell another now holds; the built-in MPC makes such a move a stay, and so
-    does the bridge (it used to refuse the plan)."""
-    s = Scenario.paper().replace(**{"igafa.n_p": 12})
+    does the bridge (it used to refuse the plan). The situation arises under the
+    former defaults (the consistent filter, p^F = 0.01, a false lock resumes),
+    which the test therefore sets."""
+    s = Scenario.paper().replace(
+        **{
+            "igafa.n_p": 12,
+            "sensing.likelihood": "consistent",
+            "sensing.p_false": 0.01,
+            "mission.false_lock": "resume",
+        }
+    )
     illegal = []
 
     class Probe(OptimizerPlanner):

@@ -4,6 +4,8 @@ pub mod certainty;
 pub mod force_field;
 pub mod likelihood;
 pub mod prediction;
+#[cfg(test)]
+mod prediction_reference;
 pub mod prior;
 pub mod probability;
 pub mod response;
@@ -13,7 +15,7 @@ pub use force_field::ForceField;
 pub use likelihood::{
     cell_false_alarm, filter_false_alarm, likelihood, miss_odds_factor, paper_likelihood, reading_likelihood, Likelihood,
 };
-pub use prediction::{predict, predict_with_field, FineShape, RowScratch, UavPose};
+pub use prediction::{predict, predict_with_field, predict_with_field_cut, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_of};
 pub use response::{response_decay, response_visit};
 

@@ -96,15 +96,214 @@ pub fn g_in_place(z: &mut [f64]) {
     }
 }
 
+/// [`g_in_place`] on the five rows of Eq 8's points of a row of cells
+/// (`z[j * cols + c]`, j = 0..5), bit for bit: the same value at every index
+/// (the vector evaluation below the last multiple of four, the scalar one
+/// above it), but the middle rows (j = 1, 2, 3), whose points lie inside the
+/// table almost always, without the branch that skips four points outside it.
+#[inline]
+pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
+    g_rows_except(z, cols, None)
+}
+
+/// [`g_rows_in_place`], except that with `skip`, four columns in a row all
+/// marked in it may be left as they are (the fast physics of Eq 10 fills
+/// them in; see `maps::prediction`).
+#[inline]
+pub fn g_rows_except(z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
+    let t = table();
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected.
+            unsafe { simd::g_rows_avx2(t, z, cols, skip) };
+            return;
+        }
+    }
+    let _ = (cols, skip); // skipping is only a saving
+    for v in z.iter_mut() {
+        *v = g_with(t, *v);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod simd {
-    use super::{g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
+    use super::{g_with, Table, STEPS_PER_UNIT, Z_MAX};
     use std::arch::x86_64::*;
 
-    /// Four lanes at a time: clamp, locate the interval, gather its six
+    /// Where four lanes fall in the table: u in [0, 1) within the interval,
+    /// and the index 6 i of the interval's first coefficient (the low bits of
+    /// 6 i + 2^52, exact: 6 i < 2^52). The clamp keeps x < N_INTERVALS, so
+    /// 0 <= i < N_INTERVALS for every lane, inside the table or not.
+    #[inline(always)]
+    unsafe fn locate(v: __m256d) -> (__m256d, __m256i) {
+        let lo = _mm256_set1_pd(-Z_MAX);
+        let hi = _mm256_set1_pd(Z_MAX);
+        let top = _mm256_set1_pd(Z_MAX - 1e-9);
+        let c = _mm256_min_pd(_mm256_max_pd(v, lo), top);
+        let x = _mm256_mul_pd(_mm256_add_pd(c, hi), _mm256_set1_pd(STEPS_PER_UNIT));
+        let fl = _mm256_floor_pd(x);
+        let u = _mm256_sub_pd(x, fl);
+        let magic = _mm256_set1_pd(4_503_599_627_370_496.0);
+        let six_i = _mm256_castpd_si256(_mm256_fmadd_pd(fl, _mm256_set1_pd(6.0), magic));
+        (u, _mm256_sub_epi64(six_i, _mm256_set1_epi64x(0x4330_0000_0000_0000)))
+    }
+
+    /// G of four lanes from [`locate`]'s u and indices: load the six
     /// coefficients, evaluate by Estrin's scheme, then take 0 or z outside.
+    ///
+    /// The coefficients of the four lanes' intervals are loaded as pairs
+    /// (a0 a1, a2 a3, a4 a5), two lanes to a register, and interleaved: on
+    /// this kind of CPU twelve 16-byte loads and six shuffles cost well under
+    /// the six gathers they replace, and give the same values.
+    #[inline(always)]
+    unsafe fn evaluate(base: *const f64, v: __m256d, u: __m256d, at: &[u64]) -> __m256d {
+        let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, _mm256_set1_pd(-Z_MAX));
+        let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, _mm256_set1_pd(Z_MAX));
+        // SAFETY: each lane's six coefficients lie inside the table (locate).
+        let (c0, c1, c2, c3) = (base.add(at[0] as usize), base.add(at[1] as usize), base.add(at[2] as usize), base.add(at[3] as usize));
+        // (a_j a_j+1) of lanes 0 and 2 in one register, of lanes 1 and 3 in another.
+        let pair = |j: usize| {
+            let l02 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(c0.add(j))), _mm_loadu_pd(c2.add(j)));
+            let l13 = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(c1.add(j))), _mm_loadu_pd(c3.add(j)));
+            (_mm256_unpacklo_pd(l02, l13), _mm256_unpackhi_pd(l02, l13))
+        };
+        let (a0, a1) = pair(0);
+        let (a2, a3) = pair(2);
+        let (a4, a5) = pair(4);
+        let u2 = _mm256_mul_pd(u, u);
+        let p01 = _mm256_fmadd_pd(u, a1, a0);
+        let p23 = _mm256_fmadd_pd(u, a3, a2);
+        let p45 = _mm256_fmadd_pd(u, a5, a4);
+        let g = _mm256_fmadd_pd(u2, _mm256_fmadd_pd(u2, p45, p23), p01);
+        _mm256_blendv_pd(_mm256_blendv_pd(g, _mm256_setzero_pd(), below), v, above)
+    }
+
+    /// G of four lanes ([`locate`], then [`evaluate`]).
+    #[inline(always)]
+    unsafe fn four(base: *const f64, v: __m256d) -> __m256d {
+        let (u, i) = locate(v);
+        let at: [u64; 4] = std::mem::transmute(i);
+        evaluate(base, v, u, &at)
+    }
+
+    /// Points located at once before any is evaluated.
+    const CHUNK: usize = 64;
+
+    /// G of each point of `z`, four at a time: first every point of a chunk
+    /// is located, then evaluated, so that the loads of one group do not wait
+    /// on the arithmetic that locates it. With `skip_outside`, four points
+    /// all outside the table take 0 or z without the loads. The last (fewer
+    /// than four) points go through [`four`] one by one: each lane's value
+    /// depends on that lane alone, so the grouping does not matter.
+    #[inline(always)]
+    unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool, skip: Option<&[bool]>) {
+        let lo = _mm256_set1_pd(-Z_MAX);
+        let hi = _mm256_set1_pd(Z_MAX);
+        let n4 = z.len() / 4 * 4;
+        let p = z.as_mut_ptr();
+        // Written before they are read (pass one fills what pass two reads);
+        // left uninitialised, so that each call does not clear 1 KB.
+        let mut us = std::mem::MaybeUninit::<[f64; CHUNK]>::uninit();
+        let mut at = std::mem::MaybeUninit::<[u64; CHUNK]>::uninit();
+        let (us, at) = (us.as_mut_ptr() as *mut f64, at.as_mut_ptr() as *mut u64);
+        let mut k = 0;
+        while k < n4 {
+            let m = (n4 - k).min(CHUNK);
+            for g in (0..m).step_by(4) {
+                let (u, i) = locate(_mm256_loadu_pd(p.add(k + g)));
+                _mm256_storeu_pd(us.add(g), u);
+                _mm256_storeu_si256(at.add(g) as *mut __m256i, i);
+            }
+            for g in (0..m).step_by(4) {
+                if skip.is_some_and(|s| s[k + g..k + g + 4].iter().all(|&x| x)) {
+                    continue;
+                }
+                let v = _mm256_loadu_pd(p.add(k + g));
+                if skip_outside {
+                    let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
+                    let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
+                    if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
+                        _mm256_storeu_pd(p.add(k + g), _mm256_blendv_pd(_mm256_setzero_pd(), v, above));
+                        continue;
+                    }
+                }
+                let u = _mm256_loadu_pd(us.add(g));
+                // SAFETY: lanes g..g + 4 of the chunk were written by the first pass.
+                _mm256_storeu_pd(p.add(k + g), evaluate(base, v, u, std::slice::from_raw_parts(at.add(g), 4)));
+            }
+            k += m;
+        }
+        for v in &mut z[n4..] {
+            *v = _mm256_cvtsd_f64(four(base, _mm256_set1_pd(*v)));
+        }
+    }
+
+    /// Every point of `z`: the vector evaluation up to the last multiple of
+    /// four, the scalar one ([`g_with`]) after it.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
+        let n4 = z.len() / 4 * 4;
+        let (head, tail) = z.split_at_mut(n4);
+        points(t.coef.as_ptr() as *const f64, head, true, None);
+        for v in tail {
+            *v = g_with(t, *v);
+        }
+    }
+
+    /// [`g_in_place_avx2`] with the five rows of `cols` points each taken
+    /// apart: the middle three without the skip (their points are inside).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
+        let base = t.coef.as_ptr() as *const f64;
+        let n4 = z.len() / 4 * 4;
+        let (head, tail) = z.split_at_mut(n4);
+        let mut rest = head;
+        for j in 0..5 {
+            let take = cols.min(rest.len());
+            let (row, more) = rest.split_at_mut(take);
+            // A row cut short by the scalar tail keeps whole groups of four.
+            points(base, row, !(1..=3).contains(&j), skip.map(|s| &s[..take]));
+            rest = more;
+        }
+        points(base, rest, true, None);
+        for v in tail {
+            *v = g_with(t, *v);
+        }
+    }
+}
+
+/// G as it was computed at 8f46c54 (AVX2 gathers), for the oracle of
+/// `maps::prediction_reference`.
+#[cfg(test)]
+pub(crate) mod reference {
+    use super::{build, g_with, Table, N_INTERVALS, STEPS_PER_UNIT, Z_MAX};
+    use std::sync::OnceLock;
+
+    fn table() -> &'static Table {
+        static T: OnceLock<Table> = OnceLock::new();
+        T.get_or_init(build)
+    }
+
+    pub fn g_in_place(z: &mut [f64]) {
+        let t = table();
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were just detected.
+                unsafe { g_in_place_avx2(t, z) };
+                return;
+            }
+        }
+        for v in z.iter_mut() {
+            *v = g_with(t, *v);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
+        use std::arch::x86_64::*;
         let base = t.coef.as_ptr() as *const f64;
         let lo = _mm256_set1_pd(-Z_MAX);
         let hi = _mm256_set1_pd(Z_MAX);
@@ -121,7 +320,6 @@ mod simd {
             let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
             let above = _mm256_cmp_pd::<_CMP_GE_OQ>(v, hi);
             if _mm256_movemask_pd(_mm256_or_pd(below, above)) == 0b1111 {
-                // No lane inside the table (common for the outer points): no gathers.
                 _mm256_storeu_pd(p.add(k), _mm256_blendv_pd(zero, v, above));
                 k += 4;
                 continue;
@@ -171,6 +369,44 @@ pub fn axis_second_differences(shift: f64, inv_sigma: f64, cell: f64) -> [f64; 3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_loads_give_the_gathers_bits() {
+        // Every interval, its ends and points between, the outside and the
+        // scalar tail (lengths not a multiple of 4), against the gathers of 8f46c54.
+        let mut z: Vec<f64> = Vec::new();
+        let mut x = -7.6;
+        while x < 7.6 {
+            z.push(x);
+            x += 1.0 / 97.0;
+        }
+        for i in 0..=N_INTERVALS {
+            let z0 = -Z_MAX + i as f64 / STEPS_PER_UNIT;
+            z.extend([z0, z0.next_up(), z0.next_down(), z0 + 0.5 / STEPS_PER_UNIT]);
+        }
+        z.extend([f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300, -1e300, Z_MAX, -Z_MAX]);
+        for len in [z.len(), z.len() - 1, z.len() - 2, z.len() - 3] {
+            let (mut a, mut b) = (z[..len].to_vec(), z[..len].to_vec());
+            g_in_place(&mut a);
+            reference::g_in_place(&mut b);
+            for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(x.to_bits(), y.to_bits(), "z = {}", z[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_rows_give_the_gathers_bits() {
+        let mut rng = crate::rng::from_seed(5);
+        use rand::RngExt;
+        for cols in 1..40 {
+            let z: Vec<f64> = (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 18.0).collect();
+            let (mut a, mut b) = (z.clone(), z.clone());
+            g_rows_in_place(&mut a, cols);
+            reference::g_in_place(&mut b);
+            assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "cols = {cols}");
+        }
+    }
 
     #[test]
     fn matches_exact_everywhere() {

@@ -39,6 +39,8 @@ pub struct PlanProblem {
     pub eta_r2: f64,
     pub l_tmax: f64,
     pub predict: bool,
+    /// `maps.force_cutoff` (0: the exact Eq 10).
+    pub force_cutoff: f64,
     /// omega_IC^q for q = 1..=N_K, at index q (index 0 unused).
     pub omega: Vec<f64>,
     /// Eq 17's factor 1 - (p^D)^(1 / eta_R1) of each window place (row-major).
@@ -57,6 +59,8 @@ pub struct PlanProblem {
     /// (maps::likelihood). Neither depends on the window's size, so one value
     /// per place serves windows cut by the area's edge too.
     pub miss_odds: Vec<f64>,
+    /// p^D of each window place (row-major), as the shared evaluation reads it.
+    pub window_p_d: Vec<f64>,
 }
 
 impl PlanProblem {
@@ -81,6 +85,7 @@ impl PlanProblem {
         let n_window = window.cells.len();
         let b = filter_false_alarm(&scenario.sensing, n_window, n_window);
         let miss_odds = window.cells.iter().map(|c| miss_odds_factor(reading_likelihood(scenario.sensing.likelihood, c.p_d, b))).collect();
+        let window_p_d = window.cells.iter().map(|c| c.p_d).collect();
         let mut prob = PlanProblem {
             grid: grid.clone(),
             window,
@@ -101,6 +106,7 @@ impl PlanProblem {
             eta_r2: scenario.maps.eta_r2,
             l_tmax: scenario.motion.l_tmax,
             predict: scenario.maps.predict,
+            force_cutoff: scenario.maps.force_cutoff,
             // Eq 21.
             omega: (0..=horizon).map(|q| influence(q as f64, horizon as f64)).collect(),
             pow_h: (0..=horizon).map(|j| scenario.maps.eta_h.powi(j as i32)).collect(),
@@ -108,6 +114,7 @@ impl PlanProblem {
             base: Vec::new(),
             packed: Vec::new(),
             miss_odds,
+            window_p_d,
         };
         if prob.mode == EvalMode::Shared {
             prob.base = super::shared::base_sequence(&prob, driving);

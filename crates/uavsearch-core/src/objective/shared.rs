@@ -13,7 +13,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, predict_with_field, RowScratch};
+use crate::maps::{cap_at_one, certainty_visit, predict_with_field_cut, RowScratch};
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
 /// previous plan shifted by one step) or by UAVs holding their cells.
@@ -43,7 +43,7 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec
             }
         }
         if pb.predict {
-            predict_with_field(&p, g, &pb.field, &poses, pb.l_tmax, &mut p2, &mut rows);
+            predict_with_field_cut(&p, g, &pb.field, &poses, pb.l_tmax, pb.force_cutoff, &mut p2, &mut rows);
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }
@@ -142,7 +142,7 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
     let gt = g.gamma_t;
     let n_cells = g.n_cells();
     let side = pb.window.side();
-    let p_ds: Vec<f64> = pb.window.cells.iter().map(|w| w.p_d).collect();
+    let p_ds = &pb.window_p_d;
     assert!(chi0.len() == n_cells && psi0.len() == n_cells && s.cells.len() == n_cells);
     assert!(p_ds.len() == side * side && pb.miss_odds.len() == side * side && pb.miss_response.len() == side * side);
     let reach = 2 * pb.window.half as i64;
