@@ -35,7 +35,7 @@ def test_the_code_version_is_the_package_version_and_a_source_hash():
 def test_the_code_version_follows_the_run_modules(tmp_path, monkeypatch):
     """An edit to a module on the run path changes the code version."""
     copy = tmp_path / "pkg"
-    for name in provenance.RUN_MODULES:
+    for name in provenance.run_modules():
         (copy / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(provenance.PACKAGE_DIR / name, copy / name)
     monkeypatch.setattr(provenance, "PACKAGE_DIR", copy)

@@ -20,6 +20,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ._core import UavSearchError
+from .files import safe_name
 
 try:  # typer >= 0.20 vendors click under typer._click
     from typer._click.exceptions import ClickException as _ClickException
@@ -218,13 +219,14 @@ def run(
         if not which or which[0] < 1 or which[-1] > limit:
             raise CliError(f"--plot-steps {plot_steps!r}: expected step numbers in [1, {limit}] separated by commas, "
                            "e.g. 1,19,40")
-    stem = f"{checked.name}-{method}-seed{seed}"
+    # A default file name (an output given as a folder) is made from sanitised text: never outside the folder.
+    stem = f"{safe_name(checked.name)}-{safe_name(method)}-seed{seed}"
     if plot is not None:
         plot = _output_file(plot, "--plot", ".png", PICTURES, f"{stem}.png")
     if record is not None:
         record = _output_file(record, "--record", ".npz", {".npz"}, f"{stem}.npz")
-    check_outputs(gif=gif, mp4=mp4, html=html)
     gif, mp4, html = _replay_files(gif, mp4, html, stem)
+    check_outputs(gif=gif, mp4=mp4, html=html)
     scratch = None
     if record is None and any(x is not None for x in (plot, gif, mp4, html)):
         import tempfile
@@ -275,7 +277,9 @@ def run(
 
 def _replay_files(gif, mp4, html, stem: str):
     """--gif/--mp4/--html checked like every output file (a folder gets STEM.EXT inside)."""
-    return tuple(None if p is None else _output_file(p, f"--{k}", f".{k}", {f".{k}"}, f"{stem}.{k}")
+    from .replay.outputs import SUFFIXES
+
+    return tuple(None if p is None else _output_file(p, f"--{k}", f".{k}", set(SUFFIXES[k]), f"{stem}.{k}")
                  for k, p in (("gif", gif), ("mp4", mp4), ("html", html)))
 
 
@@ -314,8 +318,8 @@ def replay(
         raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif or --mp4 FILE.mp4")
     if len(records) > 2:
         raise CliError(f"replay takes one record or two to compare, not {len(records)}")
+    gif, mp4, html = _replay_files(gif, mp4, html, safe_name(Path(records[0]).stem, "replay"))
     check_outputs(gif=gif, mp4=mp4, html=html)
-    gif, mp4, html = _replay_files(gif, mp4, html, "replay")
     loaded = [Record.load(r) for r in records]
     for line in _write_replays(loaded, gif, mp4, html, fps):
         out.print(line)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -56,7 +57,11 @@ def _ring(coords: Any, where: str) -> list[tuple[float, float]]:
         if not isinstance(p, list) or len(p) < 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                              for v in p[:2]):
             raise ScenarioError(f"{where}[{i}]: a position must be [longitude, latitude] numbers (got {json.dumps(p)[:60]})")
-        lon, lat = float(p[0]), float(p[1])
+        try:
+            lon, lat = float(p[0]), float(p[1])
+        except OverflowError:  # an integer too large for a float (10**400)
+            raise ScenarioError(f"{where}[{i}]: {json.dumps(p)[:60]} is out of range: longitude in [-180, 180] and "
+                                "latitude in [-90, 90] degrees") from None
         if not (math.isfinite(lon) and -180.0 <= lon <= 180.0):
             raise ScenarioError(f"{where}[{i}]: longitude {lon} is out of range: must be in [-180, 180] degrees")
         if not (math.isfinite(lat) and -90.0 <= lat <= 90.0):
@@ -102,7 +107,11 @@ def _features(doc: Any) -> list[tuple[str, list, str]]:
     for f, where in named:
         if not isinstance(f, dict) or f.get("type") != "Feature":
             raise ScenarioError(f"{where}: must be a Feature")
-        role = (f.get("properties") or {}).get("role")
+        props = f.get("properties")
+        if props is not None and not isinstance(props, dict):
+            raise ScenarioError(f"{where}.properties: must be an object or null (got {type(props).__name__}: "
+                                f"{json.dumps(props)[:60]})")
+        role = (props or {}).get("role")
         if role is None and len(named) == 1:
             role = "boundary"
         if role not in ROLES:
@@ -127,28 +136,33 @@ def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = N
     if not isinstance(source, (str, Path)):
         doc = source  # already parsed
     else:
+        from .files import LIMITS, read_text
+
         path = Path(source)
-        if not path.is_file():
-            raise FileNotFoundError(f"GeoJSON file not found: {path}")
+        text = read_text(path, LIMITS["geojson"], "GeoJSON file", ScenarioError)
         try:
-            doc = json.loads(path.read_text())
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            doc = json.loads(text, parse_constant=_no_constant)
+        except (json.JSONDecodeError, ValueError) as e:
             raise ScenarioError(f"{path}: not valid JSON ({e})") from None
     feats = _features(doc)
     bounds = [(p, w) for role, polys, w in feats if role == "boundary" for p in polys]
     if len(bounds) != 1:
         raise ScenarioError(f"GeoJSON: needs exactly one boundary polygon (got {len(bounds)}; "
                             "mark the others properties.role = \"no_fly\")")
-    (outer, *holes), _ = bounds[0]
+    (outer, *holes), boundary_place = bounds[0]
     zones = list(holes)
+    zone_places = [f"{boundary_place}.geometry: hole {i + 1} of the boundary" for i in range(len(holes))]
     for role, polys, where in feats:
-        for poly in polys if role == "no_fly" else ():
+        for k, poly in enumerate(polys if role == "no_fly" else ()):
             if len(poly) > 1:
                 raise ScenarioError(f"{where}.geometry: a no-fly polygon with holes is not supported (give the "
                                     "flyable holes as separate areas, or drop them)")
             zones.append(poly[0])
+            zone_places.append(f"{where}.geometry" + (f" (polygon {k})" if len(polys) > 1 else ""))
+    outer, zones = _unwrap(outer, zones)
     lons, lats = [p[0] for p in outer], [p[1] for p in outer]
     lon0, lat0 = (min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2
+    lon0 = (lon0 + 180.0) % 360.0 - 180.0
     tr = _transformer(lon0, lat0)
 
     def project(ring):
@@ -165,22 +179,60 @@ def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = N
     width = max(1, math.ceil(max(p[0] for p in boundary) / l_u)) * float(l_u)
     height = max(1, math.ceil(max(p[1] for p in boundary) / l_u)) * float(l_u)
     origin = tr.transform(x0, y0, direction="INVERSE")
-    return {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary},
-            "no_fly": [{"polygon": local(project(z))} for z in zones],
-            "origin": [round(origin[0], 9), round(origin[1], 9)],
-            "crs": _crs(lon0, lat0)}
+    values = {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary},
+              "no_fly": [{"polygon": local(project(z))} for z in zones],
+              "origin": [round((origin[0] + 180.0) % 360.0 - 180.0, 9), round(origin[1], 9)],
+              "crs": _crs(lon0, lat0)}
+    _check_loads(values, bounds[0][1], zone_places)
+    return values
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _unwrap(outer, zones):
+    """Longitudes of an area that crosses the antimeridian (180 degrees) made
+    continuous: where the boundary spans more than 180 degrees of longitude,
+    negative longitudes get 360 added (so 179.99 and -179.99 are 0.02 apart).
+    An area that still spans more than 180 degrees is refused."""
+    def span(ring):
+        return max(p[0] for p in ring) - min(p[0] for p in ring)
+
+    if span(outer) > 180.0:
+        shift = lambda ring: [(lon + 360.0 if lon < 0 else lon, lat) for lon, lat in ring]  # noqa: E731
+        outer, zones = shift(outer), [shift(z) for z in zones]
+        if span(outer) > 180.0:
+            raise ScenarioError("GeoJSON: the boundary spans more than 180 degrees of longitude (even across the "
+                                "antimeridian): a search area must be smaller than half the globe")
+    return outer, zones
+
+
+def _check_loads(values: dict[str, Any], boundary_place: str, zone_places: list[str]) -> None:
+    """Refuse an area that a scenario would refuse (a ring that crosses itself,
+    a zone outside the boundary, a degenerate ring, too many vertices, no
+    free cell), naming its place in the GeoJSON: the TOML written always loads."""
+    from .scenario import Scenario, UniformPrior
+
+    a = values["area"]
+    probe = [[a["l_u"] / 2, a["l_u"] / 2]]  # any start: only the area's and the zones' errors count here
+    try:
+        Scenario(area=a, no_fly=values["no_fly"], uavs=probe, targets=[UniformPrior()])
+    except ScenarioError as e:
+        msg = str(e)
+        m = re.match(r"no_fly\[(\d+)\]", msg)
+        if m and int(m.group(1)) < len(zone_places):
+            raise ScenarioError(f"{zone_places[int(m.group(1))]}: {msg}") from None
+        if msg.startswith(("area", "no_fly")):
+            raise ScenarioError(f"{boundary_place} (the boundary): {msg}") from None
 
 
 def to_toml(values: dict[str, Any], source: str = "") -> str:
     """The ``[area]`` and ``[[no_fly]]`` tables of :func:`area_from_geojson`, as
-    TOML to paste into a scenario file (it still needs uavs and targets)."""
-    a = values["area"]
-    pts = lambda ring: "[" + ", ".join(f"[{x!r}, {y!r}]" for x, y in ring) + "]"  # noqa: E731
-    lines = [f"# From {source or 'GeoJSON'}: x east, y north, metres from lon/lat "
-             f"{values['origin'][0]}, {values['origin'][1]}",
-             f"# projection: {values['crs']}",
-             "[area]", f"width = {a['width']!r}", f"height = {a['height']!r}", f"l_u = {a['l_u']!r}",
-             f"boundary = {pts(a['boundary'])}"]
-    for z in values["no_fly"]:
-        lines += ["", "[[no_fly]]", f"polygon = {pts(z['polygon'])}"]
-    return "\n".join(lines) + "\n"
+    TOML to paste into a scenario file (it still needs uavs and targets),
+    written by a TOML library; the source and the projection are comments."""
+    from .scenario import toml_text
+
+    return toml_text({"area": values["area"], "no_fly": values["no_fly"]},
+                     [f"From {source or 'GeoJSON'}: x east, y north, metres from lon/lat "
+                      f"{values['origin'][0]}, {values['origin'][1]}", f"projection: {values['crs']}"])

@@ -91,6 +91,12 @@ class OptimizerPlanner:
                 x = x[None, :]
             if x.ndim != 2 or x.shape[1] != n_var or len(x) == 0:
                 raise PlannerError(f"step {view.step}: the optimizer asked {x.shape}: expected a batch of shape (n >= 1, {n_var})")
+            if x.dtype.kind not in "iuf":  # complex, boolean, strings, objects: never cast silently
+                raise PlannerError(f"step {view.step}: the optimizer asked {x.dtype} candidates: expected real numbers")
+            if x.dtype.kind == "f" and not np.isfinite(x).all():
+                r, c = map(int, np.argwhere(~np.isfinite(x))[0])
+                raise PlannerError(f"step {view.step}: the optimizer asked candidate {r} with {x[r, c]} at variable {c}: "
+                                   "expected finite numbers")
             x = x[: budget - pb.evaluations]
             if self.encoding == "real":
                 f = evaluate(np.ascontiguousarray(x, dtype=np.float64))

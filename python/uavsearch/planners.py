@@ -16,8 +16,11 @@ seed)`` is called before the first step, ``name`` names the method in results.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import inspect
 import numbers
+import os
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -28,6 +31,7 @@ import numpy as np
 
 from . import _core
 from ._core import PlannerError
+from .errors import UserCodeError
 from .scenario import Scenario
 from .world import World
 
@@ -185,37 +189,99 @@ def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -
         return False
     view = MissionView(mission, scenario, seed)
     t0 = time.perf_counter()
-    out = planner.plan(view) if view.searching else []
+    try:
+        out = planner.plan(view) if view.searching else []
+    except (PlannerError, KeyboardInterrupt):
+        raise
+    except Exception as e:  # noqa: BLE001 - the user's planner raised: say which, where, in which run
+        raise UserCodeError(f"planner {name} raised {_what(e)} in plan() at step {view.step} "
+                            f"(scenario {scenario.name!r}, seed {seed})") from e
     ms = (time.perf_counter() - t0) * 1e3
     controls, res = _controls(out, view, name)
-    return mission.step_with(controls, ms, int(res.evaluations), [float(v) for v in res.convergence],
-                             [int(v) for v in res.convergence_evaluations], _plan_values(res, view))
+    curve, curve_evals = _convergence(res, view)
+    return mission.step_with(controls, ms, _count(res.evaluations, "evaluations", view), curve, curve_evals,
+                             _plan_values(res, view))
+
+
+def _count(v: Any, what: str, view: MissionView) -> int:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or int(v) < 0:
+        raise PlannerError(f"step {view.step}: {what} = {v!r} is out of range: must be an integer >= 0")
+    return int(v)
+
+
+def _convergence(res: PlanResult, view: MissionView) -> tuple[list[float], list[int]]:
+    """The convergence curve a planner reported, checked: finite real numbers,
+    and as many candidate counts (integers >= 0, never decreasing) as points."""
+    where = f"step {view.step}: PlanResult"
+    try:
+        curve = np.asarray(res.convergence)
+        evals = np.asarray(res.convergence_evaluations)
+    except (TypeError, ValueError) as e:
+        raise PlannerError(f"{where}.convergence: expected numbers: {e}") from None
+    if curve.size and (curve.ndim != 1 or curve.dtype.kind not in "iuf" or not np.isfinite(curve).all()):
+        raise PlannerError(f"{where}.convergence: expected finite real numbers, one per iteration "
+                           f"(got {curve.dtype} of shape {curve.shape}{', with NaN or inf' if curve.dtype.kind == 'f' else ''})")
+    if evals.size and (evals.ndim != 1 or evals.dtype.kind not in "iu" or (evals < 0).any()
+                       or (np.diff(evals) < 0).any()):
+        raise PlannerError(f"{where}.convergence_evaluations: expected integers >= 0 that never decrease "
+                           f"(got {evals.dtype} of shape {evals.shape})")
+    if evals.size != curve.size and evals.size:
+        raise PlannerError(f"{where}: {curve.size} convergence values but {evals.size} convergence_evaluations "
+                           "(give one count per value, or none)")
+    return [float(v) for v in curve.reshape(-1)], [int(v) for v in evals.reshape(-1)]
 
 
 def external_mission(scenario: Scenario, planner: Any, seed: int, steps: int | None, record: bool):
     """The core mission for a Python planner, with its ``reset`` hook called."""
     m = _core.Mission.external(scenario.to_json(), seed, steps, record)  # the core checks seed and steps
     if hasattr(planner, "reset"):
-        planner.reset(scenario, int(seed))
+        try:
+            planner.reset(scenario, int(seed))
+        except (PlannerError, KeyboardInterrupt):
+            raise
+        except Exception as e:  # noqa: BLE001
+            raise UserCodeError(f"planner {planner_name(planner)} raised {_what(e)} in reset() "
+                                f"(scenario {scenario.name!r}, seed {seed})") from e
     return m
+
+
+def _import_planner_module(mod_name: str):
+    """Import a planner's module: from ``sys.path`` as it stands, or, when its
+    top-level module or package is not found there, that one module or
+    package from the current folder (nothing else of the folder: a
+    ``pandas.py`` beside it is never imported in place of pandas)."""
+    from importlib.machinery import PathFinder
+
+    from .provenance import is_local
+
+    top = mod_name.split(".")[0]
+    if is_local(mod_name):
+        spec = PathFinder.find_spec(top, [os.getcwd()])
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[top] = module
+        try:
+            spec.loader.exec_module(module)
+        except BaseException:
+            sys.modules.pop(top, None)
+            raise
+    return importlib.import_module(mod_name)
 
 
 def load_planner(spec: str, scenario: Scenario | None = None) -> Any:
     """A planner from ``package.module:Class`` (or ``package.module:function``
-    returning one), importable from the current folder too: called with
-    ``scenario=`` if it takes it, else with nothing."""
+    returning one), importable from ``sys.path`` or a module or package in
+    the current folder: called with ``scenario=`` if it takes it, else with
+    nothing. An error in the planner's own code is a :class:`UserCodeError`
+    naming the planner."""
     if ":" not in spec:
         raise PlannerError(f"method {spec!r}: a Python planner is given as package.module:Class")
     mod_name, _, attr = spec.partition(":")
-    import os
-    import sys
-
-    if os.getcwd() not in sys.path and "" not in sys.path:  # a module beside the user, as `python -m` finds it
-        sys.path.insert(0, os.getcwd())
     try:
-        mod = importlib.import_module(mod_name)
+        mod = _import_planner_module(mod_name)
     except ImportError as e:
         raise PlannerError(f"method {spec!r}: cannot import module {mod_name!r}: {e}") from None
+    except Exception as e:  # noqa: BLE001 - the user's module raised while it was imported
+        raise UserCodeError(f"planner {spec}: importing {mod_name} raised {_what(e)}") from e
     target = getattr(mod, attr, None)
     if target is None:
         raise PlannerError(f"method {spec!r}: module {mod_name!r} has no attribute {attr!r}")
@@ -223,10 +289,19 @@ def load_planner(spec: str, scenario: Scenario | None = None) -> Any:
         params = inspect.signature(target).parameters
     except (TypeError, ValueError):
         params = {}
-    obj = target(scenario=scenario) if "scenario" in params else target()
+    try:
+        obj = target(scenario=scenario) if "scenario" in params else target()
+    except Exception as e:  # noqa: BLE001
+        raise UserCodeError(f"planner {spec}: {attr}() raised {_what(e)}") from e
     if not callable(getattr(obj, "plan", None)):
         raise PlannerError(f"method {spec!r}: {attr} gives a {type(obj).__name__} without a plan(view) method")
     return obj
+
+
+def _what(e: BaseException) -> str:
+    """An exception as one short line: its type and message."""
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text[:300]}" if text else type(e).__name__
 
 
 def is_planner_spec(method: str) -> bool:

@@ -6,7 +6,11 @@ first 12 hex digits of a SHA-256 over
 
 - the core's source: every Rust file of both crates, their manifests and the
   workspace's Cargo.lock (hashed when the extension is built, ``build.rs``);
-- the Python modules a run goes through (:data:`RUN_MODULES`).
+- every Python module of the package a run can execute (all but
+  :data:`NOT_RUN`, :func:`run_modules`);
+
+and for a Python planner, the planner's module and the modules it imports
+from outside the standard library and site-packages (:func:`run_version`).
 
 It is the same for a wheel and for a checkout built from the same source, and
 it changes with any edit that could change a run's numbers, committed or not
@@ -17,9 +21,13 @@ from a checkout, is recorded beside it (:func:`git_commit`) but not keyed by.
 
 from __future__ import annotations
 
+import fnmatch
 import hashlib
+import importlib.util
 import json
+import os
 import subprocess
+import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -27,18 +35,36 @@ from typing import Any
 from . import _core
 
 PACKAGE_DIR = Path(__file__).resolve().parent
-#: The Python modules on the path of a stored run (relative to the package).
-RUN_MODULES = ("mission.py", "scenario.py", "montecarlo/worker.py")
+#: The package's modules that never run in a stored run: the command line,
+#: pictures, replays, benchmarks, the envs, the experiments' reports, the
+#: references for tests and the example planners (an example used as a
+#: method is hashed as a planner, :func:`run_version`). Every other module is
+#: hashed into the code version, so a module added to the run path is covered
+#: (tests/test_provenance.py runs a mission in a fresh process and checks that
+#: every module it executes is hashed).
+NOT_RUN = ("__main__.py", "cli.py", "cli_*.py", "bench*.py", "plots/*", "env/*", "examples/*", "reference/*",
+           "experiments/*", "replay/animate.py", "replay/html.py", "replay/outputs.py", "replay/browser.py",
+           "replay/bench.py")
+
+
+def run_modules(root: Path | None = None) -> list[str]:
+    """The package modules hashed into the code version (paths relative to the package)."""
+    root = PACKAGE_DIR if root is None else root
+    names = sorted(p.relative_to(root).as_posix() for p in root.rglob("*.py"))
+    return [n for n in names if not any(fnmatch.fnmatchcase(n, pat) for pat in NOT_RUN)]
 
 
 @lru_cache(maxsize=1)
 def code_hash() -> str:
     """SHA-256 (hex) over the core's source hash and the run modules' bytes."""
     h = hashlib.sha256(_core.source_hash.encode())
-    for name in RUN_MODULES:
-        body = (PACKAGE_DIR / name).read_bytes()
-        h.update(b"\0" + name.encode() + b"\0" + len(body).to_bytes(8, "little") + body)
+    for name in run_modules():
+        _update(h, name, (PACKAGE_DIR / name).read_bytes())
     return h.hexdigest()
+
+
+def _update(h, name: str, body: bytes) -> None:
+    h.update(b"\0" + name.encode() + b"\0" + len(body).to_bytes(8, "little") + body)
 
 
 @lru_cache(maxsize=1)
@@ -47,32 +73,159 @@ def code_version() -> str:
     return f"{_core.__version__}+{code_hash()[:12]}"
 
 
+# --- Python planners -------------------------------------------------------------------------
+
+def find_module(name: str, local_top: str | None = None):
+    """The spec of module ``name``, found without running any of it: on
+    ``sys.path`` as it stands, and for a top-level module or package that is
+    not found there, in the current folder (as ``python -m`` would find it,
+    without putting the folder on ``sys.path``, so nothing else is shadowed).
+    ``local_top`` forces that top-level name to the current folder. None if
+    it is not found."""
+    from importlib.machinery import PathFinder
+
+    parts = name.split(".")
+    top = parts[0]
+    spec = None
+    if top != local_top:
+        mod = sys.modules.get(top)
+        try:
+            spec = getattr(mod, "__spec__", None) if mod is not None else importlib.util.find_spec(top)
+        except (ImportError, ValueError):
+            spec = None
+    if spec is None and (local_top is None or top == local_top):
+        spec = PathFinder.find_spec(top, [os.getcwd()])
+    for i in range(1, len(parts)):
+        locations = list(spec.submodule_search_locations or []) if spec is not None else []
+        if not locations:
+            return None
+        spec = PathFinder.find_spec(".".join(parts[: i + 1]), locations)
+    return spec
+
+
+def is_local(name: str) -> bool:
+    """Whether the top-level module of ``name`` would come from the current folder."""
+    top = name.split(".")[0]
+    if top in sys.modules:
+        return False
+    try:
+        return importlib.util.find_spec(top) is None and find_module(top, local_top=top) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def _library_dirs() -> list[Path]:
+    """The standard library's and site-packages' folders (their modules are not hashed)."""
+    import site
+    import sysconfig
+
+    dirs = {sysconfig.get_paths().get(k) for k in ("stdlib", "platstdlib", "purelib", "platlib")}
+    try:
+        dirs |= set(site.getsitepackages()) | {site.getusersitepackages()}
+    except AttributeError:  # pragma: no cover - a virtualenv's old site module
+        pass
+    out = []
+    for d in dirs:
+        if d and Path(d).exists():
+            out.append(Path(d).resolve())
+    return out
+
+
+def _inside(path: Path, dirs: list[Path]) -> bool:
+    return any(path == d or d in path.parents for d in dirs)
+
+
+def _imports(source: bytes, name: str, is_package: bool) -> list[str]:
+    """The absolute names a module's source imports (``import a.b``: a and a.b;
+    ``from a import b``: a and a.b, in case b is a module), anywhere in it."""
+    import ast
+
+    try:
+        tree = ast.parse(source)
+    except (SyntaxError, ValueError):
+        return []
+    package = name if is_package else name.rpartition(".")[0]
+    out: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                parts = a.name.split(".")
+                out += [".".join(parts[: i + 1]) for i in range(len(parts))]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".") if package else []
+                base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+                if not base:
+                    continue
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if not mod:
+                continue
+            parts = mod.split(".")
+            out += [".".join(parts[: i + 1]) for i in range(len(parts))]
+            out += [f"{mod}.{a.name}" for a in node.names if a.name != "*"]
+    return out
+
+
+#: At most this many modules of a planner are hashed (a guard against a runaway walk).
+MAX_PLANNER_MODULES = 2000
+
+
+def planner_sources(module: str) -> dict[str, Path]:
+    """The source files of a Python planner's module and of every module it
+    imports, directly or not, from outside the standard library and
+    site-packages (a package module counts only if the code version does not
+    hash it, e.g. an example planner): {module name: file}. Found by reading
+    the sources (``import`` statements anywhere in them), running nothing."""
+    local_top = module.split(".")[0] if is_local(module) else None
+    libraries = _library_dirs()
+    hashed = {(PACKAGE_DIR / n).resolve() for n in run_modules()}
+    found: dict[str, Path] = {}
+    todo, seen = [module], set()
+    while todo and len(found) < MAX_PLANNER_MODULES:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            spec = find_module(name, local_top if name.split(".")[0] == local_top else None)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is None or not spec.origin or not spec.has_location:
+            continue
+        origin = Path(spec.origin).resolve()
+        if not origin.is_file() or _inside(origin, libraries) and name != module or origin in hashed:
+            continue
+        found[name] = origin
+        if origin.suffix == ".py":
+            todo += _imports(origin.read_bytes(), name, spec.submodule_search_locations is not None)
+    return found
+
+
 @lru_cache(maxsize=64)
 def run_version(method: str) -> str:
     """The code version of a run of ``method``: :func:`code_version`, and for
     a Python planner (``package.module:Class``) 8 hex digits of SHA-256 over
-    its module's source too (``+p`` then the digits), so that an edit to the
-    planner makes its stored runs stale. Only that module's file is hashed,
-    not what it imports."""
+    its module's source and the sources of the modules it imports from
+    outside the standard library and site-packages (:func:`planner_sources`;
+    ``+p`` then the digits), so that an edit to any of them makes its stored
+    runs stale."""
     if ":" not in method:
         return code_version()
-    import importlib.util
-    import os
-    import sys
-
     from ._core import PlannerError
 
     mod = method.partition(":")[0]
-    if os.getcwd() not in sys.path and "" not in sys.path:  # where load_planner finds it too
-        sys.path.insert(0, os.getcwd())
     try:
-        found = importlib.util.find_spec(mod)
+        spec = find_module(mod)
     except (ImportError, ValueError) as e:
         raise PlannerError(f"method {method!r}: cannot import module {mod!r}: {e}") from None
-    if found is None or not found.origin or not Path(found.origin).is_file():
+    if spec is None or not spec.origin or not Path(spec.origin).is_file():
         raise PlannerError(f"method {method!r}: cannot find the source of module {mod!r}")
-    digest = hashlib.sha256(Path(found.origin).read_bytes()).hexdigest()[:8]
-    return f"{code_version()}+p{digest}"
+    h = hashlib.sha256()
+    for name, path in sorted(planner_sources(mod).items()):
+        _update(h, name, path.read_bytes())
+    return f"{code_version()}+p{h.hexdigest()[:8]}"
 
 
 @lru_cache(maxsize=1)

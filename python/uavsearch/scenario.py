@@ -311,7 +311,7 @@ class Scenario(_Frozen):
 
     def to_toml(self) -> str:
         """Every value as TOML (a file a user can copy and edit)."""
-        return _to_toml(self.model_dump())
+        return toml_text(self.model_dump())
 
     @property
     def n_uavs(self) -> int:
@@ -345,32 +345,23 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
     return Scenario.from_toml(preset)
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+def toml_text(data: dict[str, Any], comments: tuple[str, ...] | list[str] = ()) -> str:
+    """``data`` as TOML, written by a TOML library (tomlkit): every string
+    escaped as TOML requires, so no value can add a line or a key. Each of
+    ``comments`` heads the file as a ``#`` line (any line break or control
+    character in it written as an escape)."""
+    import tomlkit
 
-
-def _to_toml(data: dict[str, Any]) -> str:
-    lines: list[str] = []
-    tables: list[tuple[str, dict]] = []
-    arrays: list[tuple[str, list]] = []
-    for k, v in data.items():
+    def plain(v: Any) -> Any:  # tuples as lists, tomlkit's sequences
         if isinstance(v, dict):
-            tables.append((k, v))
-        elif isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
-            arrays.append((k, list(v)))
-        else:
-            lines.append(f"{k} = {_toml_value(v)}")
-    for k, t in tables:
-        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items()]
-    for k, items in arrays:
-        for item in items:
-            lines += ["", f"[[{k}]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()]
-    return "\n".join(lines) + "\n"
+            return {k: plain(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        return v
+
+    doc = tomlkit.document()
+    for c in comments:
+        doc.add(tomlkit.comment("".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                                        for ch in str(c))))
+    doc.update(plain(data))
+    return tomlkit.dumps(doc)

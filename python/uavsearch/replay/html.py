@@ -16,6 +16,7 @@ kept to 0.1 m.
 from __future__ import annotations
 
 import base64
+import html
 import json
 import zlib
 from importlib import resources
@@ -114,12 +115,29 @@ def _static(name: str) -> str:
     return resources.files(__package__).joinpath("static", name).read_text(encoding="utf-8")
 
 
+#: What the HTML parser acts on inside a <script> block (``<!--``, ``<script``, ``</``, all starting with ``<``),
+#: the characters HTML treats specially, and the line ends JavaScript once did not allow in strings: each
+#: written as its JSON escape, which JSON.parse reads back as the same character.
+_SCRIPT_ESCAPES = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"}
+
+
+def script_json(data) -> str:
+    """``data`` as JSON safe to inline in a ``<script type="application/json">``
+    block: nothing in it can end the block, open a comment or a script, or
+    change how the page parses (every ``<``, ``>``, ``&`` escaped; the JSON
+    value is unchanged)."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    for ch, esc in _SCRIPT_ESCAPES.items():
+        text = text.replace(ch, esc)
+    return text
+
+
 def render_html(records, labels=None) -> str:
     """The viewer page for one record or several (side by side, in step)."""
     data = payload(records if isinstance(records, (list, tuple)) else [records], labels)
-    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    text = script_json(data)
     page = _static("viewer.html")
-    title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
+    title = html.escape(data["title"], quote=True)
     # Replace the placeholders one at a time, so nothing in the data is mistaken for one.
     head, rest = page.split("/*__CSS__*/", 1)
     mid, tail = rest.split("__DATA__", 1)
@@ -130,7 +148,6 @@ def render_html(records, labels=None) -> str:
 
 def write_html(records, path: str | Path, labels=None) -> Path:
     """Write the self-contained viewer; returns its path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(render_html(records, labels), encoding="utf-8")
-    return path
+    from ..files import write_text
+
+    return write_text(Path(path), render_html(records, labels))
