@@ -93,7 +93,7 @@ def _writable_folder(folder: Path, option: str, shown: Path) -> None:
         pass
 
 
-def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str], inside: str) -> Path:
+def _output_file(path: Path, option: str, default_suffix: str, suffixes, inside: str) -> Path:
     """Check an output file before any work: a directory gets `inside` written in
     it, a missing suffix gets the default; the folder is created and must be writable."""
     import os
@@ -103,7 +103,8 @@ def _output_file(path: Path, option: str, default_suffix: str, suffixes: set[str
     elif not path.suffix:
         path = path.with_suffix(default_suffix)
     if path.suffix.lower() not in suffixes:
-        raise CliError(f"{option} {path}: the file name must end in {' or '.join(sorted(suffixes))}")
+        shown = sorted(suffixes) if isinstance(suffixes, (set, frozenset)) else list(suffixes)
+        raise CliError(f"{option} {path}: the file name must end in {' or '.join(shown)}")
     if path.exists() and not path.is_file():
         raise CliError(f"{option} {path}: exists and is not a file")
     try:
@@ -279,7 +280,7 @@ def _replay_files(gif, mp4, html, stem: str):
     """--gif/--mp4/--html checked like every output file (a folder gets STEM.EXT inside)."""
     from .replay.outputs import SUFFIXES
 
-    return tuple(None if p is None else _output_file(p, f"--{k}", f".{k}", set(SUFFIXES[k]), f"{stem}.{k}")
+    return tuple(None if p is None else _output_file(p, f"--{k}", f".{k}", SUFFIXES[k], f"{stem}.{k}")
                  for k, p in (("gif", gif), ("mp4", mp4), ("html", html)))
 
 
@@ -415,7 +416,9 @@ def reproduce(
         if diffs:
             body.append("## Where we differ from the paper by more than the 95% confidence interval\n\n" + "\n".join(
                 f"- {w}: ours {iv.fmt()}, paper {p:.2f}" for w, iv, p in diffs) + "\n")
-        path.write_text("\n".join(body))
+        from .files import write_text
+
+        write_text(path, "\n".join(body))
         out.print(f"summary: {path}")
 
 

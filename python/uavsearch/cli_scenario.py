@@ -27,9 +27,12 @@ def scenario_list():
 @scenario_app.command("show")
 def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .toml file.")):
     """Every value of a scenario, as TOML you can copy and edit."""
+    from ._core import check_resources
     from .scenario import load_scenario
 
-    sys.stdout.write(load_scenario(name).to_toml())
+    s = load_scenario(name)
+    check_resources(s.to_json())  # what a run would refuse (memory, a prior with no mass in the free cells) is refused here
+    sys.stdout.write(s.to_toml())
 
 
 @scenario_app.command("from-geojson")
@@ -48,5 +51,7 @@ def scenario_from_geojson(
     if out_path is None:
         sys.stdout.write(text)
     else:
-        out_path.write_text(text)
+        from .files import write_text
+
+        write_text(out_path, text)
         err.print(f"wrote {out_path}: add uavs and targets, then `uavsearch run {out_path}`")

@@ -72,20 +72,22 @@ def sweep(
     _need_study_extra()
     _output_dir(out_dir, "--out")
     specs = plan.specs()
+    if plan.repeated:
+        err.print(f"note: {len(plan.repeated)} setting(s) repeat the runs of another (the same scenario values, "
+                  f"method and seed) and are counted once: {', '.join(plan.repeated[:3])}"
+                  + (", ..." if len(plan.repeated) > 3 else ""), markup=False, highlight=False, soft_wrap=True)
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("eta"), TimeRemainingColumn())
     t0 = time.time()
-    counts = {"stored": None, "done": 0}
+    counts: dict[str, int] = {}
     with Progress(*columns, console=err, transient=False) as bar:
         task = None
 
         def progress(done: int, total: int) -> None:
             nonlocal task
             if task is None:
-                counts["stored"] = done
                 task = bar.add_task(f"sweep ({len(specs)} runs)", total=total, completed=done)
             bar.update(task, completed=done, total=total)
-            counts["done"] = done
 
         def say(line: str, prefix: str = "") -> None:
             bar.console.print(prefix + line, markup=False, highlight=False, soft_wrap=True)
@@ -93,15 +95,16 @@ def sweep(
         try:
             df = sw.run(plan, out_dir, backend=backend, workers=workers, address=address, runtime_env=runtime_env,
                         progress=progress, rebuild=rebuild, warn=lambda s: say(s, "warning: "),
-                        note=lambda s: say(s, "note: "))
+                        note=lambda s: say(s, "note: "), tally=counts)
         except BaseException:
             bar.live.transient = True  # the error is the one line left on stderr
             raise
     secs = time.time() - t0
-    new = counts["done"] - (counts["stored"] or 0)
+    new, others = counts.get("computed", 0), counts.get("others", 0)
     rate = f", {new / secs:.2f} runs/s" if new and secs > 0 else ""
-    out.print(f"{len(df)} runs ({new} computed, {counts['stored'] or 0} from the store) in {secs:.0f} s{rate}",
-              markup=False, highlight=False)
+    by_others = f", {others} by another sweep on this store" if others else ""
+    out.print(f"{len(df)} runs ({new} computed{by_others}, {counts.get('stored', 0)} from the store) in {secs:.0f} s"
+              f"{rate}", markup=False, highlight=False)
     out.print(f"table: {out_dir / sw.TABLE}, {out_dir / sw.CSV} (uavsearch.load_results({str(out_dir)!r}))",
               markup=False, highlight=False)
 

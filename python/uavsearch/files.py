@@ -189,3 +189,11 @@ def safe_name(text: str, fallback: str = "run", max_len: int = 80) -> str:
     t = _UNSAFE.sub("_", t).lstrip("._-+")
     t = t[:max_len].rstrip("._-+")
     return t or fallback
+
+
+def save_figure(fig, path: str | Path, **kwargs) -> Path:
+    """``fig.savefig`` atomically, in the format of ``path``'s suffix."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix[1:].lower() or None, **kwargs)
+    return path

@@ -42,6 +42,14 @@ def _f64(a) -> np.ndarray:
     return np.require(np.asarray(a, dtype=np.float64), requirements="C")
 
 
+def _i64(a, name: str) -> np.ndarray:
+    """Integers as given (Python or numpy), never a float or a boolean truncated to one."""
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "iu":
+        raise _core.ModelError(f"{name}: expected integers (cell indices), got {arr.dtype} {a!r:.60}")
+    return arr.astype(np.int64)
+
+
 def _scalar(a: np.ndarray):
     return a[()] if a.ndim == 0 else a
 
@@ -187,5 +195,5 @@ def gene_location(xi, t, n_it, n_l, *, a_it=_G.a_it, b_it=_G.b_it):
 
 def shift_cell(a, b, n_x):
     """Eq 38 on 0-based cell indices: ``a`` moved one cell towards ``b``."""
-    x, y = np.broadcast_arrays(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64))
+    x, y = np.broadcast_arrays(_i64(a, "a"), _i64(b, "b"))
     return _scalar(_core.shift_cell(np.require(x, requirements="C"), np.require(y, requirements="C"), n_x))

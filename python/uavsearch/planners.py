@@ -127,7 +127,13 @@ class MissionView:
         the others' cells, by the core's one rule. A planner that moves UAVs
         one after the other passes the cells with the earlier moves made; two
         UAVs may not end in one cell."""
-        return list(self._m.legal_controls(int(uav), None if cells is None else [int(c) for c in cells]))
+        def whole(v, what):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
+                raise PlannerError(f"legal_controls: {what} = {v!r} is not an integer")
+            return int(v)
+
+        return list(self._m.legal_controls(whole(uav, "uav"),
+                                           None if cells is None else [whole(c, "cells[i]") for c in cells]))
 
     def objective(self, plan, *, mode: str | None = None, driving=None) -> float:
         """J (Eq 25) of a plan for the searching UAVs, shape (N_S, N_K)."""

@@ -14,7 +14,7 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
+from pydantic import AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
 
 from . import _core
 from ._core import ScenarioError
@@ -32,7 +32,16 @@ def _default(section: str, key: str) -> Any:
 #: Numbers as a scenario takes them: an int or a float, finite, never a boolean
 #: or a string (TOML's `true` is not 1, `nan` is not a value).
 Num = Annotated[float, Strict(), AllowInfNan(False)]
-Int = Annotated[int, Strict()]
+
+
+def _int64(v: int) -> int:
+    if not -(2**63) <= v < 2**63:
+        raise ValueError("beyond 64 bits")
+    return v
+
+
+#: An integer the core can hold (64 bits); its range is the core's (limits.rs).
+Int = Annotated[int, Strict(), AfterValidator(_int64)]
 Bool = StrictBool
 
 
@@ -74,6 +83,12 @@ def _scenario_error(e: ValidationError) -> ScenarioError:
         return ScenarioError(f"{where}: unknown field (see `uavsearch scenario show` for every field)")
     if kind == "missing":
         return ScenarioError(f"{where}: missing (this field has no default)")
+    if kind == "value_error" and isinstance(got, int) and "beyond 64 bits" in first["msg"]:
+        ranges = {n: (lo, hi, what) for n, lo, hi, what in _core.int_ranges()}
+        lo, hi, what = ranges.get(where, (-(2**63), 2**63 - 1, "a 64-bit integer"))
+        text = str(got)
+        shown = text if len(text) <= 30 else f"{text[:12]}...{text[-6:]} ({len(text)} digits)"
+        return ScenarioError(f"{where} = {shown} is out of range: must be an integer in [{lo}, {hi}] ({what})")
     return ScenarioError(f"{where}: {first['msg']} (got {_shown(got)[:80]})")
 
 
@@ -269,18 +284,16 @@ class Scenario(_Frozen):
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Scenario":
+        from .files import LIMITS, read_text
+
         path = Path(path)
         if path.is_dir():
             raise ScenarioError(f"{path} is a directory: give a scenario .toml file or a preset name")
+        text = read_text(path, LIMITS["toml"], "scenario TOML file", ScenarioError)  # never /dev/zero, a FIFO ...
         try:
-            with path.open("rb") as f:
-                data = tomllib.load(f)
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
             raise ScenarioError(f"{path}: not a valid TOML file: {e}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{path}: not a valid TOML file: it is not UTF-8 text") from None
-        except OSError as e:
-            raise ScenarioError(f"{path}: cannot be read: {e.strerror or e}") from None
         data.setdefault("name", path.stem)
         return cls.from_dict(data)
 

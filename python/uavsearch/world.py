@@ -65,7 +65,10 @@ class World:
         self._w = _core.World.from_state(state["state"])
 
     def step(self, controls) -> "World":
-        """Apply one control (0..8, an integer) per UAV. Returns ``self``."""
+        """Apply one control (0..8, an integer) per UAV, shape (N_U,). Returns ``self``."""
+        if isinstance(controls, np.ndarray) and controls.ndim != 1:
+            raise WorldError(f"controls: expected shape ({len(self.scenario.uavs)},), one control per UAV, "
+                             f"got shape {controls.shape}")
         self._w.step(_flat(controls))
         return self
 
@@ -169,10 +172,16 @@ class World:
         return np.frombuffer(bytes(out), dtype=np.uint8).astype(np.int64).reshape(len(idx), -1)
 
     def legal_controls(self, uav: int) -> list[int]:
-        """Controls that keep UAV ``uav`` inside the grid (ignoring other UAVs)."""
+        """Controls that keep UAV ``uav`` inside the grid and off masked cells
+        (outside area.boundary, in a no-fly zone), the rule ``step`` applies
+        (ignoring other UAVs; ``step`` refuses two UAVs ending in one cell)."""
         nx = int(round(self.scenario.area.width / self.scenario.area.l_u))
         ny = int(round(self.scenario.area.height / self.scenario.area.l_u))
-        if isinstance(uav, bool) or not isinstance(uav, (int, np.integer)) or not 0 <= uav < len(self.scenario.uavs):
+        if isinstance(uav, (bool, np.bool_)) or not isinstance(uav, (int, np.integer)) \
+                or not 0 <= uav < len(self.scenario.uavs):
             raise WorldError(f"uav = {uav!r} is out of range: must be an integer in [0, {len(self.scenario.uavs) - 1}]")
+        if not hasattr(self, "_free"):
+            self._free = self.free_mask
         r, c = divmod(int(self.uav_cells[uav]), nx)
-        return [u for u, (dc, dr) in enumerate(CONTROL_STEPS) if 0 <= r + dr < ny and 0 <= c + dc < nx]
+        return [u for u, (dc, dr) in enumerate(CONTROL_STEPS)
+                if 0 <= r + dr < ny and 0 <= c + dc < nx and self._free[r + dr, c + dc]]

@@ -196,8 +196,14 @@ pub fn check_int(name: &str, value: &Bound<'_, PyAny>, field: Option<&str>) -> P
 #[pyo3(signature = (scenario_json, record_steps=None))]
 pub fn check_resources(scenario_json: &str, record_steps: Option<usize>) -> PyResult<()> {
     let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
-    uavsearch_core::world::check_memory(&s, record_steps).map_err(PyUavSearchErr::from)?;
+    uavsearch_core::world::preflight(&s, record_steps).map_err(PyUavSearchErr::from)?;
     Ok(())
+}
+
+/// The memory budget in force, bytes (`UAVSEARCH_MEMORY_BUDGET`, default 2 GiB).
+#[pyfunction]
+pub fn memory_budget() -> PyResult<u64> {
+    Ok(limits::memory_budget().map_err(PyUavSearchErr::from)?)
 }
 
 /// The default scenario as JSON: the one source of every default (the
@@ -238,5 +244,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(int_ranges, m)?)?;
     m.add_function(wrap_pyfunction!(check_int, m)?)?;
     m.add_function(wrap_pyfunction!(check_resources, m)?)?;
+    m.add_function(wrap_pyfunction!(memory_budget, m)?)?;
     Ok(())
 }

@@ -11,8 +11,9 @@ from gymnasium import spaces
 from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
-from .render import render_world
-from .spaces import RENDER_MODES, EnvError, check_options, check_seed, core_kwargs, scenario_of
+from .render import free_cells, render_world
+from .spaces import (RENDER_MODES, EnvError, check_options, check_reset_options, check_seed, core_kwargs, no_bools,
+                     scenario_of)
 
 
 def central_observation(core) -> np.ndarray:
@@ -32,6 +33,7 @@ class SearchEnv(gym.Env):
                  invalid_action: str = "stay", render_mode: str | None = None):
         check_options(steps, None, render_mode)
         self.scenario = scenario_of(scenario, options)
+        self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
         kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action)
@@ -42,6 +44,7 @@ class SearchEnv(gym.Env):
         self.observation_space = spaces.Box(0.0, 1.0, shape=self._core.obs_shape, dtype=np.float32)
         self.action_space = spaces.MultiDiscrete([9] * n)
         self._masks = np.zeros((n, 9), dtype=np.int8)
+        self._reset = False  # Gymnasium's rule: reset() before the first step
 
     @property
     def world_seed(self) -> int:
@@ -52,10 +55,12 @@ class SearchEnv(gym.Env):
         """A new episode: on world seed ``seed`` if given, else on one drawn
         from ``self.np_random`` (seeded by the last ``reset(seed=...)``)."""
         if seed is not None:
-            check_seed(seed)
+            seed = check_seed(seed)  # a numpy integer too, as a Python int (Gymnasium takes only those)
+        check_reset_options(options)
         super().reset(seed=seed)
-        world_seed = int(seed) if seed is not None else int(self.np_random.integers(_SEED_BOUND))
+        world_seed = seed if seed is not None else int(self.np_random.integers(_SEED_BOUND))
         self._core.reset(world_seed)
+        self._reset = True
         return self._observe(), self._info()
 
     def _observe(self) -> np.ndarray:
@@ -77,6 +82,7 @@ class SearchEnv(gym.Env):
     def _actions(self, action) -> np.ndarray:
         if isinstance(action, (str, bytes, dict)):
             raise EnvError(f"action: expected {self.n_uavs} integer controls, got {type(action).__name__}")
+        no_bools(action, "action")
         a = np.asarray(action)
         if a.shape != (self.n_uavs,):
             raise EnvError(f"action: expected shape ({self.n_uavs},), one control per UAV, got shape {a.shape}")
@@ -92,6 +98,8 @@ class SearchEnv(gym.Env):
         return out
 
     def step(self, action):
+        if not self._reset:
+            raise EnvError("step: call reset() before the first step")
         if self._core.done:
             raise EnvError("step: the episode has ended; call reset() first")
         obs, self._masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(self._actions(action).tolist())
@@ -100,4 +108,4 @@ class SearchEnv(gym.Env):
     def render(self):
         if self.render_mode is None:
             return None
-        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u)
+        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u, self._free)

@@ -12,8 +12,9 @@ from pettingzoo import ParallelEnv
 
 from .. import _core
 from ..scenario import Scenario
-from .render import render_world
-from .spaces import RENDER_MODES, EnvError, check_options, check_seed, core_kwargs, scenario_of
+from .render import free_cells, render_world
+from .spaces import (RENDER_MODES, EnvError, check_options, check_reset_options, check_seed, check_window, core_kwargs,
+                     scenario_of)
 
 _SEED_BOUND = 2**63
 
@@ -47,6 +48,8 @@ class SearchParallelEnv(ParallelEnv):
                  step_penalty: float = 0.0, invalid_action: str = "stay", render_mode: str | None = None):
         check_options(steps, window, render_mode)
         self.scenario = scenario_of(scenario, options)
+        check_window(self.scenario, window, self.scenario.n_uavs)
+        self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
         kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)
@@ -82,6 +85,7 @@ class SearchParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         """A new episode: on world seed ``seed`` if given, else on one drawn
         from the env's generator (seeded by the last ``reset(seed=...)``)."""
+        check_reset_options(options)
         if seed is not None:
             world_seed = check_seed(seed)
             self._np_random, _ = seeding.np_random(world_seed)
@@ -150,7 +154,7 @@ class SearchParallelEnv(ParallelEnv):
     def render(self):
         if self.render_mode is None:
             return None
-        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u)
+        return render_world(self._core.world(), self._core.tracking, self.scenario.area.l_u, self._free)
 
     def close(self):
         pass

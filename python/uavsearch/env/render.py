@@ -18,14 +18,31 @@ def _palette(p: np.ndarray) -> np.ndarray:
     return ((1 - a) * lo + a * (1 - b) * mid + b * hi).astype(np.uint8)
 
 
-def render_world(world, tracking, l_u: float, scale: int = 8) -> np.ndarray:
+#: The colour of a masked cell (outside area.boundary or in a no-fly zone).
+MASKED = np.array([128, 128, 128], dtype=np.uint8)
+
+
+def free_cells(scenario) -> np.ndarray | None:
+    """The free mission cells of a scenario with a boundary or no-fly zones (None: all free)."""
+    if not scenario.area.boundary and not scenario.no_fly:
+        return None
+    from .. import _core
+
+    return _core.free_mask(scenario.to_json())
+
+
+def render_world(world, tracking, l_u: float, free: np.ndarray | None = None, scale: int = 8) -> np.ndarray:
     """An (N_y * scale, N_x * scale, 3) uint8 picture, north up: P(T_rc) relative to
-    its largest value (dark blue to yellow), each UAV (a filled square, full
-    when it tracks) with its detection window, the true targets (red dots)."""
+    its largest value (dark blue to yellow), masked cells grey (``free``: the
+    free cells, None: all), each UAV (a filled square, full when it tracks)
+    with its detection window, the true targets (red dots)."""
     ex = world.existence
     ny, nx = ex.shape
-    # Colour: P(T_rc) relative to its largest value on the map.
-    img = np.repeat(np.repeat(_palette(ex / max(float(ex.max()), 1e-6)), scale, axis=0), scale, axis=1)
+    # Colour: P(T_rc) relative to its largest value on the map; masked cells grey.
+    colours = _palette(ex / max(float(ex.max()), 1e-6))
+    if free is not None:
+        colours[~free] = MASKED
+    img = np.repeat(np.repeat(colours, scale, axis=0), scale, axis=1)
     half = world.alarms.shape[1] // 2
     for i, cell in enumerate(world.uav_cells):
         r, c = divmod(int(cell), nx)

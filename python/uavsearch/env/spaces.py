@@ -46,6 +46,8 @@ tracks, or -1: it searches), ``state`` ("searching" or "tracking") per agent,
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -62,9 +64,61 @@ def scenario_of(scenario: str | Scenario | None, options: dict[str, Any] | None)
     return s.replace(**options) if options else s
 
 
+def _number(name: str, v: Any) -> float:
+    """A reward option: a finite real number (not a boolean, a string or NaN)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
+        raise EnvError(f"{name} = {v!r} is out of range: must be a finite number")
+    return float(v)
+
+
 def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action) -> dict:
-    return dict(steps=steps, window=window, reward_found=float(reward_found), false_lock_penalty=float(false_lock_penalty),
-                step_penalty=float(step_penalty), invalid_action=invalid_action)
+    return dict(steps=steps, window=window, reward_found=_number("reward_found", reward_found),
+                false_lock_penalty=_number("false_lock_penalty", false_lock_penalty),
+                step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action)
+
+
+#: The options ``reset(options=...)`` takes: none (scenario fields go to the constructor's ``options``).
+RESET_OPTIONS: tuple[str, ...] = ()
+
+
+def check_reset_options(options) -> None:
+    """``reset(options=...)``: not a dict is an EnvError; a key that is not one
+    of :data:`RESET_OPTIONS` (there are none) is named in a warning, never
+    ignored silently. A warning rather than an error: PettingZoo's own API test
+    (``parallel_api_test``) resets with ``options={"options": 1}`` to check that
+    ``reset`` takes the argument."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise EnvError(f"reset(options=...): expected a dict or None, got {type(options).__name__}")
+    unknown = [k for k in options if k not in RESET_OPTIONS]
+    if unknown:
+        import warnings
+
+        warnings.warn(f"reset(options=...): {', '.join(map(repr, unknown))} ignored: this env takes no reset "
+                      "options; scenario fields go to the constructor: options={'sensing.p_false': 0.02, ...}",
+                      UserWarning, stacklevel=3)
+
+
+def check_window(scenario: Scenario, window: int | None, n_agents: int) -> None:
+    """A local window that fits the grid and the memory budget: r at most the
+    grid's larger side (a larger window shows nothing more), and the agents'
+    observation spaces and buffers ((2r + 1)^2 cells of 6 channels each,
+    about 14 bytes a cell) within ``UAVSEARCH_MEMORY_BUDGET``."""
+    if window is None:
+        return
+    from .. import _core
+
+    a = scenario.area
+    side = max(int(round(a.width / a.l_u)), int(round(a.height / a.l_u)))
+    if window > side:
+        raise EnvError(f"window = {window} is out of range: must be an integer in [0, {side}] or None "
+                       f"(the grid is at most {side} cells across; a larger window shows nothing more)")
+    need = 14.0 * 6 * (2 * window + 1) ** 2 * max(n_agents, 1)
+    budget = _core.memory_budget()
+    if need > budget:
+        raise EnvError(f"window = {window}: the agents' observations need about {need / 1e9:.1f} GB, more than the "
+                       f"memory budget of {budget / 1e9:.1f} GB (use a smaller window, or raise UAVSEARCH_MEMORY_BUDGET)")
 
 
 from .._core import UavSearchError  # noqa: E402
@@ -75,8 +129,8 @@ class EnvError(UavSearchError, ValueError):
 
 
 def check_seed(seed) -> int:
-    """A world seed: an integer in [0, 2^64)."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+    """A world seed: an integer (Python or numpy) in [0, 2^64), returned as a Python int."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) < 2**64:
         raise EnvError(f"seed = {seed!r} is out of range: must be an integer in [0, 2^64)")
     return int(seed)
 
@@ -91,3 +145,14 @@ def check_options(steps, window, render_mode=None) -> None:
             raise EnvError(f"{name} = {v!r} is out of range: must be an integer >= {lo} or None")
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
+
+
+def no_bools(actions: Any, name: str) -> None:
+    """Refuse ``True``/``False`` among controls given as a list (numpy would read
+    ``[0, 0, True]`` as ``[0, 0, 1]``); an array of booleans is refused by its dtype."""
+    if isinstance(actions, (list, tuple)):
+        for i, a in enumerate(actions):
+            if isinstance(a, (bool, np.bool_)):
+                raise EnvError(f"{name}[{i}]: {a!r} is a boolean, not an integer control in [0, 8]")
+            if isinstance(a, (list, tuple)):
+                no_bools(a, f"{name}[{i}]")

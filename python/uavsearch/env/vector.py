@@ -12,7 +12,7 @@ from gymnasium.vector.utils import batch_space
 from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND
-from .spaces import EnvError, check_options, check_seed, core_kwargs, scenario_of
+from .spaces import EnvError, check_options, check_reset_options, check_seed, core_kwargs, no_bools, scenario_of
 
 
 class VectorSearchEnv(VectorEnv):
@@ -41,19 +41,26 @@ class VectorSearchEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._np_random, _ = seeding.np_random(None)
+        self._reset = False  # reset() before the first step
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        check_reset_options(options)
         if seed is None:
             seeds = [int(s) for s in self._np_random.integers(_SEED_BOUND, size=self.num_envs)]
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            self._np_random, _ = seeding.np_random(check_seed(seed))
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = list(np.asarray(seed, dtype=object).reshape(-1)) if isinstance(seed, np.ndarray) else list(seed)
             if len(seeds) != self.num_envs:
                 raise EnvError(f"seed: expected one seed per env ({self.num_envs}), got {len(seeds)}")
+        else:
+            first = check_seed(seed)
+            if first + self.num_envs > 2**64:
+                raise EnvError(f"seed = {first} is out of range: env i gets seed + i, so it must be below "
+                               f"2^64 - {self.num_envs}")
+            self._np_random, _ = seeding.np_random(first)
+            seeds = [first + i for i in range(self.num_envs)]
         seeds = [check_seed(s) for s in seeds]
         self._batch.reset(seeds)
+        self._reset = True
         return self._batch.observe(), self._infos(None, None)
 
     def _infos(self, found, false_locks) -> dict:
@@ -64,6 +71,9 @@ class VectorSearchEnv(VectorEnv):
         return {"found": found, "false_locks": false_locks, "action_mask": masks}
 
     def step(self, actions):
+        if not self._reset:
+            raise EnvError("step: call reset() before the first step")
+        no_bools(actions, "actions")
         a = np.asarray(actions)
         if a.shape != (self.num_envs, self.n_uavs) or a.dtype.kind not in "iu":
             raise EnvError(f"actions: expected integers of shape (num_envs, N_U) = ({self.num_envs}, {self.n_uavs}), "

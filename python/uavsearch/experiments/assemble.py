@@ -36,7 +36,9 @@ def assemble(out: Path, template: Path, target: Path) -> str:
         m = PLACEHOLDER.match(line.strip())
         lines.append(section(out, m.group(1), pictures, target.stem) if m else line)
     text = "\n".join(lines) + "\n"
-    target.write_text(text)
+    from ..files import write_text
+
+    write_text(target, text)
     return text
 
 

@@ -4,6 +4,7 @@ uavsearch.stats), and the CSV, markdown and PNG files it writes."""
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,13 +82,14 @@ def found_at(result: dict, step: int) -> int:
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        if rows:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-    return path
+    from ..files import write_text
+
+    f = io.StringIO(newline="")
+    if rows:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return write_text(path, f.getvalue())
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
@@ -97,12 +99,12 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> str:
 
 
 def write_markdown(path: Path, title: str, body: str, note: str = "") -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
+    from ..files import write_text
+
     text = f"## {title}\n\n{body}"
     if note:
         text += f"\n{note}\n"
-    path.write_text(text)
-    return path
+    return write_text(path, text)
 
 
 def compare(out: Outputs, what: str, values: list[float], paper: float | None, lo: float | None = 0.0,

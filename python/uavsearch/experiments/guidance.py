@@ -199,7 +199,9 @@ def main(argv: list[str] | None = None) -> None:
     else:
         text = methods_markdown(a.case, every_method(a.case, a.runs, a.out, a.steps))
         name = f"{a.case}-methods.md"
-    (a.out / name).write_text(text + "\n")
+    from ..files import write_text
+
+    write_text(a.out / name, text + "\n")
     print(text)
 
 

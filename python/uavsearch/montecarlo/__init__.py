@@ -46,6 +46,7 @@ def run_sweep(
     rebuild: bool = False,
     warn: Callable[[str], None] | None = None,
     note: Callable[[str], None] | None = None,
+    tally: dict[str, int] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run every spec not yet in the store; return {key: result} for all specs.
 
@@ -54,7 +55,9 @@ def run_sweep(
     that were skipped and recomputed, stale runs (stored by another code
     version: kept, not reused), or a store read read-only; ``note`` one line
     about where the runs go (Ray). A run another writer has claimed is left to
-    it, and waited for. ``runtime_env`` is Ray's (how workers get the package:
+    it, and waited for. ``tally`` (a dict) receives how many runs were read
+    from the store at the start (``stored``), computed here (``computed``) and
+    computed by another writer meanwhile (``others``). ``runtime_env`` is Ray's (how workers get the package:
     ``backends.ray_runtime_env``).
     """
     unique: dict[str, RunSpec] = {}
@@ -77,6 +80,8 @@ def run_sweep(
                 warn(f"{store.path}: {sum(stale.values())} stored run(s) of this sweep are stale ({versions}; "
                      f"this code is {current}): kept, not reused")
         total = len(unique)
+        counts = tally if tally is not None else {}
+        counts.update(stored=len(results), computed=0, others=0)
         if progress:
             progress(len(results), total)
         missing = [k for k in unique if k not in results]
@@ -110,10 +115,12 @@ def run_sweep(
                         "wheel, see docs/user-guide.md, Ray)")
                 store.put(unique[spec.key], result)
                 results[spec.key] = result
+                counts["computed"] += 1
                 if progress:
                     progress(len(results), total)
             got = store.results([k for k in missing if k not in results])
             results.update(got)
+            counts["others"] += len(got)
             if got and progress:
                 progress(len(results), total)
             missing = [k for k in missing if k not in results]

@@ -102,11 +102,18 @@ def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100)) -> 
     detail table of ``reproduce`` at the step limit."""
     if df.empty:
         raise ValueError("the sweep's table has no runs")
+    notes: list[str] = []
+    if "run_key" in df.columns:  # a run counts once, however often a table lists it
+        twice = int(df["run_key"].duplicated().sum())
+        if twice:
+            attrs = dict(df.attrs)
+            df = df.drop_duplicates("run_key").reset_index(drop=True)
+            df.attrs.update(attrs)
+            notes.append(f"{twice} row(s) repeat a run listed before (the same run_key): each run counted once")
     methods = list(dict.fromkeys(df["method"]))
     if baseline not in methods:
         raise ValueError(f"--baseline {baseline!r}: not a method of this sweep ({', '.join(methods)})")
     settings = _settings(df)
-    notes: list[str] = []
     found, diff, share, curves, steps_at = {}, {}, {}, {}, {}
     rows: list[dict[str, Any]] = []
     md: list[str] = []
@@ -160,16 +167,28 @@ def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100)) -> 
 
 
 def write(cmp: Comparison, out: Path, dpi: int = 110) -> list[Path]:
-    """``compare.md``, ``compare.csv`` and ``compare.png`` in ``out``."""
-    from ..experiments.common import write_csv
-    from ..plots.compare import plot_comparison
-    from ..plots.experiments import save
+    """``compare.md``, ``compare.csv`` and ``compare.png`` in ``out`` (and
+    ``compare.json``): every file is made first (the picture too), then each is
+    written atomically, so that a failure leaves none of them half-made or
+    out of step with the others."""
+    import io
 
-    out.mkdir(parents=True, exist_ok=True)
-    md = out / "compare.md"
-    md.write_text("# Comparison\n\n" + cmp.markdown + ("\n" + "\n".join(f"- {n}" for n in cmp.notes) + "\n"
-                                                       if cmp.notes else ""))
+    import matplotlib.pyplot as plt
+
+    from ..experiments.common import write_csv
+    from ..files import write_bytes, write_text
+    from ..plots.compare import plot_comparison
+
+    fig = plot_comparison(cmp)
+    try:
+        png = io.BytesIO()
+        fig.savefig(png, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    text = "# Comparison\n\n" + cmp.markdown + ("\n" + "\n".join(f"- {n}" for n in cmp.notes) + "\n"
+                                                 if cmp.notes else "")
+    md = write_text(out / "compare.md", text)
     csv = write_csv(out / "compare.csv", cmp.rows)
-    png = save(plot_comparison(cmp), out / "compare.png", dpi=dpi)
-    (out / "compare.json").write_text(json.dumps({"baseline": cmp.baseline, "at": cmp.at, "notes": cmp.notes}))
-    return [md, csv, png]
+    pic = write_bytes(out / "compare.png", png.getvalue())
+    write_text(out / "compare.json", json.dumps({"baseline": cmp.baseline, "at": cmp.at, "notes": cmp.notes}))
+    return [md, csv, pic]

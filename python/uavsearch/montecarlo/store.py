@@ -24,15 +24,17 @@ object inside it; older rows hold it as a JSON string, and both are read).
 from __future__ import annotations
 
 import json
+import math
 import os
 import socket
 import sqlite3
 import time
 import uuid
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..errors import StoreError
+from ..errors import StoreError, StoreWriteError
 from .spec import RunSpec
 
 SCHEMA = """
@@ -50,7 +52,8 @@ CREATE TABLE IF NOT EXISTS runs (
     code_version TEXT,
     scenario_hash TEXT
 );
-CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT NOT NULL, host TEXT, pid INTEGER, at REAL);
+CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT NOT NULL, host TEXT, pid INTEGER, at REAL,
+                                   started TEXT);
 CREATE TABLE IF NOT EXISTS damaged_runs (key TEXT, raw BLOB, reason TEXT, at REAL);
 """
 RUN_COLUMNS = {"key", "scenario", "method", "seed", "steps", "spec", "result", "wall_s", "finished_at"}
@@ -70,11 +73,18 @@ def _way_out(path: Path) -> str:
            f"or move {path.name} aside"
 
 
-def check_result(raw: Any) -> tuple[dict | None, str]:
-    """A stored result parsed and checked: (result, "") or (None, why not)."""
+def check_result(raw: Any, spec: RunSpec | None = None) -> tuple[dict | None, str]:
+    """A stored result parsed and checked: (result, "") or (None, why not).
+
+    Without ``spec``, its form (the fields and their types). With the run's
+    ``spec``, its values too: every count within the run's step limit and
+    targets, found counts that never decrease and agree with the steps the
+    targets were found at, one planning time and one evaluation count per
+    step run, a mission that ended before its limit only with every target
+    found. A row that fails is never used (it is set aside and recomputed)."""
     try:
         text = raw.decode("utf-8") if isinstance(raw, (bytes, bytearray)) else str(raw)
-        r = json.loads(text)
+        r = json.loads(text, parse_constant=_no_constant)
     except (UnicodeDecodeError, ValueError) as e:
         return None, f"unreadable ({type(e).__name__})"
     if not isinstance(r, dict):
@@ -82,12 +92,109 @@ def check_result(raw: Any) -> tuple[dict | None, str]:
     for k, t in RESULT_FIELDS.items():
         if not isinstance(r.get(k), t) or isinstance(r.get(k), bool):
             return None, f"field {k} missing or not a {t.__name__}"
-    if not r["found_per_step"] or not all(isinstance(v, int) for v in r["found_per_step"]):
+    if not r["found_per_step"] or not all(_is_int(v) for v in r["found_per_step"]):
         return None, "found_per_step is not a list of counts"
-    return r, ""
+    if spec is None:
+        return r, ""
+    why = _check_values(r, spec)
+    return (None, why) if why else (r, "")
 
 
-def _alive(pid: int) -> bool:
+def check_row(key: str, spec_raw: Any, version: Any, raw: Any) -> tuple[dict | None, str]:
+    """A stored row checked whole: its ``spec`` must be the run its key names
+    (the key is a hash of the spec and the code version, so an edited spec or a
+    row under another key is caught), and its result a run of that spec."""
+    r, why = check_result(raw)
+    if r is None:
+        return r, why
+    try:
+        text = spec_raw.decode("utf-8") if isinstance(spec_raw, (bytes, bytearray)) else str(spec_raw)
+        v = version.decode("utf-8") if isinstance(version, (bytes, bytearray)) else version
+        spec = RunSpec.from_stored(json.loads(text, parse_constant=_no_constant), v)
+        json.loads(spec.scenario_json)["targets"]
+    except (UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as e:
+        return None, f"its spec is unreadable ({type(e).__name__})"
+    if spec.key != key:
+        return None, "its spec is not the run its key names"
+    return check_result(raw, spec)
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_values(r: dict, spec: RunSpec) -> str:
+    """Why a result cannot be a run of ``spec`` ("" when it can)."""
+    sc = json.loads(spec.scenario_json)
+    limit = int(spec.steps if spec.steps is not None else sc["steps"])
+    n_t, n_u = len(sc["targets"]), len(sc["uavs"])
+    a = sc["area"]
+    cells = round(a["width"] / a["l_u"]) * round(a["height"] / a["l_u"])
+    fps, fs, run = r["found_per_step"], r["found_step"], r["steps_run"]
+    if not 0 <= run <= limit:
+        return f"steps_run = {run} is outside [0, {limit}] (the step limit)"
+    if len(fps) != limit + 1:
+        return f"found_per_step has {len(fps)} entries, not step limit + 1 = {limit + 1}"
+    if len(fs) != n_t or not all(f is None or (_is_int(f) and 1 <= f <= run) for f in fs):
+        return f"found_step must be {n_t} steps in [1, steps_run = {run}] or null"
+    if any(not 0 <= v <= n_t for v in fps):
+        return f"found_per_step has a count outside [0, {n_t}] (the targets)"
+    if any(b < a for a, b in zip(fps, fps[1:])):
+        return "found_per_step decreases"
+    if any(fps[k] != sum(f is not None and f <= k for f in fs) for k in range(limit + 1)):
+        return "found_per_step disagrees with found_step"
+    if run < limit and fps[run] != n_t:
+        return f"the mission ended at step {run} < {limit} without finding every target"
+    if not _is_int(r["false_locks"]) or r["false_locks"] < 0:
+        return "false_locks is not a count"
+    for k in ("planning_ms", "evaluations"):
+        if len(r[k]) != run:
+            return f"{k} has {len(r[k])} entries, not steps_run = {run}"
+    if not all(_is_num(v) and v >= 0 for v in r["planning_ms"]):
+        return "planning_ms has a value that is not a finite time >= 0"
+    if not all(_is_int(v) and v >= 0 for v in r["evaluations"]):
+        return "evaluations has a value that is not a count"
+    cov = r.get("covered_per_step")
+    if cov is not None and (not isinstance(cov, list) or len(cov) != run + 1
+                            or not all(_is_num(v) and 0 <= v <= 1 for v in cov)):
+        return "covered_per_step is not steps_run + 1 shares in [0, 1]"
+    cells_at_end = r.get("final_uav_cells")
+    if cells_at_end is not None and (not isinstance(cells_at_end, list) or len(cells_at_end) != n_u
+                                     or not all(_is_int(c) and 0 <= c < cells for c in cells_at_end)):
+        return f"final_uav_cells is not {n_u} mission cells"
+    wall = r.get("wall_s")
+    if wall is not None and not (_is_num(wall) and wall >= 0):
+        return "wall_s is not a finite time >= 0"
+    return ""
+
+
+def process_start(pid: int) -> str | None:
+    """When process ``pid`` started (clock ticks since boot, with the boot's id):
+    a PID that the system has reused for another process has another start.
+    None where /proc does not tell."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            ticks = f.read().rsplit(")", 1)[1].split()[19]
+        with open("/proc/sys/kernel/random/boot_id") as f:
+            boot = f.read().strip()
+    except (OSError, IndexError):
+        return None
+    return f"{boot}:{ticks}"
+
+
+def _alive(pid: int, started: str | None = None) -> bool:
+    """Whether the process that made a claim runs: its PID is alive, not a
+    zombie, and (when the claim recorded it) started when the claim says."""
+    if started and process_start(pid) not in (None, started):
+        return False  # the PID now belongs to another process
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -99,6 +206,11 @@ def _alive(pid: int) -> bool:
             return f.read().rsplit(")", 1)[1].split()[0] != "Z"
     except OSError:
         return True
+
+
+def _sql_int(v: int) -> int | str:
+    """An integer as SQLite stores it: seeds from 2^63 up (a 64-bit seed) as text."""
+    return v if -(2**63) <= v < 2**63 else str(v)
 
 
 def _dir_writable(d: Path) -> bool:
@@ -124,6 +236,7 @@ class Store:
         self.damaged: list[tuple[str, str]] = []
         self.salvaged = 0
         self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+        self._started = process_start(os.getpid())
         self._db: sqlite3.Connection | None = None
         self._provenance = False
         parent = self.path.parent
@@ -146,6 +259,12 @@ class Store:
         try:
             self._db = self._connect()
             self._check()
+        except sqlite3.OperationalError as e:
+            self.close()
+            if any(w in str(e) for w in ("disk I/O error", "disk is full", "database is locked", "unable to open")):
+                raise StoreWriteError(f"{self.path}: cannot open the run store ({e}): free some space, check the "
+                                      "folder's permissions, or wait for the other writer, then run again") from None
+            raise StoreError(f"{self.path} is damaged or not a run store ({e}): {_way_out(self.path)}") from None
         except sqlite3.DatabaseError as e:
             self.close()
             raise StoreError(f"{self.path} is damaged or not a run store ({e}): {_way_out(self.path)}") from None
@@ -193,6 +312,9 @@ class Store:
             self._provenance = set(PROVENANCE_COLUMNS) <= cols
         if not self.readonly:
             db.executescript(SCHEMA)
+            claim_cols = {(r[1].decode() if isinstance(r[1], bytes) else r[1]) for r in db.execute("PRAGMA table_info(claims)")}
+            if "started" not in claim_cols:  # a store made before claims kept their process's start
+                db.execute("ALTER TABLE claims ADD COLUMN started TEXT")
             db.execute("CREATE INDEX IF NOT EXISTS runs_run_id ON runs (run_id)")
             self._provenance = True
 
@@ -224,7 +346,11 @@ class Store:
         db = sqlite3.connect(self.path, isolation_level=None)
         db.executescript(SCHEMA)
         for row in rows:
-            if check_result(row[cols.index("result")])[0] is None:
+            key = row[cols.index("key")]
+            key = key.decode("utf-8", "replace") if isinstance(key, bytes) else str(key)
+            spec = row[cols.index("spec")] if "spec" in cols else None
+            version = row[cols.index("code_version")] if "code_version" in cols else None
+            if check_row(key, spec, version, row[cols.index("result")])[0] is None:
                 continue
             dec = [v.decode("utf-8", "replace") if isinstance(v, bytes) else v for v in row]
             db.execute(f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})", dec)
@@ -257,10 +383,11 @@ class Store:
         out: dict[str, dict] = {}
         for i in range(0, len(keys), 500):
             chunk = keys[i:i + 500]
-            q = f"SELECT key, result FROM runs WHERE key IN ({','.join('?' * len(chunk))})"
-            for k, raw in self._db.execute(q, chunk):
-                key = k.decode() if isinstance(k, bytes) else k
-                r, why = check_result(raw)
+            version = "code_version" if self._provenance else "NULL"
+            q = f"SELECT key, spec, {version}, result FROM runs WHERE key IN ({','.join('?' * len(chunk))})"
+            for k, spec, v, raw in self._db.execute(q, chunk):
+                key = k.decode("utf-8", "replace") if isinstance(k, bytes) else str(k)
+                r, why = check_row(key, spec, v, raw)
                 if r is None:
                     self._set_aside(key, raw, why)
                 else:
@@ -320,24 +447,32 @@ class Store:
         return RunSpec.from_stored(json.loads(raw), version)
 
     # --- writing ---------------------------------------------------------------------------
+    @contextmanager
     def _tx(self):
-        store = self
-
-        class _T:
-            def __enter__(self):
-                store._db.execute("BEGIN IMMEDIATE")
-
-            def __exit__(self, et, *_):
-                store._db.execute("ROLLBACK" if et else "COMMIT")
-
-        return _T()
+        """One write transaction. A write that SQLite cannot make (a full disk,
+        an I/O error, a lock held too long) is a StoreWriteError (exit 1): the
+        runs committed before it are kept."""
+        try:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                yield
+            except BaseException:
+                try:
+                    self._db.execute("ROLLBACK")
+                except sqlite3.Error:
+                    pass
+                raise
+            self._db.execute("COMMIT")
+        except sqlite3.OperationalError as e:
+            raise StoreWriteError(f"{self.path}: cannot write the run store ({e}); the runs stored so far are "
+                                  "kept: free some space (or wait for the other writer) and run again to resume") from None
 
     def put(self, spec: RunSpec, result: dict[str, Any]) -> None:
         """Store one finished run (idempotent: a key is stored once) and drop its claim."""
         with self._tx():
             self._db.execute(
                 f"INSERT OR IGNORE INTO runs ({', '.join(ALL_COLUMNS)}) VALUES ({', '.join('?' * len(ALL_COLUMNS))})",
-                (spec.key, spec.scenario_name, spec.method, spec.seed, spec.steps, json.dumps(spec.to_stored()),
+                (spec.key, spec.scenario_name, spec.method, _sql_int(spec.seed), spec.steps, json.dumps(spec.to_stored()),
                  json.dumps(result), result.get("wall_s"), time.time(), spec.run_id, spec.code_version,
                  spec.scenario_hash),
             )
@@ -350,16 +485,16 @@ class Store:
         with self._tx():
             if self._db.execute("SELECT 1 FROM runs WHERE key = ?", (key,)).fetchone():
                 return False
-            row = self._db.execute("SELECT owner, host, pid, at FROM claims WHERE key = ?", (key,)).fetchone()
+            row = self._db.execute("SELECT owner, host, pid, at, started FROM claims WHERE key = ?", (key,)).fetchone()
             if row is not None:
-                owner, c_host, pid, at = [v.decode() if isinstance(v, bytes) else v for v in row]
+                owner, c_host, pid, at, started = [v.decode() if isinstance(v, bytes) else v for v in row]
                 if owner == self.owner:
                     return True
-                dead = (c_host == host and not _alive(int(pid))) or time.time() - float(at) > STALE_CLAIM_S
+                dead = (c_host == host and not _alive(int(pid), started)) or time.time() - float(at) > STALE_CLAIM_S
                 if not dead:
                     return False
-            self._db.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)",
-                             (key, self.owner, host, os.getpid(), time.time()))
+            self._db.execute("INSERT OR REPLACE INTO claims (key, owner, host, pid, at, started) VALUES (?, ?, ?, ?, ?, ?)",
+                             (key, self.owner, host, os.getpid(), time.time(), self._started))
             return True
 
     def release(self, key: str) -> None:

@@ -3,6 +3,7 @@ methods x seeds, run on the store, written as a tidy table (one row per run)."""
 
 from __future__ import annotations
 
+import io
 import itertools
 import json
 import math
@@ -118,13 +119,24 @@ class Sweep:
         return [*self.sets, *self.grid]
 
     def specs(self) -> list[RunSpec]:
-        out = []
+        """One spec per distinct run, in order: a setting that repeats another's
+        runs (the same scenario twice, a preset and its file, ``--grid
+        x=1,1.0``) adds none; :attr:`repeated` names it."""
+        out: dict[str, RunSpec] = {}
+        self.repeated: list[str] = []
         for i, opts, s in self._settings:
+            label = {"source": self.scenarios[i], "overrides": opts}
+            new = 0
             for method in self.methods:
                 for seed in self.seeds:
-                    label = {"source": self.scenarios[i], "overrides": opts}
-                    out.append(make_spec(s, method, seed, steps=self.steps, label=label))
-        return out
+                    spec = make_spec(s, method, seed, steps=self.steps, label=label)
+                    if spec.key not in out:
+                        out[spec.key] = spec
+                        new += 1
+            if not new:
+                shown = ", ".join(f"{k}={json.dumps(v)}" for k, v in opts.items())
+                self.repeated.append(self.scenarios[i] + (f" ({shown})" if shown else ""))
+        return list(out.values())
 
     def describe(self) -> dict[str, Any]:
         """The sweep's definition, for ``sweep.json``: every scenario's full values."""
@@ -135,7 +147,7 @@ class Sweep:
             "scenarios": [{"source": src, "name": s.name, "hash": scenario_hash(s.to_json()),
                            "values": json.loads(s.to_json())} for src, s in zip(self.scenarios, self._base)],
             "methods": self.methods, "seeds": [self.seeds.start, self.seeds.stop], "steps": self.steps,
-            "set": self.sets, "grid": self.grid, "runs": len(self._settings) * len(self.methods) * len(self.seeds),
+            "set": self.sets, "grid": self.grid, "runs": len(self.specs()),
             "provenance": describe(),
         }
 
@@ -206,11 +218,12 @@ def write_table(out: Path, rows: list[dict], meta: dict[str, Any]) -> tuple[Path
     df = frame(rows)
     table = pa.Table.from_pandas(df, preserve_index=False)
     table = table.replace_schema_metadata({**(table.schema.metadata or {}), b"uavsearch": json.dumps(meta).encode()})
+    from ..files import atomic_path
+
     parquet, csv = out / TABLE, out / CSV
     for path, write in ((parquet, lambda p: pq.write_table(table, p)), (csv, lambda p: df.to_csv(p, index=False))):
-        tmp = path.with_name(path.name + ".partial")
-        write(tmp)
-        tmp.replace(path)
+        with atomic_path(path) as tmp:
+            write(tmp)
     return parquet, csv
 
 
@@ -220,8 +233,14 @@ def load_results(path: str | Path):
     ``path`` is the sweep's ``--out`` folder, or its ``results.parquet`` or
     ``results.csv``. ``df.attrs["sweep"]`` holds the sweep's definition
     (scenarios with their full values, methods, seeds, overrides, code version).
+    The table is checked as it is read (:func:`check_table`): a file that is
+    not a sweep's table, or a row whose values no run could have, is an
+    ``InputError`` naming the file, the row and the column.
     """
     import pandas as pd
+
+    from ..errors import InputError
+    from ..files import LIMITS, read_bytes
 
     p = Path(path)
     if p.is_dir():
@@ -234,28 +253,107 @@ def load_results(path: str | Path):
             raise FileNotFoundError(f"{path}: no {TABLE} or {CSV} here{hint}; write one with uavsearch sweep --out {path}")
     if not p.exists():
         raise FileNotFoundError(f"results not found: {p} (give a sweep's --out folder)")
-    meta: dict[str, Any] = {}
-    if p.suffix == ".parquet":
-        import pyarrow.parquet as pq
+    meta: Any = {}
+    data = read_bytes(p, LIMITS["table"], "sweep table")
+    try:
+        if p.suffix == ".parquet":
+            import pyarrow as pa
+            import pyarrow.parquet as pq
 
-        table = pq.read_table(p)
-        raw = (table.schema.metadata or {}).get(b"uavsearch")
-        meta = json.loads(raw) if raw else {}
-        df = table.to_pandas()
-    elif p.suffix == ".csv":
-        df = frame(pd.read_csv(p).to_dict("records"))
-        side = p.with_name(META)
-        if side.exists():
-            meta = json.loads(side.read_text())
-    else:
-        raise ValueError(f"{p}: expected a sweep folder, a .parquet or a .csv file")
+            table = pq.read_table(pa.BufferReader(data))
+            raw = (table.schema.metadata or {}).get(b"uavsearch")
+            meta = json.loads(raw, parse_constant=_no_constant) if raw else {}
+            df = table.to_pandas()
+        elif p.suffix == ".csv":
+            df = frame(pd.read_csv(io.BytesIO(data)).to_dict("records"))
+            side = p.with_name(META)
+            if side.exists():
+                from ..files import read_text
+
+                meta = json.loads(read_text(side, LIMITS["json"], "sweep.json"), parse_constant=_no_constant)
+        else:
+            raise InputError(f"{p}: expected a sweep folder, a .parquet or a .csv file")
+    except InputError:
+        raise
+    except Exception as e:  # noqa: BLE001 - pandas, pyarrow and json raise many kinds on a foreign file
+        raise InputError(f"{p}: not a sweep's table ({type(e).__name__}: {' '.join(str(e).split())[:160]})") from None
+    if not isinstance(meta, dict):
+        raise InputError(f"{p}: the sweep's definition ({META} or the Parquet metadata) is a "
+                         f"{type(meta).__name__}, not an object")
+    check_table(df, p)
     df.attrs["sweep"] = meta
     return df
 
 
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON number")
+
+
+#: The columns every sweep table has (beside found_0 ... found_LIMIT).
+TABLE_COLUMNS = ("scenario", "scenario_hash", "method", "seed", "step_limit", "n_targets", "n_found")
+
+
+def check_table(df, where: Path | str = "the table") -> None:
+    """Refuse a table that is not a sweep's, or a row that no run could have
+    made: InputError naming the row (1-based, as a spreadsheet shows it) and
+    the column. Checks: the columns, integer seeds >= 0, step limits in the
+    core's range, target counts >= 1, and found_0 ... found_LIMIT whole counts in
+    [0, n_targets] that never decrease and end at n_found."""
+    import numpy as np
+    import pandas as pd
+
+    from .. import _core
+    from ..errors import InputError
+
+    missing = [c for c in TABLE_COLUMNS if c not in df.columns]
+    if missing:
+        raise InputError(f"{where}: not a sweep's table: no column {', '.join(missing)}")
+    if df.empty:
+        return
+
+    def ints(col: str, lo: int, hi: int | None = None):
+        v = pd.to_numeric(df[col], errors="coerce")
+        bad = v.isna() | (v != np.floor(v)) | (v < lo) | ((v > hi) if hi is not None else False)
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            rng = f"[{lo}, {hi}]" if hi is not None else f">= {lo}"
+            raise InputError(f"{where}: row {i + 1}, column {col} = {df[col].iloc[i]!r}: must be an integer {rng}")
+        return v.astype("float64").to_numpy()
+
+    lo, hi, _ = next((a, b, w) for n, a, b, w in _core.int_ranges() if n == "steps")
+    ints("seed", 0)
+    limit = ints("step_limit", int(lo), int(hi)).astype(np.int64)
+    n_t = ints("n_targets", 1).astype(np.int64)
+    n_found = ints("n_found", 0)
+    for col in ("method", "scenario"):
+        bad = df[col].isna() | (df[col].astype(str).str.len() == 0)
+        if bad.any():
+            raise InputError(f"{where}: row {int(np.flatnonzero(bad.to_numpy())[0]) + 1}, column {col} is empty")
+    top = int(limit.max())
+    absent = [f"found_{k}" for k in range(top + 1) if f"found_{k}" not in df.columns]
+    if absent:
+        raise InputError(f"{where}: not a sweep's table: no column {absent[0]} (the step limit is {top})")
+    prev = np.zeros(len(df))
+    for k in range(top + 1):
+        col = f"found_{k}"
+        v = pd.to_numeric(df[col], errors="coerce").astype("float64").to_numpy()
+        need = k <= limit
+        bad = need & (np.isnan(v) | (v != np.floor(v)) | (v < 0) | (v > n_t) | (v < prev))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{where}: row {i + 1}, column {col} = {df[col].iloc[i]!r}: must be a count of targets "
+                             f"in [0, n_targets = {n_t[i]}] that never decreases with the step")
+        prev = np.where(need, v, prev)
+    bad = prev != n_found
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"{where}: row {i + 1}: n_found = {n_found[i]:g} but found_{limit[i]} = {prev[i]:g}")
+
+
 def run(sweep: Sweep, out: Path, *, backend: str = "local", workers: int | None = None, address: str | None = None,
         runtime_env: dict | None = None, progress: Callable[[int, int], None] | None = None, rebuild: bool = False,
-        warn: Callable[[str], None] | None = None, note: Callable[[str], None] | None = None):
+        warn: Callable[[str], None] | None = None, note: Callable[[str], None] | None = None,
+        tally: dict[str, int] | None = None):
     """Run a sweep on ``out/runs.sqlite`` (resumable) and write its tidy table;
     returns the DataFrame."""
     from . import run_sweep
@@ -264,10 +362,12 @@ def run(sweep: Sweep, out: Path, *, backend: str = "local", workers: int | None 
     out.mkdir(parents=True, exist_ok=True)
     specs = sweep.specs()
     meta = sweep.describe()
-    (out / META).write_text(json.dumps(meta, indent=1))
+    from ..files import write_text
+
+    write_text(out / META, json.dumps(meta, indent=1))
     results = run_sweep(specs, out / STORE, backend=backend, workers=workers, address=address,
                         ray_temp_dir=out / "ray", runtime_env=runtime_env, progress=progress, rebuild=rebuild,
-                        warn=warn, note=note)
+                        warn=warn, note=note, tally=tally)
     rows = tidy_rows(specs, results, sweep.overridden)
     write_table(out, rows, meta)
     return frame(rows)

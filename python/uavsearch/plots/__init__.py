@@ -1,1 +1,19 @@
 """Plots of maps, missions and experiment results (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+import functools
+
+
+def literal_text(draw):
+    """Draw with every text taken literally: a ``$`` in a scenario, method or
+    planner name is a dollar sign, never matplotlib's mathtext (which could
+    fail on it after the work is done). Our own labels use no mathtext."""
+    @functools.wraps(draw)
+    def drawn(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context({"text.parse_math": False}):
+            return draw(*args, **kwargs)
+
+    return drawn

@@ -9,9 +9,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from . import literal_text
 from .experiments import _yerr
 
 
+@literal_text
 def plot_comparison(cmp) -> Figure:
     """One row per setting: found against the step, and the paired differences."""
     labels = list(cmp.settings)

@@ -26,11 +26,12 @@ def _title(ax, title: str, fontsize: float = 12) -> None:
 
 def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     """Write `fig` to `path` (folders made) and close it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    from ..files import save_figure
+
+    try:
+        return save_figure(fig, path, dpi=dpi)
+    finally:
+        plt.close(fig)
 
 
 def _axes(ax, figsize):

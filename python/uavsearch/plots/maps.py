@@ -46,7 +46,7 @@ def plot_fig8(result, path: str | Path | None = None, scenario=None, *, axes=Non
     fig.legend(handles=[uav], loc="outside lower center", frameon=False)
     fig.suptitle("Fig 8: prediction of the probability map (Wang et al. 2023)")
     if path is not None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=dpi)
+        from ..files import save_figure
+
+        save_figure(fig, path, dpi=dpi)
     return fig

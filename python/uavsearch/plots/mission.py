@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.colors import Normalize, PowerNorm
 from matplotlib.figure import Figure
+
+from . import literal_text
 from matplotlib.lines import Line2D
 
 UAV_COLOURS = ("tab:red", "tab:orange", "tab:pink", "tab:cyan", "tab:olive", "tab:purple", "tab:brown", "tab:gray")
@@ -148,6 +150,7 @@ def legend_handles(n_uavs: int, layers=LAYERS) -> list:
     return h
 
 
+@literal_text
 def plot_mission(source, path: str | Path | None = None, steps: list[int] | None = None, *, axes=None,
                  layers=LAYERS, dpi: int = 100) -> Figure:
     """Fig 11: rows are the three maps (one colour scale per row, over the whole
@@ -184,6 +187,7 @@ def plot_mission(source, path: str | Path | None = None, steps: list[int] | None
     return fig
 
 
+@literal_text
 def plot_map(source, step: int | None = None, key: str = "prob", *, ax=None, layers=LAYERS) -> Figure:
     """One map of a record at one step (default: the last), with the mission drawn on it."""
     from ..replay.record import as_record
@@ -218,10 +222,9 @@ def title_of(rec) -> str:
 
 
 def _save(fig: Figure, path: str | Path, dpi: int) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
+    from ..files import save_figure
+
+    return save_figure(fig, path, dpi=dpi)
 
 
 def save_record(result, path: str | Path) -> Path:

@@ -14,12 +14,17 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..plots import literal_text
 from ..plots.mission import LAYERS, MAPS, MapPainter, colorbar, legend_handles, map_scales
+from .._core import UavSearchError
 from .record import as_record
 
 
-class ReplayError(RuntimeError):
-    """A replay that cannot be written (e.g. no ffmpeg for an MP4)."""
+class ReplayError(UavSearchError, RuntimeError):
+    """A replay that cannot be written (no ffmpeg for an MP4, an ffmpeg that
+    fails or hangs); the command line exits 1."""
+
+    exit_code = 1
 
 
 def _frames_of(records) -> list[int]:
@@ -30,6 +35,7 @@ def _frames_of(records) -> list[int]:
 class ReplayFigure:
     """The figure of a replay; :meth:`show` draws step ``k`` of every record."""
 
+    @literal_text
     def __init__(self, records, layers=LAYERS, width: float = 13.5):
         self.records = [as_record(r) for r in records]
         n = len(self.records)
@@ -98,7 +104,11 @@ def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 72, layer
             progress(n + 1, len(steps))
     hold = [1000.0 / fps] * len(frames)
     hold[-1] = 2500.0  # rest on the last frame before the loop starts again
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=hold, loop=0, optimize=False)
+    from ..files import atomic_path
+
+    with atomic_path(path) as tmp:
+        frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:], duration=hold, loop=0,
+                       optimize=False)
     return path
 
 
@@ -126,10 +136,18 @@ def ffmpeg_path() -> str | None:
     return shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) or shutil.which("ffmpeg")
 
 
-def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, progress=None) -> Path:
-    """An H.264 MP4 of one record or of several side by side; needs ffmpeg."""
-    import matplotlib
-    from matplotlib.animation import FFMpegWriter
+#: Seconds ffmpeg may take to accept a frame or to finish the file before it is stopped.
+FFMPEG_TIMEOUT_S = 120.0
+
+
+def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, progress=None,
+              timeout: float = FFMPEG_TIMEOUT_S) -> Path:
+    """An H.264 MP4 of one record or of several side by side; needs ffmpeg.
+
+    Frames are piped to ffmpeg; an ffmpeg that accepts no frame (or does not
+    finish) for ``timeout`` seconds is stopped and the replay is a
+    :class:`ReplayError`. The file is written atomically."""
+    from ..files import atomic_path
 
     exe = ffmpeg_path()
     if exe is None:
@@ -138,16 +156,114 @@ def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, laye
     rf = ReplayFigure(_as_list(records), layers)
     path = _out(path)
     steps = _frames_of(rf.records)
-    writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-vf",
-                                                                 "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-    with matplotlib.rc_context({"animation.ffmpeg_path": exe}):
-        with writer.saving(rf.fig, str(path), dpi):
+    with atomic_path(path) as tmp:
+        pipe = None
+        try:
             for n, k in enumerate(steps):
                 rf.show(k)
-                writer.grab_frame()
+                frame = rf.rgb(dpi)
+                if pipe is None:
+                    pipe = _FFmpeg(exe, tmp, frame.shape, fps, timeout)
+                pipe.write(frame)
                 if progress:
                     progress(n + 1, len(steps))
+            if pipe is not None:
+                pipe.finish()
+        finally:
+            if pipe is not None:
+                pipe.stop()
     return path
+
+
+class _FFmpeg:
+    """ffmpeg reading raw RGB frames on its stdin, watched: a write or the end
+    that takes longer than ``timeout`` seconds kills it (ReplayError)."""
+
+    def __init__(self, exe: str, out: Path, shape, fps: float, timeout: float):
+        import subprocess
+        import tempfile
+        import threading
+
+        h, w = int(shape[0]), int(shape[1])
+        self.shape, self.timeout, self.killed = tuple(shape), float(timeout), False
+        self.log = tempfile.TemporaryFile()
+        cmd = [exe, "-nostdin", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
+               "-s", f"{w}x{h}", "-framerate", f"{fps}", "-i", "pipe:0", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
+               "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-f", "mp4", str(out)]
+        try:
+            # A session of its own: stopping it stops whatever it started too (a wrapper script's children).
+            self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.log,
+                                         start_new_session=True)
+        except OSError as e:
+            raise ReplayError(f"--mp4: cannot start ffmpeg ({exe}): {e.strerror or e}") from None
+        self.busy_since: float | None = None
+        self.done = threading.Event()
+        self.watch = threading.Thread(target=self._watch, daemon=True)
+        self.watch.start()
+
+    def _watch(self) -> None:
+        import time
+
+        while not self.done.wait(0.1):
+            t = self.busy_since
+            if t is not None and time.monotonic() - t > self.timeout:
+                self.killed = True
+                self._kill()
+                return
+
+    def _kill(self) -> None:
+        import os
+        import signal
+
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+    def _failed(self, what: str) -> ReplayError:
+        if self.killed:
+            return ReplayError(f"--mp4: ffmpeg did not {what} within {self.timeout:.0f} s and was stopped")
+        self.log.seek(0)
+        last = [ln for ln in self.log.read().decode("utf-8", "replace").splitlines() if ln.strip()][-1:]
+        return ReplayError(f"--mp4: ffmpeg failed (exit {self.proc.poll()})" + (f": {last[0][:200]}" if last else ""))
+
+    def write(self, frame: np.ndarray) -> None:
+        import time
+
+        if frame.shape != self.shape:
+            raise ReplayError(f"--mp4: a frame of shape {frame.shape} after frames of {self.shape}")
+        self.busy_since = time.monotonic()
+        try:
+            self.proc.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+        except (BrokenPipeError, OSError, ValueError):
+            raise self._failed("take a frame") from None
+        finally:
+            self.busy_since = None
+
+    def finish(self) -> None:
+        import subprocess
+        import time
+
+        self.busy_since = time.monotonic()
+        try:
+            self.proc.stdin.close()
+            code = self.proc.wait(timeout=self.timeout)
+        except (BrokenPipeError, OSError):
+            code = self.proc.wait(timeout=self.timeout)
+        except subprocess.TimeoutExpired:
+            self.killed = True
+            self._kill()
+            raise self._failed("finish the file") from None
+        if code != 0:
+            raise self._failed("finish the file")
+
+    def stop(self) -> None:
+        """Stop the watch and the process (if it still runs)."""
+        self.done.set()
+        if self.proc.poll() is None:
+            self._kill()  # the session: ffmpeg, or a wrapper and what it started
+        self.proc.wait()
+        self.log.close()
 
 
 def _as_list(records) -> list:

@@ -35,11 +35,10 @@ meta       () str                JSON: see :data:`FORMAT` and ``Record.meta``
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import tempfile
 import tomllib
 import zipfile
+from zlib import error as zlib_error
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -133,7 +132,10 @@ class RecordWriter:
         self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit)
         self.n_k = max(1, int(scenario.planner.horizon))
         self.window = int(scenario.sensing.gamma_d) ** 2
-        self._dir = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
+        from ..files import temp_dir
+
+        # Named for its writer: one left by a killed process is removed by the next writer of this record.
+        self._dir = temp_dir(self.path)
         self._files: dict[str, Any] = {}
         self._layout: dict[str, tuple[np.dtype, tuple[int, ...]]] = {}
         self.frames = 0
@@ -155,11 +157,13 @@ class RecordWriter:
         """Pack the frames and the metadata into the ``.npz``; returns its path."""
         meta = dict(self.meta, found_step=[None if f is None else int(f) for f in found_step],
                     false_locks=int(false_locks), steps_run=int(steps_run), frames=self.frames)
+        from ..files import atomic_path
+
         for f in self._files.values():
             f.close()
-        tmp = self.path.with_name(self.path.name + ".partial")
         try:
-            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as z:
+            with atomic_path(self.path) as tmp, \
+                    zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as z:
                 for name, (dtype, shape) in self._layout.items():
                     with z.open(name + ".npy", "w", force_zip64=True) as out, open(self._dir / name, "rb") as raw:
                         np.lib.format.write_array_header_2_0(out, {
@@ -169,9 +173,7 @@ class RecordWriter:
                 _write_small(z, "found_step", _none_to_minus_one(found_step))
                 _write_small(z, "planning_ms", _planning(planning_ms, self.frames))
                 _write_small(z, "meta", np.array(json.dumps(meta)))
-            os.replace(tmp, self.path)
         finally:
-            tmp.unlink(missing_ok=True)
             self.discard()
         return self.path
 
@@ -212,26 +214,52 @@ class Record:
     # --- construction -------------------------------------------------------
     @classmethod
     def load(cls, path: str | Path) -> "Record":
-        """Read a record written by ``RecordWriter`` (``uavsearch run --record``)."""
+        """Read a record written by ``RecordWriter`` (``uavsearch run --record``),
+        checked whole (:mod:`uavsearch.replay.check`): a damaged or forged record
+        is a RecordError naming what is wrong. A record that would unpack to
+        more than the memory budget (``UAVSEARCH_MEMORY_BUDGET``) is refused
+        before it is unpacked."""
+        from .. import _core
+        from .check import check_arrays, check_meta, parse_meta
+
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"record not found: {path}")
+        if not path.is_file():
+            raise RecordError(f"{path}: not a mission record (not a regular file)")
         if not zipfile.is_zipfile(path):
             raise RecordError(f"{path}: not a mission record (a record is the .npz that uavsearch run --record writes)")
+
+        def bad(why: str) -> RecordError:
+            return RecordError(f"{path}: not a valid mission record: {why}")
+
         try:
+            with zipfile.ZipFile(path) as z:
+                unpacked = sum(i.file_size for i in z.infolist())
+            budget = _core.memory_budget()
+            if unpacked > budget:
+                raise RecordError(f"{path}: unpacks to {unpacked / 2**30:.1f} GiB, more than the memory budget of "
+                                  f"{budget / 2**30:.1f} GiB (raise it with UAVSEARCH_MEMORY_BUDGET=SIZE)")
             with np.load(path, allow_pickle=False) as data:
                 if "meta" not in data.files:
                     raise RecordError(f"{path}: not a uavsearch mission record (no metadata); "
                                       "write one with uavsearch run --record FILE.npz")
+                raw = data["meta"]
+                if raw.dtype.kind not in "US" or raw.shape != ():
+                    raise bad(f"metadata: {raw.dtype} of shape {raw.shape}, expected one string")
+                meta = parse_meta(str(raw), bad)
+                if meta.get("format") != FORMAT or not isinstance(meta.get("format_version"), int) \
+                        or meta["format_version"] > FORMAT_VERSION:
+                    raise RecordError(f"{path}: record format {meta.get('format')} v{meta.get('format_version')} "
+                                      f"is not one this version reads ({FORMAT} v{FORMAT_VERSION})")
+                sizes = check_meta(meta, bad)
                 arrays = {k: data[k] for k in data.files if k != "meta"}
-                meta = json.loads(str(data["meta"]))
         except RecordError:
             raise
-        except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError) as e:
-            raise RecordError(f"{path}: not a readable .npz record ({e})") from None
-        if meta.get("format") != FORMAT or int(meta.get("format_version", 0)) > FORMAT_VERSION:
-            raise RecordError(f"{path}: record format {meta.get('format')} v{meta.get('format_version')} "
-                              f"is not one this version reads ({FORMAT} v{FORMAT_VERSION})")
+        except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError, zlib_error) as e:
+            raise RecordError(f"{path}: not a readable .npz record ({type(e).__name__}: "
+                              f"{' '.join(str(e).split())[:160]})") from None
+        check_arrays(meta, arrays, sizes, bad)
         return cls(meta, arrays)
 
     @classmethod
@@ -253,12 +281,12 @@ class Record:
 
     def save(self, path: str | Path) -> Path:
         """Write this record to ``path`` (``.npz``, the same format as the writer's)."""
+        from ..files import atomic_path
+
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".partial")
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, meta=np.array(json.dumps(self.meta)), **self.arrays)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, meta=np.array(json.dumps(self.meta)), **self.arrays)
         return path
 
     # --- access -------------------------------------------------------------

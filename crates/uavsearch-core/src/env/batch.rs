@@ -20,8 +20,38 @@ pub fn next_seed(seed: u64) -> u64 {
     crate::rng::splitmix(seed)
 }
 
+/// Bytes a batch of `n` envs of `s` needs: one world's share (the force
+/// tables every world shares, [`crate::world::memory_needed`]) and, per env,
+/// its maps, scratch and observation (measured peak RSS of batches of 100 and
+/// 400 envs on the paper's grid: about 42 bytes per probability cell an env;
+/// rounded up to 64, and 64 per mission cell).
+pub fn batch_memory(s: &Scenario, n: usize) -> f64 {
+    let g = crate::grid::Grid::new(&s.area);
+    let per = 64.0 * g.n_fine() as f64 + 64.0 * g.n_cells() as f64 + 8.0 * (3 + s.uavs.len()) as f64 * g.n_cells() as f64;
+    crate::world::memory_needed(s, None) + n as f64 * per
+}
+
+/// Refuse a batch that would need more memory than the budget, before any env is made.
+pub fn check_batch_memory(s: &Scenario, n: usize) -> Result<(), crate::error::ScenarioError> {
+    use crate::scenario::limits::{memory_budget, show_bytes, MEMORY_BUDGET_VAR};
+    let (need, budget) = (batch_memory(s, n), memory_budget()?);
+    if need > budget as f64 {
+        return Err(crate::error::ScenarioError::range(
+            "num_envs",
+            n,
+            format!(
+                "a batch that fits the memory budget of {}: {n} envs of this scenario need about {}; use fewer envs, or raise the budget with {MEMORY_BUDGET_VAR}=SIZE (e.g. 8G)",
+                show_bytes(budget as f64),
+                show_bytes(need)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl EnvBatch {
     pub fn new(scenario: &Scenario, options: super::EnvOptions, seeds: &[u64]) -> Result<Self, CreateError> {
+        check_batch_memory(scenario, seeds.len())?;
         let envs = seeds
             .par_iter()
             .map(|&s| SearchEnv::new(scenario, options.clone(), s))

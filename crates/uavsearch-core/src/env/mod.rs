@@ -149,6 +149,22 @@ impl SearchEnv {
                 return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });
             }
         }
+        if self.options.invalid == InvalidAction::Raise {
+            // Resolved in UAV order, as the step will resolve them: a request that the
+            // earlier UAVs' moves make illegal (two UAVs into one cell) is refused too.
+            let searching = self.mission.searching();
+            let resolved = resolve_controls(&w.grid, &w.uav_cells, &searching, actions);
+            for (&uav, &got) in searching.iter().zip(&resolved) {
+                if got != actions[uav] {
+                    return Err(PlannerError::IllegalControl {
+                        step: k,
+                        uav,
+                        control: actions[uav],
+                        reason: "enters a cell that an earlier UAV moves into this step (requests are resolved in UAV order)".into(),
+                    });
+                }
+            }
+        }
         Ok(())
     }
 

@@ -73,7 +73,29 @@ pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
     let world = 640.0 * fine + 64.0 * cells + mask;
     let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
     let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells));
-    world + planner + records
+    world + planner + optimizer_memory(s) + records
+}
+
+/// Bytes the optimizers' population needs: N_P candidates of N_L genes
+/// (measured peak RSS of one planning step at N_P, N_L of 2,000 to 4,000:
+/// about 24 bytes per gene for IGAFA, 64 for PE-PSO with its velocities and
+/// personal bests; rounded up to 80), and IGAFA's gene-location weights W, one
+/// per reachable cell and gene (16 bytes each, Eq 28).
+pub fn optimizer_memory(s: &Scenario) -> f64 {
+    let g = Grid::new(&s.area);
+    let (n_p, n_l) = (s.igafa.n_p as f64, s.igafa.n_l as f64);
+    let reach = (2.0 * s.planner.horizon as f64 + 1.0).powi(2) * s.uavs.len().max(1) as f64;
+    80.0 * n_p * n_l + 16.0 * n_l * reach.min(g.n_cells() as f64)
+}
+
+/// Refuse, before anything is allocated, what a mission or an env of `s`
+/// could not run: more memory than the budget ([`check_memory`]), or a
+/// target prior with no mass in the free cells (the probability map of
+/// Eq 7 is computed, and cached for the world that follows).
+pub fn preflight(s: &Scenario, record_steps: Option<usize>) -> Result<(), ScenarioError> {
+    check_memory(s, record_steps)?;
+    crate::maps::prior::initial_probability_shared(&Grid::of(s), &s.targets)?;
+    Ok(())
 }
 
 /// Refuse, before any allocation, a world that would need more memory than the
@@ -84,6 +106,17 @@ pub fn check_memory(s: &Scenario, record_steps: Option<usize>) -> Result<(), Sce
     let budget = memory_budget()?;
     if need > budget as f64 {
         let g = Grid::new(&s.area);
+        let opt = optimizer_memory(s);
+        if opt > need / 2.0 {
+            return Err(ScenarioError::inconsistent(
+                "igafa",
+                format!(
+                    "the optimizers' population of igafa.n_p = {} candidates of igafa.n_l = {} genes needs about {} (of {} in all), \
+                     more than the memory budget of {}; use a smaller igafa.n_p or igafa.n_l, or raise the budget with {MEMORY_BUDGET_VAR}=SIZE (e.g. 8G)",
+                    s.igafa.n_p, s.igafa.n_l, show_bytes(opt), show_bytes(need), show_bytes(budget as f64)
+                ),
+            ));
+        }
         let what = if record_steps.is_some() { ", recording every step" } else { "" };
         return Err(ScenarioError::inconsistent(
             "area",
