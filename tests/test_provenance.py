@@ -181,3 +181,83 @@ def test_a_python_planner_is_swept_and_an_edit_to_it_makes_its_runs_stale(tmp_pa
     assert main(argv) == 0
     cap = capsys.readouterr()
     assert "2 computed, 2 from the store" in cap.out and "stale" in cap.err
+
+
+# --- Issue 18: the code version hashes every module a run executes, and a planner's own imports -------
+
+RUN_PROBE = r'''
+import json, sys
+import uavsearch as us
+from uavsearch.montecarlo.spec import make_spec
+from uavsearch.montecarlo.worker import execute
+from uavsearch.optimize import OptimizerPlanner
+fast = {"planner.horizon": 3, "igafa.n_p": 4, "igafa.n_it": 1}
+for method in sys.argv[1:]:
+    execute(make_spec(us.Scenario.paper(), method, 0, steps=2, options=fast).to_dict())
+files = sorted({m.__file__ for m in list(sys.modules.values()) if getattr(m, "__file__", None)})
+print(json.dumps(files))
+'''
+
+
+def test_every_package_module_a_run_executes_is_in_the_code_version():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    methods = ["csmtpe", "greedy", "pe-pso", "uavsearch.examples.planners:Frontier"]
+    out = subprocess.run([sys.executable, "-c", RUN_PROBE, *methods], capture_output=True, text=True, timeout=300,
+                         check=True).stdout
+    ran = {Path(f).resolve() for f in json.loads(out.splitlines()[-1])}
+    package = {p for p in ran if provenance.PACKAGE_DIR in p.parents and p.suffix == ".py"}
+    hashed = {(provenance.PACKAGE_DIR / n).resolve() for n in provenance.run_modules()}
+    planner = set(provenance.planner_sources("uavsearch.examples.planners").values())
+    assert package - hashed - planner == set(), sorted(map(str, package - hashed - planner))
+    for name in ("planners.py", "optimize.py", "world.py", "mission.py", "scenario.py", "montecarlo/worker.py"):
+        assert name in provenance.run_modules()
+    assert (provenance.PACKAGE_DIR / "examples/planners.py").resolve() in planner
+
+
+@pytest.mark.parametrize("module", ["planners.py", "optimize.py", "world.py"])
+def test_an_edit_to_a_run_module_changes_the_code_version(tmp_path, monkeypatch, module):
+    copy = tmp_path / "pkg"
+    for name in provenance.run_modules():
+        (copy / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(provenance.PACKAGE_DIR / name, copy / name)
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", copy)
+    same = provenance.code_hash.__wrapped__()
+    with (copy / module).open("a") as f:
+        f.write("\n# an edit\n")
+    assert provenance.code_hash.__wrapped__() != same
+
+
+def test_a_planner_s_version_follows_the_modules_it_imports(tmp_path, monkeypatch):
+    pkg = tmp_path / "proj" / "plan_pkg_v"
+    pkg.mkdir(parents=True)
+    lib = tmp_path / "libdir"
+    lib.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "main.py").write_text("import numpy as np\nfrom .helpers import stay\nclass P:\n"
+                                 "    def plan(self, view):\n        return [stay()] * len(view.searching)\n")
+    (pkg / "helpers.py").write_text("import my_outside_helper_v\ndef stay():\n    return my_outside_helper_v.STAY\n")
+    (pkg / "unused.py").write_text("X = 1\n")
+    (lib / "my_outside_helper_v.py").write_text("STAY = 8\n")
+    monkeypatch.chdir(tmp_path / "proj")
+    monkeypatch.syspath_prepend(str(lib))
+    method = "plan_pkg_v.main:P"
+
+    def version():
+        provenance.run_version.cache_clear()
+        return provenance.run_version(method)
+
+    v0 = version()
+    names = provenance.planner_sources("plan_pkg_v.main")
+    assert {"plan_pkg_v.main", "plan_pkg_v.helpers", "plan_pkg_v", "my_outside_helper_v"} <= set(names)
+    assert "numpy" not in names  # site-packages: not hashed
+    (pkg / "unused.py").write_text("X = 2\n")
+    assert version() == v0
+    (pkg / "helpers.py").write_text((pkg / "helpers.py").read_text() + "# edited\n")
+    v1 = version()
+    assert v1 != v0
+    (lib / "my_outside_helper_v.py").write_text("STAY = 8  # edited\n")
+    assert version() != v1
+    provenance.run_version.cache_clear()

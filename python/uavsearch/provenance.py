@@ -182,7 +182,8 @@ def planner_sources(module: str) -> dict[str, Path]:
     libraries = _library_dirs()
     hashed = {(PACKAGE_DIR / n).resolve() for n in run_modules()}
     found: dict[str, Path] = {}
-    todo, seen = [module], set()
+    parts = module.split(".")
+    todo, seen = [module, *(".".join(parts[:i]) for i in range(1, len(parts)))], set()  # its packages run too
     while todo and len(found) < MAX_PLANNER_MODULES:
         name = todo.pop()
         if name in seen:
