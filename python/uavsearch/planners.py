@@ -175,6 +175,9 @@ def _controls(out: Any, view: MissionView, name: str) -> tuple[list[int], PlanRe
         uav = view.searching[i] if i < len(view.searching) else i
         if isinstance(u, (bool, np.bool_)) or not isinstance(u, numbers.Integral):
             raise PlannerError(f"step {view.step}: control {u!r} for UAV {uav} is not an integer: must be an integer in [0, 8]")
+        if not -(2**63) <= int(u) < 2**63:  # the core names the UAV and the range; it takes 64-bit integers
+            raise PlannerError(f"step {view.step}: control {int(u)} for UAV {uav} is out of range: must be an integer "
+                               "in [0, 8]")
         out_c.append(int(u))
     return out_c, res
 

@@ -31,7 +31,7 @@ class SearchEnv(gym.Env):
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
                  reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
                  invalid_action: str = "stay", render_mode: str | None = None):
-        check_options(steps, None, render_mode)
+        check_options(steps, None, render_mode, invalid_action)
         self.scenario = scenario_of(scenario, options)
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode

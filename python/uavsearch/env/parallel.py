@@ -46,7 +46,7 @@ class SearchParallelEnv(ParallelEnv):
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
                  window: int | None = None, reward_found: float = 1.0, false_lock_penalty: float = 0.0,
                  step_penalty: float = 0.0, invalid_action: str = "stay", render_mode: str | None = None):
-        check_options(steps, window, render_mode)
+        check_options(steps, window, render_mode, invalid_action)
         self.scenario = scenario_of(scenario, options)
         check_window(self.scenario, window, self.scenario.n_uavs)
         self._free = free_cells(self.scenario)

@@ -58,6 +58,9 @@ AGENT_CHANNELS = ("existence", "certainty", "response", "self", "others")
 
 
 def scenario_of(scenario: str | Scenario | None, options: dict[str, Any] | None) -> Scenario:
+    if options is not None and not isinstance(options, dict):
+        raise EnvError(f"options: expected a dict of scenario fields, e.g. {{'sensing.p_false': 0.02}}, "
+                       f"got {type(options).__name__}")
     s = load_scenario(scenario) if isinstance(scenario, (str, type(None))) else scenario
     if not isinstance(s, Scenario):
         raise TypeError(f"scenario: expected a preset name, a .toml file or a Scenario, got {type(s).__name__}")
@@ -139,10 +142,19 @@ def check_seed(seed) -> int:
 RENDER_MODES = ("rgb_array",)
 
 
-def check_options(steps, window, render_mode=None) -> None:
+def check_options(steps, window, render_mode=None, invalid_action="stay") -> None:
+    from .. import _core
+
     for name, v, lo in (("steps", steps, 0), ("window", window, 0)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
             raise EnvError(f"{name} = {v!r} is out of range: must be an integer >= {lo} or None")
+    if steps is not None:
+        try:
+            _core.check_int("steps", steps)  # the core's range (limits.rs)
+        except _core.ScenarioError as e:
+            raise EnvError(str(e)) from None
+    if not isinstance(invalid_action, str):
+        raise EnvError(f"invalid_action = {invalid_action!r}: must be \"stay\" or \"raise\"")
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise EnvError(f"render_mode = {render_mode!r}: must be None or \"rgb_array\"")
 

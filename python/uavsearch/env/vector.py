@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import _core
+
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND
 from .spaces import EnvError, check_options, check_reset_options, check_seed, core_kwargs, no_bools, scenario_of
@@ -28,8 +29,10 @@ class VectorSearchEnv(VectorEnv):
     def __init__(self, num_envs: int = 16, scenario: str | Scenario | None = "paper", *, options: dict | None = None,
                  steps: int | None = None, reward_found: float = 1.0, false_lock_penalty: float = 0.0,
                  step_penalty: float = 0.0):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise EnvError(f"num_envs = {num_envs!r} is out of range: must be an integer >= 1")
+        try:  # the core's range (limits.rs); the memory budget is checked when the batch is made
+            num_envs = int(_core.check_int("num_envs", num_envs))
+        except _core.ScenarioError as e:
+            raise EnvError(str(e)) from None
         check_options(steps, None)
         self.scenario = scenario_of(scenario, options)
         kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, "stay")

@@ -153,8 +153,8 @@ def _check_values(r: dict, spec: RunSpec) -> str:
         return "found_per_step disagrees with found_step"
     if run < limit and fps[run] != n_t:
         return f"the mission ended at step {run} < {limit} without finding every target"
-    if not _is_int(r["false_locks"]) or r["false_locks"] < 0:
-        return "false_locks is not a count"
+    if not _is_int(r["false_locks"]) or not 0 <= r["false_locks"] <= run * n_u:
+        return f"false_locks is not a count in [0, steps_run x UAVs = {run * n_u}] (one lock a UAV a step at most)"
     for k in ("planning_ms", "evaluations"):
         if len(r[k]) != run:
             return f"{k} has {len(r[k])} entries, not steps_run = {run}"
@@ -162,13 +162,13 @@ def _check_values(r: dict, spec: RunSpec) -> str:
         return "planning_ms has a value that is not a finite time >= 0"
     if not all(_is_int(v) and v >= 0 for v in r["evaluations"]):
         return "evaluations has a value that is not a count"
+    # Every run of this code version has these (its key has the code version that writes them).
     cov = r.get("covered_per_step")
-    if cov is not None and (not isinstance(cov, list) or len(cov) != run + 1
-                            or not all(_is_num(v) and 0 <= v <= 1 for v in cov)):
+    if not isinstance(cov, list) or len(cov) != run + 1 or not all(_is_num(v) and 0 <= v <= 1 for v in cov):
         return "covered_per_step is not steps_run + 1 shares in [0, 1]"
     cells_at_end = r.get("final_uav_cells")
-    if cells_at_end is not None and (not isinstance(cells_at_end, list) or len(cells_at_end) != n_u
-                                     or not all(_is_int(c) and 0 <= c < cells for c in cells_at_end)):
+    if not isinstance(cells_at_end, list) or len(cells_at_end) != n_u \
+            or not all(_is_int(c) and 0 <= c < cells for c in cells_at_end):
         return f"final_uav_cells is not {n_u} mission cells"
     wall = r.get("wall_s")
     if wall is not None and not (_is_num(wall) and wall >= 0):

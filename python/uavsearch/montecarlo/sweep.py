@@ -265,7 +265,8 @@ def load_results(path: str | Path):
             meta = json.loads(raw, parse_constant=_no_constant) if raw else {}
             df = table.to_pandas()
         elif p.suffix == ".csv":
-            df = frame(pd.read_csv(io.BytesIO(data)).to_dict("records"))
+            text_columns = {c: str for c in TEXT_COLUMNS}  # a hash or a method that looks like a number stays text
+            df = frame(pd.read_csv(io.BytesIO(data), dtype=text_columns).to_dict("records"))
             side = p.with_name(META)
             if side.exists():
                 from ..files import read_text
@@ -291,6 +292,8 @@ def _no_constant(name: str):
 
 #: The columns every sweep table has (beside found_0 ... found_LIMIT).
 TABLE_COLUMNS = ("scenario", "scenario_hash", "method", "seed", "step_limit", "n_targets", "n_found")
+#: The columns that hold text, whatever they look like.
+TEXT_COLUMNS = ("scenario", "scenario_hash", "method", "code_version", "run_key")
 
 
 def check_table(df, where: Path | str = "the table") -> None:
@@ -312,8 +315,8 @@ def check_table(df, where: Path | str = "the table") -> None:
         return
 
     def ints(col: str, lo: int, hi: int | None = None):
-        v = pd.to_numeric(df[col], errors="coerce")
-        bad = v.isna() | (v != np.floor(v)) | (v < lo) | ((v > hi) if hi is not None else False)
+        v = pd.to_numeric(df[col], errors="coerce").astype("float64")
+        bad = ~np.isfinite(v) | (v != np.floor(v)) | (v < lo) | ((v > hi) if hi is not None else False)
         if bad.any():
             i = int(np.flatnonzero(bad.to_numpy())[0])
             rng = f"[{lo}, {hi}]" if hi is not None else f">= {lo}"
@@ -325,10 +328,34 @@ def check_table(df, where: Path | str = "the table") -> None:
     limit = ints("step_limit", int(lo), int(hi)).astype(np.int64)
     n_t = ints("n_targets", 1).astype(np.int64)
     n_found = ints("n_found", 0)
-    for col in ("method", "scenario"):
-        bad = df[col].isna() | (df[col].astype(str).str.len() == 0)
+    for col in (*TEXT_COLUMNS[:3], *(c for c in TEXT_COLUMNS[3:] if c in df.columns)):
+        bad = df[col].map(lambda v: not isinstance(v, str) or not v.strip())
         if bad.any():
-            raise InputError(f"{where}: row {int(np.flatnonzero(bad.to_numpy())[0]) + 1}, column {col} is empty")
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise InputError(f"{where}: row {i + 1}, column {col} = {df[col].iloc[i]!r}: must be text")
+    def numbers(col: str, whole: bool, top, nan_ok: bool = False, what: str = ""):
+        if col not in df.columns:
+            return
+        v = pd.to_numeric(df[col], errors="coerce").astype("float64").to_numpy()
+        ok = np.isfinite(v) & (v >= 0) & (v <= top) & ((v == np.floor(v)) if whole else True)
+        if nan_ok:
+            ok |= np.isnan(v)
+        if not ok.all():
+            i = int(np.flatnonzero(~ok)[0])
+            raise InputError(f"{where}: row {i + 1}, column {col} = {df[col].iloc[i]!r}: must be {what}")
+
+    for col in ("time_to_find", "time_to_all"):
+        numbers(col, False, limit, what="a time in [0, step_limit]")
+    numbers("steps_run", True, limit, what="an integer in [0, step_limit]")
+    numbers("false_locks", True, np.inf, what="an integer >= 0")
+    numbers("coverage", False, 1.0, nan_ok=True, what="a share in [0, 1]")
+    if "all_found" in df.columns:
+        v = df["all_found"].map(lambda x: {True: 1, False: 0, "True": 1, "False": 0, 1: 1, 0: 0}.get(x, -1)
+                                if not isinstance(x, float) or x in (0.0, 1.0) else -1)
+        bad = v.to_numpy() < 0
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{where}: row {i + 1}, column all_found = {df['all_found'].iloc[i]!r}: must be True or False")
     top = int(limit.max())
     absent = [f"found_{k}" for k in range(top + 1) if f"found_{k}" not in df.columns]
     if absent:

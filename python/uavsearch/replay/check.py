@@ -120,6 +120,8 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
     fs = arrays["found_step"]
     if fs.dtype.kind not in "iu" or fs.shape != (sizes["n_t"],):
         raise bad(f"array found_step: {fs.dtype} of shape {fs.shape}, expected {sizes['n_t']} integers")
+    if not ((fs == -1) | ((fs >= 1) & (fs <= meta["steps_run"]))).all():
+        raise bad(f"array found_step: values must be -1 (never found) or steps in [1, steps_run = {meta['steps_run']}]")
     if [None if int(f) < 0 else int(f) for f in fs] != meta["found_step"]:
         raise bad("array found_step disagrees with the metadata's found_step")
     if not np.array_equal(arrays["step"], np.arange(frames)):

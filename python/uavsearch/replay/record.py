@@ -248,8 +248,9 @@ class Record:
                 if raw.dtype.kind not in "US" or raw.shape != ():
                     raise bad(f"metadata: {raw.dtype} of shape {raw.shape}, expected one string")
                 meta = parse_meta(str(raw), bad)
-                if meta.get("format") != FORMAT or not isinstance(meta.get("format_version"), int) \
-                        or meta["format_version"] > FORMAT_VERSION:
+                version = meta.get("format_version")
+                if meta.get("format") != FORMAT or not isinstance(version, int) or isinstance(version, bool) \
+                        or not 1 <= version <= FORMAT_VERSION:
                     raise RecordError(f"{path}: record format {meta.get('format')} v{meta.get('format_version')} "
                                       f"is not one this version reads ({FORMAT} v{FORMAT_VERSION})")
                 sizes = check_meta(meta, bad)
