@@ -239,6 +239,11 @@ COMMANDS = {
     "replay": {"_arg": "path", "--gif": "path", "--mp4": "path", "--html": "path", "--fps": "float"},
     "scenario show": {"_arg": "scenario"},
     "scenario list": {},
+    # Issue 18: the study commands and the GeoJSON converter.
+    "sweep": {"_arg": "scenario", "--methods": "text", "--seeds": "text", "--out": "path", "--steps": "int",
+              "--set": "set", "--grid": "set", "--backend": "text"},
+    "compare": {"_arg": "path", "--baseline": "text", "--at": "text", "--out": "path"},
+    "scenario from-geojson": {"_arg": "path", "--l-u": "float", "--out": "path"},
     "": {"--help": None, "--bogus": None},
 }
 
@@ -261,7 +266,9 @@ def argvs(draw, tokens):
         kind = spec[o]
         if kind is not None and draw(st.integers(0, 12)) > 0:
             argv.append(draw(tokens[kind]))
-    if cmd == "reproduce" and "--backend" in argv:
+    if cmd == "sweep":
+        argv += ["--workers", "1"]  # no process pool per example (its start-up is a second)
+    if cmd in ("reproduce", "sweep") and "--backend" in argv:
         i = argv.index("--backend")
         if i + 1 < len(argv) and argv[i + 1] == "ray":
             argv[i + 1] = "local"  # no Ray cluster in the fuzz; its failures are tested on their own

@@ -123,6 +123,8 @@ def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100)) -> 
             notes.append(f"{label}: the step limit is {s.limit}: compared at {', '.join(map(str, ks))}")
         steps_at[label] = ks
         dropped = _common_seeds(s)
+        if not next(iter(s.runs.values())):
+            raise ValueError(f"{label}: no seed has runs of every method ({', '.join(s.runs)}): nothing to pair")
         if dropped:
             notes.append(f"{label}: {dropped} run(s) on seeds that not every method has are left out (seeds paired)")
         has_base = baseline in s.runs
