@@ -100,6 +100,7 @@ VARIANTS = {
     "a missing array": lambda a: {k: v for k, v in a.items() if k != "certainty"},
     "UAV cells of 10^9": _with("uav_cells", _set_item((1, 0), 10**9)),
     "a negative UAV cell": _with("uav_cells", _set_item((2, 1), -1)),
+    "a UAV that jumps across the grid": _with("uav_cells", _set_item((2, 0), 1599)),
     "negative probabilities": _with("prob", lambda x: -x),
     "probabilities above 1": _with("prob", lambda x: x * 1e6 + 2),
     "NaN in the certainty map": _with("certainty", _set_item((1, 3, 3), np.nan)),

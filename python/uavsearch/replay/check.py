@@ -9,8 +9,10 @@ scenario its hash names, on the grid the metadata gives; every array is
 there, with its dtype and the shape that grid, the UAVs, the targets, the
 horizon and the frames give; frame ``i`` is step ``i`` up to ``steps_run``
 (never beyond the step limit); maps are finite, in [0, 1]; cells are mission
-cells (or -1 where the format pads); targets lie in the area; found counts
-never decrease and agree with the steps the targets were found at.
+cells (or -1 where the format pads) and a UAV moves at most one cell a step;
+targets lie in the area; found counts never decrease and agree with the steps
+the targets were found at. A value inside its range (a planning time, a
+cell) cannot be told from the real one: records are checked, not signed.
 """
 
 from __future__ import annotations
@@ -135,6 +137,14 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
     for name in ("planned", "alarms", "false_locks"):
         _in(arrays[name], -1, cells - 1, name, f"mission cells in [0, {cells - 1}] or -1", bad)
     _in(arrays["tracking"], -1, sizes["n_t"] - 1, "tracking", f"targets in [0, {sizes['n_t'] - 1}] or -1", bad)
+    cells_t = arrays["uav_cells"]
+    if len(cells_t) > 1:  # a UAV moves at most one cell a step (a tracker follows a target that does too)
+        rows, cols = cells_t // sizes["nx"], cells_t % sizes["nx"]
+        jump = np.maximum(np.abs(np.diff(rows, axis=0)), np.abs(np.diff(cols, axis=0)))
+        if jump.max() > 1:
+            k, u = map(int, np.argwhere(jump > 1)[0])
+            raise bad(f"array uav_cells: UAV {u} moves {int(jump[k, u])} cells between steps {k} and {k + 1} "
+                      "(at most one a step)")
     if sizes["masked"]:
         on = sorted(set(np.unique(arrays["uav_cells"]).tolist()) & sizes["masked"])
         if on:
