@@ -105,6 +105,7 @@ class Sweep:
 
                 load_planner(m, self._base[0])
         # Every setting of every scenario is built now: a bad value fails before any run.
+        self._specs: list[RunSpec] | None = None  # made once, by specs()
         self._settings = [(i, opts, base.replace(**opts) if opts else base)
                           for i, base in enumerate(self._base) for opts in self.settings()]
 
@@ -122,6 +123,8 @@ class Sweep:
         """One spec per distinct run, in order: a setting that repeats another's
         runs (the same scenario twice, a preset and its file, ``--grid
         x=1,1.0``) adds none; :attr:`repeated` names it."""
+        if self._specs is not None:
+            return list(self._specs)
         out: dict[str, RunSpec] = {}
         self.repeated: list[str] = []
         for i, opts, s in self._settings:
@@ -136,7 +139,8 @@ class Sweep:
             if not new:
                 shown = ", ".join(f"{k}={json.dumps(v)}" for k, v in opts.items())
                 self.repeated.append(self.scenarios[i] + (f" ({shown})" if shown else ""))
-        return list(out.values())
+        self._specs = list(out.values())
+        return list(self._specs)
 
     def describe(self) -> dict[str, Any]:
         """The sweep's definition, for ``sweep.json``: every scenario's full values."""
