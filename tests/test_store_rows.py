@@ -65,6 +65,7 @@ FORGERIES = {
     "short found_per_step": _set("found_per_step", [0, 0]),
     "planning times per step": _set("planning_ms", [1.0]),
     "a negative planning time": lambda r: r.update(planning_ms=[-1.0] * r["steps_run"]),
+    "a planning time beyond any float": lambda r: r.update(planning_ms=[10**400] * r["steps_run"]),
     "negative evaluations": lambda r: r.update(evaluations=[-5] * r["steps_run"]),
     "negative false locks": _set("false_locks", -1),
     "a bare NaN": lambda r: json.dumps(r).replace('"wall_s": ', '"wall_s": NaN, "x": '),

@@ -131,8 +131,8 @@ def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = N
         from .scenario import AreaParams
 
         l_u = AreaParams().l_u
-    if not (isinstance(l_u, (int, float)) and math.isfinite(l_u) and l_u > 0):
-        raise ScenarioError(f"l_u = {l_u} is out of range: must be a positive number of metres")
+    if not (isinstance(l_u, (int, float)) and not isinstance(l_u, bool) and 0 < l_u < 1e12 and math.isfinite(l_u)):
+        raise ScenarioError(f"l_u = {str(l_u)[:40]} is out of range: must be a positive number of metres")
     if not isinstance(source, (str, Path)):
         doc = source  # already parsed
     else:

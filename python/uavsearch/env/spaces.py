@@ -69,8 +69,12 @@ def scenario_of(scenario: str | Scenario | None, options: dict[str, Any] | None)
 
 def _number(name: str, v: Any) -> float:
     """A reward option: a finite real number (not a boolean, a string or NaN)."""
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
-        raise EnvError(f"{name} = {v!r} is out of range: must be a finite number")
+    try:
+        ok = not isinstance(v, (bool, np.bool_)) and isinstance(v, numbers.Real) and math.isfinite(float(v))
+    except OverflowError:  # an integer beyond any float
+        ok = False
+    if not ok:
+        raise EnvError(f"{name} = {str(v)[:40]} is out of range: must be a finite number")
     return float(v)
 
 

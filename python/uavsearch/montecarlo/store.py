@@ -128,7 +128,10 @@ def _is_int(v: Any) -> bool:
 
 
 def _is_num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    """A finite number (an integer of any size is one: math.isfinite would overflow on it)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    return abs(v) < 2**63 if isinstance(v, int) else math.isfinite(v)
 
 
 def _check_values(r: dict, spec: RunSpec) -> str:

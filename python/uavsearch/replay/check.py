@@ -18,7 +18,6 @@ cell) cannot be told from the real one: records are checked, not signed.
 from __future__ import annotations
 
 import json
-import math
 import tomllib
 from typing import Any
 
@@ -168,6 +167,3 @@ def _in(a: np.ndarray, lo: int, hi: int, name: str, what: str, bad) -> None:
         v = int(a.min()) if int(a.min()) < lo else int(a.max())
         raise bad(f"array {name}: value {v}: expected {what}")
 
-
-def _finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
