@@ -28,7 +28,7 @@ def controls_from(trajectories: np.ndarray, nx: int = 40) -> list[list[int]]:
 def test_parallel_api_and_seed_tests():
     with pytest.warns(UserWarning, match="'options' ignored"):  # its probe reset(options={"options": 1}) is named
         parallel_api_test(E.parallel_env("paper", steps=60), num_cycles=150)
-    parallel_api_test(E.parallel_env("3v2", window=4, steps=30), num_cycles=40)
+        parallel_api_test(E.parallel_env("3v2", window=4, steps=30), num_cycles=40)
     parallel_seed_test(lambda: E.parallel_env("paper", steps=40), num_cycles=40)
 
 
