@@ -114,6 +114,8 @@ VARIANTS = {
     "float UAV cells": _with("uav_cells", lambda x: x.astype(float)),
     "planned cells beyond the grid": _with("planned", _set_item((1, 0, 0), 10**6)),
     "alarms below -1": _with("alarms", _set_item((1, 0, 0), -5)),
+    "an alarm outside the UAV's window": _with("alarms", _set_item((1, 0, 0), 1599)),
+    "a false lock outside the UAV's window": _with("false_locks", _set_item((2, 1), 0)),
     "tracking a target that is not there": _with("tracking", _set_item((1, 0), 7)),
     "false locks beyond the grid": _with("false_locks", _set_item((1, 0), 10**5)),
     "targets outside the area": _with("targets", _set_item((1, 0, 0), -5e4)),

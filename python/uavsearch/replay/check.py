@@ -144,6 +144,17 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
             k, u = map(int, np.argwhere(jump > 1)[0])
             raise bad(f"array uav_cells: UAV {u} moves {int(jump[k, u])} cells between steps {k} and {k + 1} "
                       "(at most one a step)")
+    half = int(round(sizes["window"] ** 0.5)) // 2
+    for name in ("alarms", "false_locks"):  # a reading and a lock lie in the UAV's detection window
+        a = arrays[name].reshape(frames, sizes["n_u"], -1)
+        where = a >= 0
+        if where.any():
+            ur, uc = (cells_t // sizes["nx"])[..., None], (cells_t % sizes["nx"])[..., None]
+            far = where & (np.maximum(np.abs(a // sizes["nx"] - ur), np.abs(a % sizes["nx"] - uc)) > half)
+            if far.any():
+                k, u, _ = map(int, np.argwhere(far)[0])
+                raise bad(f"array {name}: a cell of UAV {u} at step {k} outside its detection window "
+                          f"(gamma_D = {2 * half + 1})")
     if sizes["masked"]:
         on = sorted(set(np.unique(arrays["uav_cells"]).tolist()) & sizes["masked"])
         if on:
