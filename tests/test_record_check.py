@@ -115,6 +115,8 @@ VARIANTS = {
     "planned cells beyond the grid": _with("planned", _set_item((1, 0, 0), 10**6)),
     "alarms below -1": _with("alarms", _set_item((1, 0, 0), -5)),
     "an alarm outside the UAV's window": _with("alarms", _set_item((1, 0, 0), 1599)),
+    "a plan that is not a path": _with("planned", _set_item((2, 0, 1), 1599)),
+    "a target that jumps": _with("targets", _set_item((2, 0, 0), 10.0)),
     "a false lock outside the UAV's window": _with("false_locks", _set_item((2, 1), 0)),
     "tracking a target that is not there": _with("tracking", _set_item((1, 0), 7)),
     "false locks beyond the grid": _with("false_locks", _set_item((1, 0), 10**5)),
@@ -187,3 +189,11 @@ def test_a_record_that_would_unpack_beyond_the_budget_is_refused_unread(good, tm
     monkeypatch.setenv("UAVSEARCH_MEMORY_BUDGET", "2M")
     with pytest.raises(RecordError, match="memory budget"):
         Record.load(bomb)
+
+
+@pytest.mark.parametrize("method", us.methods())
+def test_every_method_s_records_load(tmp_path, method):
+    """No false alarm of the validator: every method's record on a masked area, with false alarms, loads."""
+    s = us.load_scenario("coast").replace(**{**FAST, "planner.horizon": 4, "sensing.p_false": 0.2})
+    r = us.run_mission(s, method, 1, steps=12, record_to=tmp_path / "r.npz")
+    assert Record.load(r.record_path).steps_run == r.steps_run

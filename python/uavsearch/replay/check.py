@@ -98,7 +98,8 @@ def check_meta(meta: dict[str, Any], bad) -> dict[str, Any]:
                   "or null")
     return {"nx": grid["nx"], "ny": grid["ny"], "mx": grid["mx"], "my": grid["my"], "n_u": scenario.n_uavs,
             "n_t": scenario.n_targets, "n_k": max(1, int(scenario.planner.horizon)), "window": grid["gamma_d"] ** 2,
-            "width": grid["width"], "height": grid["height"], "masked": set(grid.get("masked", ()))}
+            "width": grid["width"], "height": grid["height"], "masked": set(grid.get("masked", ())),
+            "l_tmax": float(scenario.motion.l_tmax)}
 
 
 def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dict[str, Any], bad) -> None:
@@ -144,6 +145,24 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
             k, u = map(int, np.argwhere(jump > 1)[0])
             raise bad(f"array uav_cells: UAV {u} moves {int(jump[k, u])} cells between steps {k} and {k + 1} "
                       "(at most one a step)")
+    planned = arrays["planned"]
+    if len(planned) > 1:  # the plan made at step i - 1: a path of moves from the UAV's cell then
+        nx = sizes["nx"]
+        path = np.concatenate([cells_t[:-1, :, None], planned[1:]], axis=2)
+        a, b = path[..., :-1], path[..., 1:]
+        both = (a >= 0) & (b >= 0)
+        far = both & (np.maximum(np.abs(a // nx - b // nx), np.abs(a % nx - b % nx)) > 1)
+        gap = (a < 0) & (b >= 0)  # a cell after the padding
+        if far.any() or gap.any():
+            k, u, _ = map(int, np.argwhere(far | gap)[0])
+            raise bad(f"array planned: the plan of UAV {u} made at step {k} is not a path of moves from its cell")
+    t = arrays["targets"]
+    if len(t) > 1:  # a target moves at most motion.l_tmax a step (Eq 9)
+        step = np.linalg.norm(np.diff(t, axis=0), axis=-1)
+        if step.max() > sizes["l_tmax"] * (1 + 1e-9) + 1e-6:
+            k, j = map(int, np.argwhere(step == step.max())[0])
+            raise bad(f"array targets: target {j} moves {step.max():.1f} m between steps {k} and {k + 1} "
+                      f"(at most motion.l_tmax = {sizes['l_tmax']} m)")
     half = int(round(sizes["window"] ** 0.5)) // 2
     for name in ("alarms", "false_locks"):  # a reading and a lock lie in the UAV's detection window
         a = arrays[name].reshape(frames, sizes["n_u"], -1)
