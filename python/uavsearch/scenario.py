@@ -14,7 +14,8 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
+import tomlkit
+from pydantic import AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
 
 from . import _core
 from ._core import ScenarioError
@@ -32,7 +33,16 @@ def _default(section: str, key: str) -> Any:
 #: Numbers as a scenario takes them: an int or a float, finite, never a boolean
 #: or a string (TOML's `true` is not 1, `nan` is not a value).
 Num = Annotated[float, Strict(), AllowInfNan(False)]
-Int = Annotated[int, Strict()]
+
+
+def _int64(v: int) -> int:
+    if not -(2**63) <= v < 2**63:
+        raise ValueError("beyond 64 bits")
+    return v
+
+
+#: An integer the core can hold (64 bits); its range is the core's (limits.rs).
+Int = Annotated[int, Strict(), AfterValidator(_int64)]
 Bool = StrictBool
 
 
@@ -74,6 +84,12 @@ def _scenario_error(e: ValidationError) -> ScenarioError:
         return ScenarioError(f"{where}: unknown field (see `uavsearch scenario show` for every field)")
     if kind == "missing":
         return ScenarioError(f"{where}: missing (this field has no default)")
+    if kind == "value_error" and isinstance(got, int) and "beyond 64 bits" in first["msg"]:
+        ranges = {n: (lo, hi, what) for n, lo, hi, what in _core.int_ranges()}
+        lo, hi, what = ranges.get(where, (-(2**63), 2**63 - 1, "a 64-bit integer"))
+        text = str(got)
+        shown = text if len(text) <= 30 else f"{text[:12]}...{text[-6:]} ({len(text)} digits)"
+        return ScenarioError(f"{where} = {shown} is out of range: must be an integer in [{lo}, {hi}] ({what})")
     return ScenarioError(f"{where}: {first['msg']} (got {_shown(got)[:80]})")
 
 
@@ -291,18 +307,16 @@ class Scenario(_Frozen):
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Scenario":
+        from .files import LIMITS, read_text
+
         path = Path(path)
         if path.is_dir():
             raise ScenarioError(f"{path} is a directory: give a scenario .toml file or a preset name")
+        text = read_text(path, LIMITS["toml"], "scenario TOML file", ScenarioError)  # never /dev/zero, a FIFO ...
         try:
-            with path.open("rb") as f:
-                data = tomllib.load(f)
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
             raise ScenarioError(f"{path}: not a valid TOML file: {e}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{path}: not a valid TOML file: it is not UTF-8 text") from None
-        except OSError as e:
-            raise ScenarioError(f"{path}: cannot be read: {e.strerror or e}") from None
         data.setdefault("name", path.stem)
         return cls.from_dict(data)
 
@@ -333,7 +347,7 @@ class Scenario(_Frozen):
 
     def to_toml(self) -> str:
         """Every value as TOML (a file a user can copy and edit)."""
-        return _to_toml(self.model_dump())
+        return toml_text(self.model_dump())
 
     @property
     def n_uavs(self) -> int:
@@ -367,32 +381,21 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
     return Scenario.from_toml(preset)
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} as TOML")
-
-
-def _to_toml(data: dict[str, Any]) -> str:
-    lines: list[str] = []
-    tables: list[tuple[str, dict]] = []
-    arrays: list[tuple[str, list]] = []
-    for k, v in data.items():
+def toml_text(data: dict[str, Any], comments: tuple[str, ...] | list[str] = ()) -> str:
+    """``data`` as TOML, written by a TOML library (tomlkit): every string
+    escaped as TOML requires, so no value can add a line or a key. Each of
+    ``comments`` heads the file as a ``#`` line (any line break or control
+    character in it written as an escape)."""
+    def plain(v: Any) -> Any:  # tuples as lists, tomlkit's sequences
         if isinstance(v, dict):
-            tables.append((k, v))
-        elif isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
-            arrays.append((k, list(v)))
-        elif v is not None:  # an unset optional field (TOML has no null)
-            lines.append(f"{k} = {_toml_value(v)}")
-    for k, t in tables:
-        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items() if vv is not None]
-    for k, items in arrays:
-        for item in items:
-            lines += ["", f"[[{k}]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()]
-    return "\n".join(lines) + "\n"
+            return {k: plain(x) for k, x in v.items() if x is not None}  # TOML has no null
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        return v
+
+    doc = tomlkit.document()
+    for c in comments:
+        doc.add(tomlkit.comment("".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                                        for ch in str(c))))
+    doc.update(plain(data))
+    return tomlkit.dumps(doc)
