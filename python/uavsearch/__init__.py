@@ -10,6 +10,7 @@ from .montecarlo.sweep import load_results
 from .scenario import (
     AreaParams,
     BaselineParams,
+    GeoRef,
     IgafaParams,
     MapParams,
     MotionParams,
@@ -37,6 +38,7 @@ __all__ = [
     "BaselineParams",
     "MotionParams",
     "NoFlyZone",
+    "GeoRef",
     "area_from_geojson",
     "SensingParams",
     "MapParams",

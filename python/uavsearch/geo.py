@@ -28,6 +28,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ._core import ScenarioError
 from .errors import MissingExtraError
 
@@ -165,10 +167,21 @@ def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = N
     width = max(1, math.ceil(max(p[0] for p in boundary) / l_u)) * float(l_u)
     height = max(1, math.ceil(max(p[1] for p in boundary) / l_u)) * float(l_u)
     origin = tr.transform(x0, y0, direction="INVERSE")
-    return {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary},
+    origin = [round(origin[0], 9), round(origin[1], 9)]
+    geo = {"centre": [lon0, lat0], "origin": origin}  # area.geo: replays map the metres back to lon/lat
+    return {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary, "geo": geo},
             "no_fly": [{"polygon": local(project(z))} for z in zones],
-            "origin": [round(origin[0], 9), round(origin[1], 9)],
-            "crs": _crs(lon0, lat0)}
+            "origin": origin, "crs": _crs(lon0, lat0)}
+
+
+def lon_lat(geo, x, y):
+    """Longitude and latitude (degrees, WGS 84) of an area's points (x, y),
+    metres, through its geographic reference ``area.geo`` (a GeoRef or a dict)."""
+    centre, origin = (geo.centre, geo.origin) if hasattr(geo, "centre") else (geo["centre"], geo["origin"])
+    tr = _transformer(*centre)
+    x0, y0 = tr.transform(*origin)
+    lon, lat = tr.transform(np.asarray(x, dtype=float) + x0, np.asarray(y, dtype=float) + y0, direction="INVERSE")
+    return np.asarray(lon), np.asarray(lat)
 
 
 def to_toml(values: dict[str, Any], source: str = "") -> str:
@@ -181,6 +194,10 @@ def to_toml(values: dict[str, Any], source: str = "") -> str:
              f"# projection: {values['crs']}",
              "[area]", f"width = {a['width']!r}", f"height = {a['height']!r}", f"l_u = {a['l_u']!r}",
              f"boundary = {pts(a['boundary'])}"]
+    if a.get("geo"):
+        g = a["geo"]
+        lines += ["", "[area.geo]  # where the metres lie: replays show lon/lat with it",
+                  f"centre = [{g['centre'][0]!r}, {g['centre'][1]!r}]", f"origin = [{g['origin'][0]!r}, {g['origin'][1]!r}]"]
     for z in values["no_fly"]:
         lines += ["", "[[no_fly]]", f"polygon = {pts(z['polygon'])}"]
     return "\n".join(lines) + "\n"

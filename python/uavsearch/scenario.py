@@ -14,7 +14,8 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_validator
+from pydantic import (AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError, model_serializer,
+                      model_validator)
 
 from . import _core
 from ._core import ScenarioError
@@ -95,6 +96,15 @@ class _Frozen(BaseModel):
             raise _scenario_error(e) from None
 
 
+class GeoRef(_Frozen):
+    """Where an area from GeoJSON lies (not in the paper): x east and y north are
+    the azimuthal equidistant projection (WGS 84) centred on ``centre``, shifted
+    so that (0, 0) is ``origin``; both [longitude, latitude], degrees."""
+
+    centre: tuple[Num, Num]
+    origin: tuple[Num, Num]
+
+
 class AreaParams(_Frozen):
     """The mission area and its two grids (Section 2.1, 3.1), metres."""
 
@@ -105,6 +115,16 @@ class AreaParams(_Frozen):
     boundary: tuple[tuple[Num, Num], ...] = Field(
         tuple(tuple(v) for v in _default("area", "boundary")),
         description="optional boundary polygon, metres; cells whose centre lies outside are masked (not in the paper)")
+    geo: Optional[GeoRef] = Field(None, description="optional geographic reference of the metres (areas from GeoJSON); "
+                                                    "the mission never reads it, replays show lon/lat with it")
+
+    @model_serializer(mode="wrap")
+    def _without_unset_geo(self, handler):
+        # A plain area leaves geo out, as the core does: its JSON (and hash) stay as they were.
+        data = handler(self)
+        if isinstance(data, dict) and data.get("geo") is None:
+            data.pop("geo", None)
+        return data
 
 
 class NoFlyZone(_Frozen):
@@ -389,7 +409,11 @@ def _to_toml(data: dict[str, Any]) -> str:
         elif v is not None:  # an unset optional field (TOML has no null)
             lines.append(f"{k} = {_toml_value(v)}")
     for k, t in tables:
-        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items() if vv is not None]
+        lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in t.items()
+                                   if vv is not None and not isinstance(vv, dict)]
+        for kk, sub in t.items():  # a table inside the table (area.geo)
+            if isinstance(sub, dict):
+                lines += ["", f"[{k}.{kk}]"] + [f"{a} = {_toml_value(b)}" for a, b in sub.items()]
     for k, items in arrays:
         for item in items:
             lines += ["", f"[[{k}]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()]

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from matplotlib.colors import Normalize, PowerNorm
+from matplotlib.colors import LogNorm, Normalize, PowerNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
@@ -28,29 +28,93 @@ GAMMA = {"prob": 0.5, "certainty": 1.0, "response": 1.0}
 CMAP = "viridis"
 
 
+#: How a colour scale spans a map: over all steps (the default: brightness means
+#: the same at every step), each step's own range (the shape at that step), or
+#: log10 over LOG_DECADES decades below the top of all steps (the faint tails).
+SCALE_MODES = ("all", "step", "log")
+LOG_DECADES = 4
+CURVES = {1.0: "linear", 0.5: "square root"}
+
+
 @dataclass(frozen=True)
 class Scale:
-    """One colour scale of a map, fixed over all frames (and all records compared)."""
+    """One colour scale of a map (shared by all records compared): from ``lo``
+    to ``hi``, with the exponent ``gamma`` ("all" and "step"), or log10 from
+    ``hi * 10**-LOG_DECADES`` to ``hi`` ("log"). ``hi == lo``: the map is constant."""
 
     lo: float
     hi: float
     gamma: float = 1.0
+    mode: str = "all"
+
+    @property
+    def constant(self) -> bool:
+        return not self.hi > self.lo
+
+    @property
+    def floor(self) -> float:
+        """The bottom of a log scale (values at or below it take the bottom colour)."""
+        return self.hi * 10.0**-LOG_DECADES
+
+    @property
+    def log(self) -> bool:
+        return self.mode == "log" and self.hi > 0 and not self.constant
 
     def norm(self):
+        if self.constant:
+            return Normalize(self.lo, self.lo + 1.0, clip=True)  # every value at the bottom colour
+        if self.log:
+            return LogNorm(self.floor, self.hi, clip=True)
         if self.gamma == 1.0:
             return Normalize(self.lo, self.hi, clip=True)
         return PowerNorm(self.gamma, self.lo, self.hi, clip=True)
 
+    def kind(self, short: str = "") -> str:
+        """What the scale is, as written on its colour bar."""
+        when = "this step" if self.mode == "step" else "every step"
+        if self.constant:
+            return f"{short + ' ' if short else ''}= {self.lo:g} at {when}"
+        if self.log:
+            return f"log10, {LOG_DECADES} decades below the top of all steps"
+        curve = CURVES.get(self.gamma, f"power {self.gamma:g}")
+        return f"{curve}, " + ("this step's range" if self.mode == "step" else "over all steps")
 
-def map_scales(*records) -> dict[str, Scale]:
+    def at(self, lo: float, hi: float) -> "Scale":
+        """The same kind of scale on another range (a step's own)."""
+        return Scale(float(lo), float(hi), self.gamma, self.mode)
+
+
+def map_scales(*records, mode: str = "all") -> dict[str, Scale]:
     """The colour scale of each map: from 0 (or the lowest value) to the largest
-    value over every frame of every record given."""
+    value over every frame of every record given (``mode`` "step": move it to
+    each step's range with :func:`step_scales`)."""
+    if mode not in SCALE_MODES:
+        raise ValueError(f"scale {mode!r}: must be one of {', '.join(SCALE_MODES)}")
     out = {}
     for key, _ in MAPS:
         lo = min(r.map_range(key)[0] for r in records)
         hi = max(r.map_range(key)[1] for r in records)
-        out[key] = Scale(lo, hi, GAMMA[key])
+        out[key] = Scale(lo, hi, GAMMA[key], mode)
     return out
+
+
+def step_scales(records, step: int, scales: dict[str, Scale]) -> dict[str, Scale]:
+    """The scales at ``step``: each "step" scale moved to the range of that
+    step's maps over the records (a record that ended early: its last step)."""
+    out = dict(scales)
+    for key, s in scales.items():
+        if s.mode == "step":
+            frames = [r[key][min(step, len(r) - 1)] for r in records]
+            out[key] = s.at(min(0.0, min(float(f.min()) for f in frames)), max(float(f.max()) for f in frames))
+    return out
+
+
+def colour_map():
+    """The maps' colour map; a value off a log scale (0 or below its floor) takes the bottom colour."""
+    import matplotlib
+
+    base = matplotlib.colormaps[CMAP]
+    return base.with_extremes(bad=base(0.0), under=base(0.0))
 
 
 def default_steps(source) -> list[int]:
@@ -71,7 +135,7 @@ class MapPainter:
         self.title = title if title is not None else dict(MAPS)[key]
         self.xy = record.uav_xy()
         extent = (0, g["width"], 0, g["height"])
-        self.image = ax.imshow(record[key][0], origin="lower", extent=extent, cmap=CMAP, norm=scale.norm(),
+        self.image = ax.imshow(record[key][0], origin="lower", extent=extent, cmap=colour_map(), norm=scale.norm(),
                                interpolation="nearest")
         self.paths, self.planned, self.heads = [], [], []
         for u in range(self.xy.shape[1]):
@@ -195,19 +259,35 @@ def plot_map(source, step: int | None = None, key: str = "prob", *, ax=None, lay
     fig = ax.figure
     painter = MapPainter(ax, rec, key, map_scales(rec)[key], layers)
     painter.show(rec.index(rec.steps_run if step is None else step))
-    colorbar(fig, painter.image, map_scales(rec)[key], ax=ax, shrink=0.85)
+    colorbar(fig, painter.image, map_scales(rec)[key], ax=ax, shrink=0.85, label=dict(MAPS)[key])
     return fig
 
 
-def colorbar(fig: Figure, image, scale: Scale, **kw):
-    """A colour bar with round ticks inside the scale (none crowding its ends)."""
+def scale_ticks(scale: Scale) -> list[float]:
+    """Round ticks inside a scale (none crowding its ends): decades on a log scale."""
     from matplotlib.ticker import MaxNLocator
 
+    if scale.constant:
+        return [scale.lo]
+    if scale.log:
+        e0, e1 = np.ceil(np.log10(scale.floor) - 1e-9), np.floor(np.log10(scale.hi) + 1e-9)
+        return [float(10.0**e) for e in np.arange(e0, e1 + 1)]
     ticks = MaxNLocator(5).tick_values(scale.lo, scale.hi)
     ticks = ticks[(ticks >= scale.lo) & (ticks <= scale.hi)]
     if scale.gamma != 1.0:  # a power scale squeezes the low ticks: keep the upper ones and 0
         ticks = [t for t in ticks if t == scale.lo or ((t - scale.lo) / (scale.hi - scale.lo)) ** scale.gamma > 0.3]
-    return fig.colorbar(image, ticks=ticks, **kw)
+    return [float(t) for t in ticks]
+
+
+def colour_label(name: str, scale: Scale) -> str:
+    """A colour bar's label: the map's name and the kind of its scale."""
+    return f"{name}\n{scale.kind()}" if name else scale.kind()
+
+
+def colorbar(fig: Figure, image, scale: Scale, label: str = "", **kw):
+    """A colour bar with round ticks inside the scale, labelled with the map and
+    the kind of scale (linear, square root or log; over all steps or this step's)."""
+    return fig.colorbar(image, ticks=scale_ticks(scale), label=colour_label(label, scale), **kw)
 
 
 def title_of(rec) -> str:

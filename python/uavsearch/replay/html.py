@@ -1,6 +1,6 @@
 """The interactive replay: one self-contained HTML file (data, code and style
-inline; nothing is fetched when it is viewed). One record, or two side by side
-in step (a comparison: both drawn on the same colour scales).
+inline; nothing is fetched when it is viewed). One record, or up to six side by
+side in step (a comparison: all drawn on the same colour scales).
 
 Precision: each map is stored as float16 of value / M, where M is the map's
 largest value over every frame of every record shown (the top of its colour
@@ -86,25 +86,66 @@ def label_of(rec, i: int, recs) -> str:
     return text if len(recs) == 1 else f"{chr(ord('A') + i)}: {text}"
 
 
-def payload(records, labels=None, panel: int = 300) -> dict:
-    """The data block of the viewer for one or more records."""
+#: The most records one page shows side by side.
+MAX_RECORDS = 6
+#: The viewer's script: these files of static/, joined in one scope (core.js first, viewer.js last: it starts).
+SCRIPTS = ("core.js", "scales.js", "draw.js", "layout.js", "timeline.js", "export.js", "viewer.js")
+#: Points per side of the lon/lat lattice the viewer interpolates in (bilinear; pyproj at each point).
+GEO_LATTICE = 24
+
+
+def geo_lattice(grid: dict) -> dict | None:
+    """Longitude and latitude at a lattice of points over the area, for an area
+    with a geographic reference (``area.geo``); None otherwise. Bilinear
+    interpolation in it is within 1e-7 degrees of the projection for areas of
+    tens of kilometres (``tests/test_viewer_browser.py``)."""
+    geo = grid.get("geo")
+    if not geo:
+        return None
+    from ..geo import lon_lat
+
+    n = GEO_LATTICE
+    ys, xs = np.meshgrid(np.linspace(0, grid["height"], n + 1), np.linspace(0, grid["width"], n + 1), indexing="ij")
+    lon, lat = lon_lat(geo, xs.ravel(), ys.ravel())
+    return {"n": [n, n], "lon": np.round(lon, 9).tolist(), "lat": np.round(lat, 9).tolist(),
+            "centre": list(geo["centre"]), "origin": list(geo["origin"])}
+
+
+def title_of(recs) -> str:
+    if len(recs) == 1:
+        return f"{recs[0].method} on {recs[0].meta['scenario_name']}, seed {recs[0].seed}"
+    return (" vs ".join(r.method for r in recs) + f" on {', '.join(dict.fromkeys(r.meta['scenario_name'] for r in recs))}, "
+            "seed " + ", ".join(sorted({str(r.seed) for r in recs})))
+
+
+def payload(records, labels=None, scale: str = "all", maps: list[str] | None = None) -> dict:
+    """The data block of the viewer for 1 to MAX_RECORDS records. ``scale``:
+    the colour scales' mode at first ("all", "step" or "log"; each map's can be
+    changed on the page); ``maps``: the maps shown at first (default: as many as
+    fit at 280 px or more)."""
     import matplotlib
     from matplotlib.colors import to_hex
 
+    from ..plots.mission import LOG_DECADES, SCALE_MODES
+
     recs = [as_record(r) for r in records]
-    if len({json.dumps(r.grid, sort_keys=True) for r in recs}) > 1:
+    if not 1 <= len(recs) <= MAX_RECORDS:
+        raise ValueError(f"the viewer shows 1 to {MAX_RECORDS} records side by side, not {len(recs)}")
+    if len({json.dumps({k: v for k, v in r.grid.items() if k != "geo"}, sort_keys=True) for r in recs}) > 1:
         raise ValueError("records on different grids cannot be shown side by side")
+    if scale not in SCALE_MODES:
+        raise ValueError(f"scale {scale!r}: must be one of {', '.join(SCALE_MODES)}")
+    if maps is not None and (not maps or set(maps) - {k for k, _ in MAPS}):
+        raise ValueError(f"maps {maps}: must be some of {', '.join(k for k, _ in MAPS)}")
     if labels is None:
         labels = [label_of(r, i, recs) for i, r in enumerate(recs)]
     scales = map_scales(*recs)
     cmap = (matplotlib.colormaps[CMAP](np.linspace(0, 1, 256))[:, :3] * 255).round().astype(int)
-    title = (f"{recs[0].method} on {recs[0].meta['scenario_name']}, seed {recs[0].seed}" if len(recs) == 1 else
-             " vs ".join(r.method for r in recs) + f" on {recs[0].meta['scenario_name']}, seed "
-             + ", ".join(sorted({str(r.seed) for r in recs})))
     return {
-        "format": 1, "title": title, "panel": panel, "grid": recs[0].grid,
+        "format": 1, "title": title_of(recs), "grid": recs[0].grid, "geo": geo_lattice(recs[0].grid),
         "maps": [{"key": k, "title": t, "short": SHORT[k], "lo": scales[k].lo, "hi": scales[k].hi,
                   "gamma": scales[k].gamma, "grid": "fine" if k == "prob" else "mission"} for k, t in MAPS],
+        "scale": scale, "log_decades": LOG_DECADES, "maps_shown": list(maps) if maps else None,
         "cmap": cmap.reshape(-1).tolist(), "uav_colours": [to_hex(c) for c in UAV_COLOURS],
         "precision": PRECISION, "runs": [_run(r, lab, scales) for r, lab in zip(recs, labels)],
     }
@@ -114,9 +155,15 @@ def _static(name: str) -> str:
     return resources.files(__package__).joinpath("static", name).read_text(encoding="utf-8")
 
 
-def render_html(records, labels=None) -> str:
-    """The viewer page for one record or several (side by side, in step)."""
-    data = payload(records if isinstance(records, (list, tuple)) else [records], labels)
+def _scripts() -> str:
+    """The viewer's script files joined in one strict-mode scope."""
+    return '"use strict";\n(function () {\n' + "\n".join(_static(n) for n in SCRIPTS) + "\n})();"
+
+
+def render_html(records, labels=None, **options) -> str:
+    """The viewer page for 1 to 6 records (side by side, in step); ``options``
+    go to :func:`payload` (``scale``, ``maps``)."""
+    data = payload(records if isinstance(records, (list, tuple)) else [records], labels, **options)
     text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
     page = _static("viewer.html")
     title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
@@ -125,12 +172,12 @@ def render_html(records, labels=None) -> str:
     mid, tail = rest.split("__DATA__", 1)
     before_js, after_js = tail.split("/*__JS__*/", 1)
     return (head.replace("__TITLE__", title) + _static("viewer.css") + mid + text + before_js
-            + _static("viewer.js") + after_js)
+            + _scripts() + after_js)
 
 
-def write_html(records, path: str | Path, labels=None) -> Path:
+def write_html(records, path: str | Path, labels=None, **options) -> Path:
     """Write the self-contained viewer; returns its path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(render_html(records, labels), encoding="utf-8")
+    path.write_text(render_html(records, labels, **options), encoding="utf-8")
     return path

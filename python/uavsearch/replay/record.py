@@ -61,7 +61,7 @@ def _grid(scenario) -> dict[str, Any]:
     return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
             "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
             "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d),
-            **_masked(scenario)}
+            **_masked(scenario), **({"geo": a.geo.model_dump()} if a.geo is not None else {})}
 
 
 def _masked(scenario) -> dict[str, Any]:
@@ -322,10 +322,10 @@ class Record:
         return [f is not None and f <= step for f in self.found_step]
 
     def map_range(self, name: str) -> tuple[float, float]:
-        """(min, max) of a map over every frame: the one colour scale of that map."""
+        """(min, max) of a map over every frame, the min at most 0: the colour
+        scale of that map over all steps (lo == hi: the map is constant)."""
         a = self.arrays[name]
-        lo, hi = float(min(0.0, a.min())), float(a.max())
-        return lo, hi if hi > lo else lo + 1e-12
+        return float(min(0.0, a.min())), float(max(0.0, a.max()))
 
     def summary(self) -> str:
         n = sum(f is not None for f in self.found_step)

@@ -11,7 +11,7 @@ pub use baseline_params::BaselineParams;
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
 pub use params::{
-    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, LikelihoodModel, MapParams, MapPrior,
+    paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,
     MissionParams, MotionParams, NoFlyZone, Prior, SensingParams,
 };
 

@@ -23,6 +23,12 @@ pub struct AreaParams {
     /// whose centre lies outside it are masked. Empty: the whole rectangle.
     /// Not in the paper; see docs/assumptions.md ("Areas of any shape").
     pub boundary: Vec<[f64; 2]>,
+    /// Where the area lies on the Earth, for an area made from GeoJSON; none
+    /// for a plain area (and then left out of the scenario's JSON, so plain
+    /// scenarios keep their hash). Not in the paper; the mission never reads
+    /// it: replays use it to show longitude and latitude (docs/areas.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geo: Option<GeoRef>,
 }
 
 impl Default for AreaParams {
@@ -33,8 +39,21 @@ impl Default for AreaParams {
             l_u: 100.0,
             l_t: 50.0,
             boundary: Vec::new(),
+            geo: None,
         }
     }
+}
+
+/// The geographic reference of an area's metres: x east and y north are the
+/// azimuthal equidistant projection (WGS 84) centred on `centre`, shifted so
+/// that the point (0, 0) is `origin`. Both are [longitude, latitude], degrees.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoRef {
+    /// [longitude, latitude] of the projection's centre, degrees.
+    pub centre: [f64; 2],
+    /// [longitude, latitude] of the area's point (0, 0), degrees.
+    pub origin: [f64; 2],
 }
 
 /// A no-fly zone: mission cells whose centre lies inside the polygon are

@@ -76,8 +76,22 @@ fn whole_ratio(field: &str, num: f64, den: f64, what: &str) -> Result<usize, Sce
     Ok(n as usize)
 }
 
+fn lon_lat(field: &str, v: [f64; 2]) -> Result<(), ScenarioError> {
+    if !(-180.0..=180.0).contains(&v[0]) {
+        return Err(ScenarioError::range(format!("{field}[0]"), v[0], "a longitude in [-180, 180] degrees"));
+    }
+    if !(-90.0..=90.0).contains(&v[1]) {
+        return Err(ScenarioError::range(format!("{field}[1]"), v[1], "a latitude in [-90, 90] degrees"));
+    }
+    Ok(())
+}
+
 pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     let a = &s.area;
+    if let Some(g) = &a.geo {
+        lon_lat("area.geo.centre", g.centre)?;
+        lon_lat("area.geo.origin", g.origin)?;
+    }
     positive("area.width", a.width)?;
     positive("area.height", a.height)?;
     positive("area.l_u", a.l_u)?;
