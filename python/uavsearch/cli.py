@@ -279,8 +279,8 @@ def _replay_files(gif, mp4, html, stem: str):
                  for k, p in (("gif", gif), ("mp4", mp4), ("html", html)))
 
 
-def _write_replays(records, gif, mp4, html, fps: float = 6.0) -> list[str]:
-    """Write --gif/--mp4/--html with a progress bar; the lines to print."""
+def _write_replays(records, gif, mp4, html, fps: float = 6.0, **more) -> list[str]:
+    """Write --gif/--mp4/--html (and replay's --png, --geojson: ``more``) with a progress bar; the lines to print."""
     from rich.progress import Progress
 
     from .replay.outputs import describe, write_outputs
@@ -293,31 +293,76 @@ def _write_replays(records, gif, mp4, html, fps: float = 6.0) -> list[str]:
                 tasks[kind] = bar.add_task(f"drawing the {kind} frames", total=total)
             bar.update(tasks[kind], completed=done)
 
-        files = write_outputs(records, gif=gif, mp4=mp4, html=html, fps=fps, progress=progress)
+        files = write_outputs(records, gif=gif, mp4=mp4, html=html, fps=fps, progress=progress, **more)
     return [describe(kind, path) for kind, path in files]
+
+
+def _png_steps(text: str | None, last: int) -> list[int]:
+    """--png-at 18,45 -> [18, 45], each a step of the replay (0 to ``last``); none given: the last step."""
+    if text is None:
+        return [last]
+    try:
+        steps = list(dict.fromkeys(int(v) for v in text.split(",")))
+    except ValueError:
+        steps = []
+    if not steps or min(steps) < 0 or max(steps) > last:
+        raise CliError(f"--png-at {text!r}: expected steps in [0, {last}] separated by commas, e.g. 18,45")
+    return steps
 
 
 @app.command()
 def replay(
-    records: list[Path] = typer.Argument(..., metavar="RECORD.npz [RECORD.npz]",
-                                         help="A record (FILE.npz from run --record), or two to compare side by side."),
-    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif."),
-    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (needs ffmpeg)."),
+    records: list[Path] = typer.Argument(..., metavar="RECORD.npz ...",
+                                         help="1 to 6 records (FILE.npz from run --record), shown side by side, in step."),
+    gif: Optional[Path] = typer.Option(None, "--gif", help="Write an animated replay to FILE.gif (1280 x 720)."),
+    mp4: Optional[Path] = typer.Option(None, "--mp4", help="Write a replay video to FILE.mp4 (1280 x 720; needs ffmpeg)."),
     html: Optional[Path] = typer.Option(None, "--html", help="Write the interactive viewer to FILE.html."),
+    png: Optional[Path] = typer.Option(None, "--png", help="Write PNG frames (2560 x 1440) to FILE.png, or FILE-stepK.png "
+                                       "for each step of --png-at (default: the last step)."),
+    png_at: Optional[str] = typer.Option(None, "--png-at", help="Steps of the PNG frames, e.g. 18,45 (without --png: "
+                                         "replay-stepK.png here)."),
+    geojson: Optional[Path] = typer.Option(None, "--geojson", help="Write the area, the UAV and target paths, the finds "
+                                           "and the false locks to FILE.geojson (lon/lat for an area from GeoJSON, "
+                                           "else the area's metres)."),
+    maps: Optional[str] = typer.Option(None, "--maps", help="The maps of each record: some of p,chi,psi (default: as "
+                                       "many as stay 280 px wide at 1280 x 720)."),
+    scale: str = typer.Option("all", "--scale", help="Colour scales: all (over all steps), step (each step's range) "
+                              "or log (4 decades below the top)."),
     fps: float = typer.Option(6.0, "--fps", min=0.5, max=60, help="Steps per second of the GIF and MP4."),
 ):
-    """Replay recorded missions as a GIF, an MP4 or an interactive HTML viewer (two records: side by side, in step)."""
+    """Replay recorded missions as a GIF, an MP4, PNG frames, GeoJSON or an interactive HTML viewer (several records: side by side, in step)."""
+    from .plots.mission import SCALE_MODES
     from .replay import Record
+    from .replay.html import MAX_RECORDS
+    from .replay.layout import parse_maps
     from .replay.outputs import check_outputs
 
-    if gif is None and mp4 is None and html is None:
-        raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif or --mp4 FILE.mp4")
-    if len(records) > 2:
-        raise CliError(f"replay takes one record or two to compare, not {len(records)}")
-    check_outputs(gif=gif, mp4=mp4, html=html)
+    if png_at is not None and png is None:
+        png = Path("replay.png")
+    if all(x is None for x in (gif, mp4, html, png, geojson)):
+        raise CliError("nothing to write: give --html FILE.html, --gif FILE.gif, --mp4 FILE.mp4, --png FILE.png "
+                       "(--png-at 18,45) or --geojson FILE.geojson")
+    if not 1 <= len(records) <= MAX_RECORDS:
+        raise CliError(f"replay takes 1 to {MAX_RECORDS} records to show side by side, not {len(records)}")
+    if scale not in SCALE_MODES:
+        raise CliError(f"--scale {scale!r}: must be one of {', '.join(SCALE_MODES)}")
+    try:
+        keys = parse_maps(maps) if maps is not None else None
+    except ValueError as e:
+        raise CliError(str(e)) from None
+    check_outputs(gif=gif, mp4=mp4, html=html, png=png, geojson=geojson)
     gif, mp4, html = _replay_files(gif, mp4, html, "replay")
+    if png is not None:
+        png = _output_file(png, "--png", ".png", {".png"}, "replay.png")
+    if geojson is not None:
+        geojson = _output_file(geojson, "--geojson", ".geojson", {".geojson", ".json"}, "replay.geojson")
     loaded = [Record.load(r) for r in records]
-    for line in _write_replays(loaded, gif, mp4, html, fps):
+    if len({json.dumps({k: v for k, v in r.grid.items() if k != "geo"}, sort_keys=True) for r in loaded}) > 1:
+        raise CliError("the records are on different grids (area or cells): only records of one area can be shown "
+                       "side by side")
+    steps = _png_steps(png_at, max(int(r["step"][-1]) for r in loaded)) if png is not None else []
+    for line in _write_replays(loaded, gif, mp4, html, fps, png=png, png_at=steps, geojson=geojson, maps=keys,
+                               scale=scale):
         out.print(line)
 
 

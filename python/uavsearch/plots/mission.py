@@ -129,10 +129,13 @@ class MapPainter:
     """One map of a record on one Axes. Built once; :meth:`show` moves it to
     any frame by changing the artists' data (fast enough for animations)."""
 
-    def __init__(self, ax, record, key: str, scale: Scale, layers=LAYERS, title: str | None = None):
+    def __init__(self, ax, record, key: str, scale: Scale, layers=LAYERS, title: str | None = None, *,
+                 fontsize: float = 9, loc: str = "center", step: bool = True):
         g = record.grid
         self.ax, self.record, self.key, self.layers = ax, record, key, set(layers)
         self.title = title if title is not None else dict(MAPS)[key]
+        self.title_style = {"fontsize": fontsize, "loc": loc}
+        self.title_step = step
         self.xy = record.uav_xy()
         extent = (0, g["width"], 0, g["height"])
         self.image = ax.imshow(record[key][0], origin="lower", extent=extent, cmap=colour_map(), norm=scale.norm(),
@@ -181,7 +184,7 @@ class MapPainter:
         hit = np.array(rec.found_by(k)[: len(t)], dtype=bool)
         self.found.set_data(t[hit, 0], t[hit, 1])
         self.unfound.set_data(t[~hit, 0], t[~hit, 1])
-        self.ax.set_title(f"{self.title}, k = {k}", fontsize=9)
+        self.ax.set_title(f"{self.title}, k = {k}" if self.title_step else self.title, **self.title_style)
         return [self.image, *self.paths, *self.planned, *self.heads, self.alarms, self.false_locks, self.found,
                 self.unfound]
 

@@ -1,21 +1,36 @@
-"""GIF and MP4 replays: one frame per step, the three maps of each record in a
-row (two records: two rows, in step), drawn by the Fig 11 painter.
+"""GIF, MP4 and PNG frames of replays: one frame per step, drawn by the Fig 11
+painter, laid out as the viewer lays out a 1280 x 720 window: the maps of 1 to
+6 records on a grid (replay/layout.py), and beside them a panel with the step,
+each record's finds and false locks, the colour bars (the kind of each scale
+written on it) and the legend.
 
-The colour scale of each map is fixed over all frames (and shared by the two
-records of a comparison), so that brightness means the same at every step.
+A frame is 12.8 x 7.2 inches: 1280 x 720 pixels at the default 100 dpi (GIF
+and MP4), 2560 x 1440 at 200 dpi (PNG frames). Colour scales are those of the
+viewer: over all steps (the default; brightness means the same at every step),
+each step's own range, or log, each shared by the records compared.
 """
 
 from __future__ import annotations
 
 import shutil
+import textwrap
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
 
-from ..plots.mission import LAYERS, MAPS, MapPainter, colorbar, legend_handles, map_scales
+from ..plots.mission import (LAYERS, MAPS, MapPainter, colour_label, legend_handles, map_scales, scale_ticks,
+                             step_scales)
+from .html import label_of
+from .layout import arrangement, default_maps
 from .record import as_record
+
+#: The frame, inches (pixels at 100 dpi / 100), and what surrounds the maps, pixels at 100 dpi.
+FRAME = (12.8, 7.2)
+SIDE, MARGIN, AXIS_Y, AXIS_X, TITLE, GAP = 300, 12, 52, 36, 20, 12
+RUN_COLOURS = ("#1f5fbf", "#1e8f3a", "#8e44ad", "#222222", "#b8860b", "#0a8a8a")  # as viewer.js
 
 
 class ReplayError(RuntimeError):
@@ -28,66 +43,199 @@ def _frames_of(records) -> list[int]:
 
 
 class ReplayFigure:
-    """The figure of a replay; :meth:`show` draws step ``k`` of every record."""
+    """The figure of a replay; :meth:`show` draws step ``k`` of every record.
 
-    def __init__(self, records, layers=LAYERS, width: float = 13.5):
+    ``maps``: the maps of each record (default: as many as stay 280 px wide in
+    the frame, as the viewer chooses); ``scale``: "all", "step" or "log"."""
+
+    def __init__(self, records, layers=LAYERS, maps=None, scale: str = "all", blit: bool = True):
         self.records = [as_record(r) for r in records]
-        n = len(self.records)
-        self.fig = Figure(figsize=(width, 4.0 * n + 1.1), layout="constrained")
-        axes = self.fig.subplots(n, len(MAPS), squeeze=False)
-        scales = map_scales(*self.records)
-        self.painters = []
+        if not 1 <= len(self.records) <= 6:
+            raise ValueError(f"a replay shows 1 to 6 records side by side, not {len(self.records)}")
+        n, g = len(self.records), self.records[0].grid
+        ratio = g["height"] / g["width"]
+        W, H = FRAME[0] * 100, FRAME[1] * 100
+        area_w, area_h = W - SIDE - 2 * MARGIN - AXIS_Y, H - 2 * MARGIN - AXIS_X
+        self.keys = list(maps) if maps else default_maps(n, area_w, area_h, ratio)
+        k = len(self.keys)
+        a = arrangement(n, k, area_w, area_h, ratio, gap=GAP, title=TITLE)
+        s, sh = a.size, a.size * ratio
+        used_w = a.cols * s + (a.cols - 1) * GAP
+        shift = max(0.0, (area_w - used_w) / 2)  # the maps and the side panel, centred together
+        x0 = MARGIN + AXIS_Y + shift
+        self.fig = Figure(figsize=FRAME, dpi=100)
+        self.base = map_scales(*self.records, mode=scale)
+        self.scales = step_scales(self.records, 0, self.base)
+        self.norms = {key: self.scales[key].norm() for key in self.keys}
+        self.painters, taken, placed = [], set(), []
         for r, rec in enumerate(self.records):
-            row = [MapPainter(axes[r, j], rec, key, scales[key], layers, title=f"{rec.method}: {title.split(' (')[0]}")
-                   for j, (key, title) in enumerate(MAPS)]
-            self.painters.append(row)
-        for j, (key, title) in enumerate(MAPS):
-            colorbar(self.fig, self.painters[-1][j].image, scales[key], ax=list(axes[:, j]), location="right",
-                     shrink=0.8, aspect=25 * n, pad=0.01, label=title.split(" (")[0])
-        n_u = max(rec.uav_xy().shape[1] for rec in self.records)
-        self.fig.legend(handles=legend_handles(n_u, layers), loc="outside lower center", ncol=min(9, n_u + 5),
-                        fontsize=8)
-        self.title = self.fig.suptitle("")
+            row_painters = []
+            for j, key in enumerate(self.keys):
+                row, col = a.cell(r, j, n, k)
+                left, top = x0 + col * (s + GAP), MARGIN + TITLE + row * (TITLE + sh + GAP)
+                ax = self.fig.add_axes((left / W, 1 - (top + sh) / H, s / W, sh / H))
+                title = f"\u2007\u2007{label_of(rec, r, self.records)} \u00b7 {dict(MAPS)[key].split(' (')[0]}"
+                p = MapPainter(ax, rec, key, self.scales[key], layers, title=title, fontsize=11, loc="left", step=False)
+                p.image.set_norm(self.norms[key])
+                self.fig.patches.append(Rectangle(((left + 1) / W, 1 - (top - 5) / H), 10 / W, 10 / H,
+                                                  transform=self.fig.transFigure, color=RUN_COLOURS[r % 6]))
+                _scale_bar(ax, g["width"])
+                row_painters.append(p)
+                taken.add((row, col))
+                placed.append((ax, row, col))
+            self.painters.append(row_painters)
+        for ax, row, col in placed:  # tick labels on the outer edges only
+            ax.tick_params(labelsize=9)
+            if col != 0:
+                ax.set_ylabel("")
+                ax.tick_params(labelleft=False)
+            if (row + 1, col) in taken:
+                ax.set_xlabel("")
+                ax.tick_params(labelbottom=False)
+            if (row, col + 1) in taken:  # the right end's label would run into the next map's 0
+                ax.set_xticks([t for t in ax.get_xticks() if 0 <= t < 0.97 * g["width"]])
+        self._side(W, H, x0 + used_w + 2 * MARGIN)
         self.canvas = FigureCanvasAgg(self.fig)
-        self._laid_out = False
+        # What changes from frame to frame: drawn over a cached background (blit), the rest drawn once.
+        self.blit, self._background, self._dpi = blit, None, None
+        self.dynamic = [(ax, sorted([*ax.images, *ax.lines, *ax.texts], key=lambda a: a.get_zorder()), list(ax.spines.values()))
+                        for ax, _, _ in placed]
+        self.fig_dynamic = [self.step_text, *self.status] + ([b.ax for b in self.bars.values()] if scale == "step" else [])
+
+    def _side(self, W: float, H: float, left: float) -> None:
+        """The panel right of the maps (from ``left`` pixels): step, records, colour bars, legend."""
+        x = left / W
+        rec0 = self.records[0]
+        names = ", ".join(dict.fromkeys(r.meta["scenario_name"] for r in self.records))
+        seeds = ", ".join(dict.fromkeys(str(r.seed) for r in self.records))
+        self.fig.text(x, 1 - 14 / H, f"{names}, seed {seeds}", fontsize=12, va="top", color="0.35")
+        self.step_text = self.fig.text(x, 1 - 34 / H, "", fontsize=18, weight="bold", va="top")
+        self.status = []
+        y = 70
+        for r, rec in enumerate(self.records):
+            self.fig.patches.append(Rectangle((x, 1 - (y + 11) / H), 10 / W, 10 / H, transform=self.fig.transFigure,
+                                              color=RUN_COLOURS[r % 6]))
+            self.fig.text(x + 15 / W, 1 - y / H, label_of(rec, r, self.records), fontsize=11, weight="bold", va="top")
+            self.status.append(self.fig.text(x + 15 / W, 1 - (y + 17) / H, "", fontsize=10, va="top", color="0.25"))
+            y += 40
+        self.bars = {}
+        y += 4
+        for key in self.keys:
+            cax = self.fig.add_axes((x, 1 - (y + 30) / H, (SIDE - 30) / W, 13 / H))
+            painter = next(p for p in self.painters[0] if p.key == key)
+            self.bars[key] = self.fig.colorbar(painter.image, cax=cax, orientation="horizontal")
+            self.bars[key].ax.tick_params(labelsize=9)
+            self.bars[key].ax.set_title(dict(MAPS)[key], fontsize=10, loc="left", pad=3)
+            self.bars[key].ax.xaxis.set_label_position("bottom")
+            y += 80
+        self._update_bars()
+        n_u = max(rec.uav_xy().shape[1] for rec in self.records)
+        self.fig.legend(handles=legend_handles(n_u, {"planned", "targets", "alarms"}), loc="upper left",
+                        bbox_to_anchor=(x - 6 / W, 1 - (y - 6) / H), fontsize=10, frameon=False, ncol=1,
+                        handlelength=1.6, borderaxespad=0)
+
+    def _update_bars(self) -> None:
+        for key, cb in self.bars.items():
+            s = self.scales[key]
+            cb.set_ticks(scale_ticks(s))
+            cb.set_label("\n".join(textwrap.wrap(colour_label("", s), 50)), fontsize=9)
 
     def show(self, k: int) -> None:
-        parts = []
-        for rec, row in zip(self.records, self.painters):
+        new = step_scales(self.records, k, self.base)
+        if any(new[key] != self.scales[key] for key in self.keys):
+            self.scales = new
+            for key in self.keys:
+                fresh = new[key].norm()
+                self.norms[key].vmin, self.norms[key].vmax = fresh.vmin, fresh.vmax
+            self._update_bars()
+        for rec, row, text in zip(self.records, self.painters, self.status):
             i = min(k, len(rec) - 1)
             for p in row:
                 p.show(i)
             found = int(rec["found"][i])
-            ended = f", ended at step {int(rec['step'][i])}" if k > int(rec["step"][-1]) else ""
-            parts.append(f"{rec.method}: {found} of {len(rec.found_step)} found, "
-                         f"{int((rec['false_locks'][: i + 1] >= 0).sum())} false locks{ended}")
-        rec0 = self.records[0]
-        self.title.set_text(f"{rec0.meta['scenario_name']}, seed {rec0.seed}, step {k}    " + "    ".join(parts))
+            locks = int((rec["false_locks"][: i + 1] >= 0).sum())
+            at = [f for f in rec.found_step if f is not None and f <= int(rec["step"][i])]
+            ended = f"; ended at step {int(rec['step'][-1])}" if k > int(rec["step"][-1]) else ""
+            text.set_text(f"{found} of {len(rec.found_step)} found" + (f" (step {', '.join(map(str, at))})" if at else "")
+                          + f", {locks} false lock{'s' if locks != 1 else ''}{ended}")
+        self.step_text.set_text(f"step {k} of {_frames_of(self.records)[-1]}")
 
     def rgb(self, dpi: int) -> np.ndarray:
-        """The current frame as an (H, W, 3) uint8 image."""
-        self.fig.set_dpi(dpi)
-        self.canvas.draw()
-        if not self._laid_out:  # lay out once (on the first frame), not at every frame
-            self.fig.set_layout_engine("none")
-            self._laid_out = True
+        """The current frame as an (H, W, 3) uint8 image. With ``blit``, what
+        stays the same (axes, ticks, labels, legend) is drawn once and kept."""
+        if not self.blit:
+            self.fig.set_dpi(dpi)
+            self.canvas.draw()
+            return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+        if self._background is None or dpi != self._dpi:
+            for artist in self._animated():
+                artist.set_animated(True)
+            self.fig.set_dpi(dpi)
+            self.canvas.draw()
+            self._background, self._dpi = self.canvas.copy_from_bbox(self.fig.bbox), dpi
+        self.canvas.restore_region(self._background)
+        for ax, artists, spines in self.dynamic:
+            for a in (*artists, *spines):
+                ax.draw_artist(a)
+        for a in self.fig_dynamic:
+            self.fig.draw_artist(a)
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
 
+    def _animated(self):
+        for _, artists, _ in self.dynamic:
+            yield from artists
+        yield from self.fig_dynamic
 
-def frame_figure(records, step: int | None = None, layers=LAYERS) -> Figure:
+
+def _scale_bar(ax, width: float) -> None:
+    """A white bar of a round length, bottom left, its length above it."""
+    from matplotlib.patheffects import withStroke
+
+    raw = width / 4
+    p = 10 ** np.floor(np.log10(raw))
+    length = next(k * p for k in (5, 2, 1) if k * p <= raw)
+    text = f"{length / 1000:g} km" if length >= 1000 else f"{length:g} m"
+    x0, y0 = 0.03 * width, 0.035 * width
+    ax.plot([x0, x0 + length], [y0, y0], color="white", lw=3, solid_capstyle="butt", zorder=5,
+            path_effects=[withStroke(linewidth=5, foreground=(0, 0, 0, 0.6))])
+    ax.text(x0, y0 + 0.02 * width, text, color="white", fontsize=9, weight="bold", zorder=5,
+            path_effects=[withStroke(linewidth=2.5, foreground=(0, 0, 0, 0.7))])
+
+
+def frame_figure(records, step: int | None = None, layers=LAYERS, maps=None, scale: str = "all") -> Figure:
     """One frame of a replay as a figure: step ``step`` (default: the last) of
     one record, or of several side by side."""
-    rf = ReplayFigure(_as_list(records), layers)
+    rf = ReplayFigure(_as_list(records), layers, maps, scale, blit=False)
     rf.show(_frames_of(rf.records)[-1] if step is None else int(step))
     return rf.fig
 
 
-def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 72, layers=LAYERS, progress=None) -> Path:
-    """An animated GIF of one record or of several side by side (rows), in step."""
+def write_png(records, path: str | Path, steps, *, dpi: int = 200, layers=LAYERS, maps=None, scale: str = "all",
+              progress=None) -> list[Path]:
+    """PNG frames at ``steps`` (2560 x 1440 at the default 200 dpi): ``path``
+    itself for one step, ``path`` with ``-stepK`` before its suffix for several."""
     from PIL import Image
 
-    rf = ReplayFigure(_as_list(records), layers)
-    path = _out(path)
+    rf = ReplayFigure(_as_list(records), layers, maps, scale)
+    path, last, out = Path(path), _frames_of(rf.records)[-1], []
+    for n, k in enumerate(steps):
+        if not 0 <= int(k) <= last:
+            raise ValueError(f"step {k} is not in the replay (steps 0 to {last})")
+        rf.show(int(k))
+        target = path if len(steps) == 1 else path.with_name(f"{path.stem}-step{int(k)}{path.suffix}")
+        Image.fromarray(rf.rgb(dpi)).save(_out(target), format="PNG", optimize=True)
+        out.append(target)
+        if progress:
+            progress(n + 1, len(steps))
+    return out
+
+
+def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, maps=None, scale: str = "all",
+              progress=None) -> Path:
+    """An animated GIF of one record or of several side by side, in step (1280 x 720 at the default 100 dpi)."""
+    from PIL import Image
+
+    rf = ReplayFigure(_as_list(records), layers, maps, scale)
     palette = _palette()
     frames = []
     steps = _frames_of(rf.records)
@@ -98,20 +246,21 @@ def write_gif(records, path: str | Path, *, fps: float = 6, dpi: int = 72, layer
             progress(n + 1, len(steps))
     hold = [1000.0 / fps] * len(frames)
     hold[-1] = 2500.0  # rest on the last frame before the loop starts again
+    path = _out(path)
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=hold, loop=0, optimize=False)
     return path
 
 
 def _palette():
-    """One palette for every frame: the colour map, the UAV and marker colours, greys."""
+    """One palette for every frame: the colour map, the UAV, record and marker colours, greys."""
     import matplotlib
     from matplotlib.colors import to_rgb
     from PIL import Image
 
     from ..plots.mission import CMAP, UAV_COLOURS
 
-    cmap = matplotlib.colormaps[CMAP](np.linspace(0, 1, 176))[:, :3]
-    marks = [to_rgb(c) for c in (*UAV_COLOURS, "gold", "red", "white", "black")]
+    cmap = matplotlib.colormaps[CMAP](np.linspace(0, 1, 160))[:, :3]
+    marks = [to_rgb(c) for c in (*UAV_COLOURS, *RUN_COLOURS, "gold", "red", "white", "black")]
     greys = np.linspace(0, 1, 256 - len(cmap) - len(marks))[:, None].repeat(3, axis=1)
     colours = (np.vstack([cmap, marks, greys]) * 255).round().astype(np.uint8)
     pal = Image.new("P", (1, 1))
@@ -126,8 +275,9 @@ def ffmpeg_path() -> str | None:
     return shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) or shutil.which("ffmpeg")
 
 
-def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, progress=None) -> Path:
-    """An H.264 MP4 of one record or of several side by side; needs ffmpeg."""
+def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, layers=LAYERS, maps=None, scale: str = "all",
+              progress=None) -> Path:
+    """An H.264 MP4 of one record or of several side by side (1280 x 720 at the default 100 dpi); needs ffmpeg."""
     import matplotlib
     from matplotlib.animation import FFMpegWriter
 
@@ -135,7 +285,7 @@ def write_mp4(records, path: str | Path, *, fps: float = 6, dpi: int = 100, laye
     if exe is None:
         raise ReplayError("--mp4 needs ffmpeg, which is not installed (on Debian: apt-get install ffmpeg); "
                           "--gif and --html need nothing more")
-    rf = ReplayFigure(_as_list(records), layers)
+    rf = ReplayFigure(_as_list(records), layers, maps, scale, blit=False)  # the writer draws whole figures
     path = _out(path)
     steps = _frames_of(rf.records)
     writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-vf",

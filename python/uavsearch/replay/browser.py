@@ -18,8 +18,10 @@ def find_browser() -> tuple[str, str] | None:
     return (browser, driver) if browser and driver else None
 
 
-def headless_chrome(width: int = 1100, height: int = 1000):
-    """A selenium driver of headless Chromium that keeps the console log."""
+def headless_chrome(width: int = 1100, height: int = 1000, downloads: str | Path | None = None):
+    """A selenium driver of headless Chromium that keeps the console log. Its
+    viewport is exactly ``width`` x ``height`` CSS pixels (the window's toolbar
+    would take some); files it downloads go to ``downloads``."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
@@ -33,7 +35,18 @@ def headless_chrome(width: int = 1100, height: int = 1000):
                 f"--window-size={width},{height}", "--force-device-scale-factor=1", "--hide-scrollbars"):
         options.add_argument(arg)
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(found[1]), options=options)
+    driver = webdriver.Chrome(service=Service(found[1]), options=options)
+    set_viewport(driver, width, height)
+    if downloads is not None:
+        driver.execute_cdp_cmd("Browser.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(Path(downloads).resolve())})
+    return driver
+
+
+def set_viewport(driver, width: int, height: int) -> None:
+    """Make the page's viewport ``width`` x ``height`` CSS pixels at 1 device pixel each."""
+    driver.set_window_size(width, height + 200)  # room for the toolbar, so the override is not clipped
+    driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                           {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
 
 
 def open_viewer(driver, path: str | Path, timeout: float = 20.0) -> None:

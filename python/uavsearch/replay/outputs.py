@@ -1,12 +1,14 @@
-"""The replay files a command writes (``--gif``, ``--mp4``, ``--html``):
-checked before the long work starts, then written from records."""
+"""The replay files a command writes (``--gif``, ``--mp4``, ``--html``,
+``--png``, ``--geojson``): checked before the long work starts, then written
+from records."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-SUFFIXES = {"gif": (".gif",), "mp4": (".mp4",), "html": (".html", ".htm")}
+SUFFIXES = {"gif": (".gif",), "mp4": (".mp4",), "html": (".html", ".htm"), "png": (".png",),
+            "geojson": (".geojson", ".json")}
 
 
 def check_outputs(**paths: Path | None) -> None:
@@ -33,23 +35,30 @@ def check_outputs(**paths: Path | None) -> None:
                              "--gif and --html need nothing more")
 
 
-def write_outputs(records, gif=None, mp4=None, html=None, fps: float = 6.0, progress=None) -> list[tuple[str, Path]]:
+def write_outputs(records, gif=None, mp4=None, html=None, fps: float = 6.0, progress=None, *, png=None, png_at=(),
+                  geojson=None, maps=None, scale: str = "all") -> list[tuple[str, Path]]:
     """Write the replays asked for; returns (kind, path) of each file written.
-    ``progress(kind, done, total)`` is called as animation frames are drawn."""
-    from .animate import write_gif, write_mp4
+    ``png``/``png_at``: PNG frames at those steps; ``maps``, ``scale``: the maps
+    of each record and the colour scales of the frames (and the viewer's first
+    view). ``progress(kind, done, total)`` is called as frames are drawn."""
+    from .animate import write_gif, write_mp4, write_png
+    from .geojson import write_geojson
     from .html import write_html
     from .record import as_record
 
     recs = [as_record(r) for r in records]
+    tick = (lambda kind: (lambda d, t: progress(kind, d, t))) if progress else (lambda kind: None)
     done = []
     if html is not None:
-        done.append(("html", write_html(recs, html)))
+        done.append(("html", write_html(recs, html, scale=scale, maps=maps)))
+    if geojson is not None:
+        done.append(("geojson", write_geojson(recs, geojson)))
+    if png is not None:
+        done += [("png", f) for f in write_png(recs, png, list(png_at), maps=maps, scale=scale, progress=tick("png"))]
     if gif is not None:
-        tick = (lambda d, t: progress("gif", d, t)) if progress else None
-        done.append(("gif", write_gif(recs, gif, fps=fps, progress=tick)))
+        done.append(("gif", write_gif(recs, gif, fps=fps, maps=maps, scale=scale, progress=tick("gif"))))
     if mp4 is not None:
-        tick = (lambda d, t: progress("mp4", d, t)) if progress else None
-        done.append(("mp4", write_mp4(recs, mp4, fps=fps, progress=tick)))
+        done.append(("mp4", write_mp4(recs, mp4, fps=fps, maps=maps, scale=scale, progress=tick("mp4"))))
     return done
 
 

@@ -50,7 +50,7 @@ function renderView() {
   ctx.font = "600 15px system-ui, sans-serif"; ctx.fillStyle = "#1d1d1f"; ctx.textBaseline = "middle";
   ctx.fillText(`${DATA.title} \u2014 step ${state.step} of ${state.maxStep}`, bar.left - ox + 4, bar.top - oy + bar.height / 2);
   at($("timeline"), r => {
-    drawTimeline(ctx, r.width);
+    drawTimeline(ctx, r.width, false);
     for (const m of timeline.marks) {
       const x = timelineX(m.step), y = parseFloat(m.el.style.top) + 6;
       if (m.kind === "lock") cross(ctx, x, y, 3.5);
@@ -71,7 +71,7 @@ function renderView() {
   }
   for (const key of MAPKEYS) {
     const c = $(`bar-${key}`);
-    if (c && c.offsetParent !== null) at(c, r => drawBar(ctx, scaleAt(key, state.step), r.width, r.height));
+    if (c && c.offsetParent !== null) at(c, r => drawBar(ctx, scaleAt(key, state.step), r.width, r.height, false));
   }
   for (const c of document.querySelectorAll("#legend canvas")) {
     if (c.offsetParent !== null) at(c, r => ctx.drawImage(c, 0, 0, r.width, r.height));

@@ -163,18 +163,18 @@ function axisTicks(side, len) {
   return ticks.map(v => [solve(f, v, 0, along) / along * len, side === "top" ? lonText(v, digits) : latText(v, digits)]);
 }
 
-function drawAxis(p, side, c, ctx = null, scale = 1) {
+function drawAxis(p, side, c, ctx = null) {
+  const exporting = !!ctx;
   const vertical = side === "left" || side === "right";
   const w = vertical ? LAY[side] : p.pw, h = vertical ? p.ph : LAY[side];
   if (!ctx) {
     ctx = sizeCanvas(c, w, h);
-    const gapPx = 2;
-    if (side === "left") { c.style.left = -w - gapPx + "px"; c.style.top = LAY.name + "px"; }
-    if (side === "right") { c.style.left = p.pw + gapPx + "px"; c.style.top = LAY.name + "px"; }
+    if (side === "left") { c.style.left = -w + "px"; c.style.top = LAY.name + "px"; }
+    if (side === "right") { c.style.left = p.pw + "px"; c.style.top = LAY.name + "px"; }
     if (side === "bottom") { c.style.left = "0px"; c.style.top = LAY.name + p.ph + 1 + "px"; }
     if (side === "top") { c.style.left = "0px"; c.style.top = -h + 1 + "px"; }
   }
-  ctx.clearRect(0, 0, w, h);
+  if (!exporting) ctx.clearRect(0, 0, w, h);
   ctx.fillStyle = "#444"; ctx.strokeStyle = "#666"; ctx.lineWidth = 1;
   ctx.font = "11px system-ui, sans-serif";
   const len = vertical ? p.ph : p.pw;

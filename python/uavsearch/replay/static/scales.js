@@ -74,9 +74,9 @@ function scaleTicks(s) {
 }
 
 /** Draw a horizontal colour bar with its ticks (w x h CSS pixels) into ctx. */
-function drawBar(ctx, s, w, h) {
+function drawBar(ctx, s, w, h, clear = true) {
   const barH = 12;
-  ctx.clearRect(0, 0, w, h);
+  if (clear) ctx.clearRect(0, 0, w, h);
   for (let x = 0; x < w; x++) {
     const c = (s.constant ? 0 : Math.round(x / (w - 1) * 255)) * 3;
     ctx.fillStyle = `rgb(${CMAP[c]},${CMAP[c + 1]},${CMAP[c + 2]})`;

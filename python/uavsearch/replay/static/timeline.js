@@ -79,9 +79,9 @@ function layoutTimeline() {
   moveCursor();
 }
 
-function drawTimeline(ctx, width) {
+function drawTimeline(ctx, width, clear = true) {
   const T = Math.max(1, ...DATA.runs.map(r => r.n_targets));
-  ctx.clearRect(0, 0, width, TL.h);
+  if (clear) ctx.clearRect(0, 0, width, TL.h);
   ctx.font = "10px system-ui, sans-serif"; ctx.fillStyle = "#666"; ctx.textBaseline = "middle";
   for (let c = 0; c <= T; c++) {
     const y = Math.round(timelineY(c)) + 0.5;
