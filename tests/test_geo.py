@@ -147,3 +147,29 @@ def test_the_command_line_gives_one_line_and_exit_2(tmp_path, capsys):
     assert len(lines) == 4 and all(ln.startswith("error:") for ln in lines), lines
     assert main(["scenario", "from-geojson", str(good)]) == 0
     assert "[area]" in capsys.readouterr().out
+
+
+def test_the_area_keeps_its_geographic_reference(tmp_path):
+    """area.geo (from from-geojson) survives TOML and the record; a plain area's JSON, and so its hash, has no geo."""
+    from uavsearch.provenance import scenario_hash
+
+    assert "geo" not in json.loads(us.Scenario.paper().to_json())["area"]
+    assert "geo" not in us.Scenario.paper().to_toml()
+    assert scenario_hash(us.Scenario.paper().to_json()) == scenario_hash(json.loads(us._core.paper_scenario_json()))
+    v = area_from_geojson(collection(feature([OK_RING])))
+    lon0, lat0 = v["area"]["geo"]["centre"]
+    assert v["area"]["geo"]["origin"] == v["origin"] and f"+lat_0={lat0!r} +lon_0={lon0!r}" in v["crs"]
+    path = tmp_path / "area.toml"
+    path.write_text(f'uavs = [[500.0, 500.0]]\n\n{to_toml(v)}\n[[targets]]\nkind = "uniform"\n')
+    s = us.load_scenario(path)
+    assert s.area.geo == us.GeoRef(**v["area"]["geo"])
+    again = tmp_path / "again.toml"
+    again.write_text(s.to_toml())
+    assert us.load_scenario(again).area.geo == s.area.geo
+
+
+@pytest.mark.parametrize("geo,field", [({"centre": [10.0, 95.0], "origin": [10.0, 45.0]}, r"area.geo.centre\[1\] = 95"),
+                                       ({"centre": [10.0, 45.0], "origin": [-181.0, 45.0]}, r"area.geo.origin\[0\] = -181")])
+def test_a_geographic_reference_out_of_range_is_refused(geo, field):
+    with pytest.raises(us.ScenarioError, match=field):
+        us.Scenario(area={"geo": geo})

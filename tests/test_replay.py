@@ -214,14 +214,21 @@ def test_cli_run_replay_without_record_leaves_only_the_replay(tmp_path):
 
 @pytest.mark.parametrize("argv,message", [
     (["replay", "REC"], "nothing to write"),
-    (["replay", "REC", "REC", "REC", "--html", "x.html"], "one record or two"),
+    (["replay", "REC", "REC", "REC", "REC", "REC", "REC", "REC", "--html", "x.html"], "1 to 6 records"),
+    (["replay", "REC", "--png-at", "3,99"], "--png-at '3,99': expected steps in [0, 10]"),
+    (["replay", "REC", "--png-at", "a"], "expected steps in"),
+    (["replay", "REC", "--maps", "p,q", "--html", "x.html"], "'q' is not a map"),
+    (["replay", "REC", "--scale", "sqrt", "--html", "x.html"], "must be one of all, step, log"),
+    (["replay", "REC", "--geojson", "x.kml"], "must end in .geojson or .json"),
     (["replay", "REC", "--gif", "x.png"], "must end in .gif"),
     (["replay", "missing.npz", "--html", "x.html"], "record not found"),
     (["run", "--steps", "200", "--html", "out.txt"], "must end in .html"),
 ])
-def test_cli_replay_errors(argv, message, recorded, capsys):
+def test_cli_replay_errors(argv, message, recorded, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     argv = [str(recorded[1]) if a == "REC" else a for a in argv]
     assert main(argv) == 2
+    assert list(tmp_path.iterdir()) == []  # refused before anything is written
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and message in err[0]
 
@@ -256,7 +263,135 @@ def test_frame_figure_and_labels_name_what_differs(recorded, tmp_path):
     other = us.run_mission(steps=3, method="greedy", seed=5, record_to=tmp_path / "o.npz").record_path
     fig = frame_figure([path, other], step=2)
     assert len([ax for ax in fig.axes if ax.images]) == 6
-    assert "step 2" in fig._suptitle.get_text()
+    texts = [t.get_text() for t in fig.texts]
+    assert "step 2 of 10" in texts and "A: csmtpe (seed 3)" in texts and "B: greedy (seed 5)" in texts
     labels = [run["label"] for run in payload([path, other])["runs"]]
     assert labels == ["A: csmtpe (seed 3)", "B: greedy (seed 5)"]
     assert [run["label"] for run in payload([path])["runs"]] == ["csmtpe"]
+
+
+# --- several records, readable frames, PNG frames, colour scales, GeoJSON -------------------------
+
+@pytest.fixture(scope="module")
+def three(tmp_path_factory):
+    """Three short missions of one seed: csmtpe (fast settings), greedy, parallel."""
+    d = tmp_path_factory.mktemp("three")
+    return [us.run_mission(us.Scenario.paper(), m, 0, steps=n, options=FAST if m == "csmtpe" else None,
+                           record_to=d / f"{m}.npz").record_path
+            for m, n in (("csmtpe", 8), ("greedy", 12), ("parallel", 10))]
+
+
+def test_replay_shows_up_to_six_records_side_by_side(three, tmp_path):
+    html = tmp_path / "abc.html"
+    assert main(["replay", *map(str, three), "--html", str(html), "--scale", "log", "--maps", "p,psi"]) == 0
+    data = _page_data(html.read_text())
+    assert [r["label"] for r in data["runs"]] == ["A: csmtpe", "B: greedy", "C: parallel"]
+    assert data["title"] == "csmtpe vs greedy vs parallel on paper, seed 0"
+    assert data["scale"] == "log" and data["maps_shown"] == ["prob", "response"]
+    assert [len(r["step"]) for r in data["runs"]] == [9, 13, 11]
+    six = render_html([*three, *three])
+    assert len(_page_data(six)["runs"]) == 6
+    with pytest.raises(ValueError, match="1 to 6 records"):
+        render_html([*three, *three, three[0]])
+
+
+def test_frames_are_1280_wide_with_the_methods_the_step_and_the_kind_of_each_scale(three):
+    from uavsearch.replay.animate import ReplayFigure
+
+    rf = ReplayFigure(three[:2])
+    rf.show(5)
+    assert rf.rgb(100).shape == (720, 1280, 3)
+    titles = [ax.get_title(loc="left") for ax in rf.fig.axes if ax.images]
+    assert len(titles) == 6 and all("csmtpe" in t for t in titles[:3]) and all("greedy" in t for t in titles[3:])
+    assert rf.step_text.get_text() == "step 5 of 12"
+    labels = {k: cb.ax.get_xlabel() for k, cb in rf.bars.items()}
+    assert labels == {"prob": "square root, over all steps", "certainty": "linear, over all steps",
+                      "response": "linear, over all steps"}
+    # Three records: p and chi (the maps that stay 280 px wide), the records in columns.
+    rf3 = ReplayFigure(three)
+    assert rf3.keys == ["prob", "certainty"] and len([ax for ax in rf3.fig.axes if ax.images]) == 6
+    widths = {round(ax.get_position().width * 1280) for ax in rf3.fig.axes if ax.images}
+    assert min(widths) >= 280
+
+
+def test_per_step_and_log_scales_follow_the_step_and_say_so(three):
+    from uavsearch.plots.mission import LOG_DECADES
+    from uavsearch.replay.animate import ReplayFigure
+
+    recs = [Record.load(p) for p in three[:2]]
+    rf = ReplayFigure(recs, scale="step")
+    for k in (3, 8):
+        rf.show(k)
+        rf.rgb(40)
+        top = max(float(r["prob"][min(k, len(r) - 1)].max()) for r in recs)
+        assert rf.norms["prob"].vmax == pytest.approx(top)  # this step's top, shared by the records
+        assert rf.bars["prob"].ax.get_xlabel() == "square root, this step's range"
+    log = ReplayFigure(recs, scale="log")
+    hi = max(float(r["prob"].max()) for r in recs)
+    assert log.norms["prob"].vmin == pytest.approx(hi * 10.0**-LOG_DECADES) and log.norms["prob"].vmax == pytest.approx(hi)
+    assert log.bars["prob"].ax.get_xlabel() == f"log10, {LOG_DECADES} decades below the top of all steps"
+
+
+def test_a_map_that_stays_zero_says_so(tmp_path):
+    from uavsearch.plots.mission import map_scales
+
+    r = us.run_mission(us.Scenario.paper(), "greedy", 0, steps=2, record_to=tmp_path / "z.npz")
+    rec = Record.load(r.record_path)
+    assert rec["response"].max() == 0  # nothing seen yet: no response anywhere
+    s = map_scales(rec)["response"]
+    assert s.constant and (s.lo, s.hi) == (0.0, 0.0) and s.kind("\u03c8") == "\u03c8 = 0 at every step"
+    run = _page_data(render_html(rec))["maps"][2]
+    assert (run["lo"], run["hi"]) == (0.0, 0.0)  # not "0 to 1e-12"
+
+
+def test_png_frames_from_the_command_line(three, tmp_path):
+    from PIL import Image, ImageChops
+
+    out = tmp_path / "f.png"
+    assert main(["replay", *map(str, three[:2]), "--png", str(out), "--png-at", "3,9"]) == 0
+    files = [tmp_path / "f-step3.png", tmp_path / "f-step9.png"]
+    assert sorted(tmp_path.iterdir()) == files
+    with Image.open(files[0]) as a, Image.open(files[1]) as b:
+        assert a.size == b.size == (2560, 1440)
+        assert ImageChops.difference(a.convert("RGB"), b.convert("RGB")).getbbox() is not None
+    one = tmp_path / "last.png"
+    assert main(["replay", str(three[0]), "--png", str(one)]) == 0  # no --png-at: the last step, one file
+    assert one.exists()
+
+
+def test_geojson_of_a_plain_area_is_in_its_metres_and_says_so(three, tmp_path):
+    out = tmp_path / "p.geojson"
+    assert main(["replay", *map(str, three), "--geojson", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["type"] == "FeatureCollection" and "not longitude and latitude" in doc["uavsearch"]["coordinates"]
+    kinds = [f["properties"].get("kind", f["properties"].get("role")) for f in doc["features"]]
+    assert kinds[0] == "boundary" and doc["features"][0]["geometry"]["coordinates"] == [
+        [[0.0, 0.0], [4000.0, 0.0], [4000.0, 4000.0], [0.0, 4000.0], [0.0, 0.0]]]
+    recs = [Record.load(p) for p in three]
+    assert kinds.count("uav_path") == 3 * 3 and kinds.count("target_path") == 3 * 2
+    assert kinds.count("find") == sum(f is not None for r in recs for f in r.found_step)
+    path0 = next(f for f in doc["features"] if f["properties"].get("kind") == "uav_path")
+    assert path0["properties"]["record"] == "A: csmtpe"
+    np.testing.assert_allclose(path0["geometry"]["coordinates"], recs[0].uav_xy()[:, 0])
+
+
+def test_geojson_of_an_area_from_geojson_is_in_lon_lat(tmp_path):
+    pyproj = pytest.importorskip("pyproj")
+    from uavsearch.geo import area_from_geojson
+    from uavsearch.replay.geojson import to_geojson
+
+    ring = [[10.70, 59.90], [10.74, 59.90], [10.74, 59.92], [10.70, 59.92], [10.70, 59.90]]
+    v = area_from_geojson({"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [ring]}})
+    s = us.Scenario(name="oslo", area=v["area"], uavs=[[500.0, 500.0]], targets=[{"kind": "uniform"}], steps=3)
+    r = us.run_mission(s, "greedy", 0, record_to=tmp_path / "g.npz")
+    rec = Record.load(r.record_path)
+    assert rec.grid["geo"] == v["area"]["geo"] and v["area"]["geo"]["origin"] == v["origin"]
+    doc = to_geojson([rec])
+    assert doc["uavsearch"]["coordinates"].startswith("longitude and latitude")
+    outer = np.array(doc["features"][0]["geometry"]["coordinates"][0])
+    assert np.allclose(outer.min(axis=0), [10.70, 59.90], atol=1e-6) and np.allclose(outer.max(axis=0), [10.74, 59.92], atol=1e-6)
+    path = np.array(next(f for f in doc["features"] if f["properties"].get("kind") == "uav_path")["geometry"]["coordinates"])
+    tr = pyproj.Transformer.from_crs("EPSG:4326", v["crs"], always_xy=True)
+    x0, y0 = tr.transform(*v["origin"])
+    x, y = tr.transform(path[:, 0], path[:, 1])
+    np.testing.assert_allclose(np.stack([x - x0, y - y0], axis=1), rec.uav_xy()[:, 0], atol=0.01)  # 1 cm

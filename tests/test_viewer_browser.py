@@ -1,7 +1,9 @@
-"""The HTML viewer in a real browser (headless Chromium through selenium):
-it loads without console errors, the slider changes the picture, play advances
-the step, the hover readout equals the record, and the comparison page draws
-both records. Screenshots go to build/browser/."""
+"""The HTML viewer in a real browser (headless Chromium through selenium, a
+1280 x 720 viewport): it loads without console errors, the slider changes the
+picture, play advances the step, the hover readout equals the record, the
+comparison pages draw every record and fit the window, the timeline's markers
+jump to their step, the PNG button writes a file, the colour scales switch and
+say so, and an area from GeoJSON reads out lon/lat. Screenshots go to build/browser/."""
 
 import io
 import re
@@ -26,7 +28,7 @@ from selenium.webdriver.support.ui import Select  # noqa: E402
 
 import uavsearch as us  # noqa: E402
 from uavsearch.replay import Record, write_html  # noqa: E402
-from uavsearch.replay.browser import headless_chrome, open_viewer  # noqa: E402
+from uavsearch.replay.browser import headless_chrome, open_viewer, set_viewport  # noqa: E402
 from uavsearch.replay.html import ABS_ERROR, REL_ERROR  # noqa: E402
 
 SHOTS = Path(__file__).resolve().parents[1] / "build" / "browser"
@@ -38,13 +40,23 @@ def pages(tmp_path_factory):
     d = tmp_path_factory.mktemp("viewer")
     a = us.run_mission(us.Scenario.paper(), "csmtpe", 0, steps=24, options=FAST, record_to=d / "a.npz").record_path
     b = us.run_mission(us.Scenario.paper(), "greedy", 0, steps=30, record_to=d / "b.npz").record_path
+    c = us.run_mission(us.Scenario.paper(), "parallel", 0, steps=20, record_to=d / "c.npz").record_path
     return {"a": (Record.load(a), write_html(a, d / "a.html")),
-            "ab": ((Record.load(a), Record.load(b)), write_html([a, b], d / "ab.html"))}
+            "ab": ((Record.load(a), Record.load(b)), write_html([a, b], d / "ab.html")),
+            "abc": ((Record.load(a), Record.load(b), Record.load(c)), write_html([a, b, c], d / "abc.html"))}
+
+
+W, H = 1280, 720
 
 
 @pytest.fixture(scope="module")
-def browser():
-    d = headless_chrome(1100, 1000)
+def downloads(tmp_path_factory):
+    return tmp_path_factory.mktemp("downloads")
+
+
+@pytest.fixture(scope="module")
+def browser(downloads):
+    d = headless_chrome(W, H, downloads=downloads)
     yield d
     d.quit()
 
@@ -52,6 +64,7 @@ def browser():
 @pytest.fixture
 def viewer(browser, pages):
     def load(name):
+        set_viewport(browser, W, H)
         open_viewer(browser, pages[name][1])
         browser.get_log("browser")  # start each test with an empty console
         return pages[name][0]
@@ -79,7 +92,7 @@ def test_the_page_loads_without_console_errors(browser, pages):
     rec, html = pages["a"]
     open_viewer(browser, html)
     assert _errors(browser) == []
-    canvases = browser.find_elements(By.CSS_SELECTOR, "#runs canvas")
+    canvases = browser.find_elements(By.CSS_SELECTOR, "#runs canvas.map")
     assert [c.get_attribute("id") for c in canvases] == ["map-0-prob", "map-0-certainty", "map-0-response"]
     assert browser.find_element(By.ID, "step").get_attribute("max") == str(rec.steps_run)
     assert "csmtpe on paper, seed 0" in browser.find_element(By.ID, "title").text
@@ -171,7 +184,8 @@ def test_the_hover_readout_equals_the_record(browser, viewer):
             true = float(rec[arr][k][cell])
             assert _close(float(d[key]), true, float(rec[arr].max())), (key, d[key], true)
         text = line.text
-        assert f"step {k}" in text and f"probability cell row {fr}, col {fc}" in text
+        assert f"step {k}" in text
+        assert f"probability cell row {fr}, col {fc}" in browser.find_element(By.CSS_SELECTOR, "#readout .where").text
         sign, number = re.search(r"\bp ([=<]) ([-+.e0-9]+) ", text).groups()
         true_p, top = float(rec["prob"][k][fr, fc]), float(rec["prob"].max())
         if sign == "<":  # below float16's smallest step
@@ -197,7 +211,7 @@ def test_layer_toggles_hide_maps_and_overlays(browser, viewer):
 
 def test_the_comparison_page_draws_both_records_in_step(browser, viewer):
     (a, b) = viewer("ab")
-    ids = [c.get_attribute("id") for c in browser.find_elements(By.CSS_SELECTOR, "#runs canvas")]
+    ids = [c.get_attribute("id") for c in browser.find_elements(By.CSS_SELECTOR, "#runs canvas.map")]
     assert ids == [f"map-{r}-{m}" for r in (0, 1) for m in ("prob", "certainty", "response")]
     last = max(a.steps_run, b.steps_run)
     assert browser.find_element(By.ID, "step").get_attribute("max") == str(last)
@@ -235,3 +249,160 @@ def test_the_viewer_greys_masked_cells(browser, tmp_path):
     sea = browser.execute_script(pixel, 2050.0, 1050.0)
     assert land[:3] == [150, 150, 150], land
     assert sea[:3] != [150, 150, 150], sea
+
+
+# --- the layout, the timeline, PNG export, colour scales, lon/lat ------------------------------------
+
+def _boxes(browser) -> list[dict]:
+    """The shown maps' boxes in the viewport, and whether the page scrolls."""
+    return browser.execute_script("""
+      const out = [...document.querySelectorAll('#runs canvas.map')].filter(c => c.offsetParent !== null).map(c => {
+        const r = c.getBoundingClientRect(); return {id: c.id, left: r.left, top: r.top, right: r.right, bottom: r.bottom,
+        width: r.width}; });
+      const d = document.documentElement;
+      return {maps: out, scroll: [d.scrollWidth, d.scrollHeight], view: [innerWidth, innerHeight]};""")
+
+
+def _inside(box, view) -> bool:
+    return box["left"] >= 0 and box["top"] >= 0 and box["right"] <= view[0] and box["bottom"] <= view[1]
+
+
+@pytest.mark.parametrize("name,maps", [("ab", ["prob", "certainty", "response"]), ("abc", ["prob", "certainty"])])
+def test_two_and_three_records_fill_1280x720_without_scrolling(browser, viewer, name, maps):
+    recs = viewer(name)
+    got = _boxes(browser)
+    assert got["view"] == [W, H] and got["scroll"] == [W, H]  # nothing below the fold, nothing to the side
+    assert [b["id"] for b in got["maps"]] == [f"map-{r}-{m}" for r in range(len(recs)) for m in maps]
+    for b in got["maps"]:
+        assert _inside(b, got["view"]) and b["width"] >= 280, b
+    # Every record in a column of its own (three records), or a row (two records of three maps).
+    lefts = {r: {round(b["left"]) for b in got["maps"] if b["id"].startswith(f"map-{r}-")} for r in range(len(recs))}
+    if name == "abc":
+        assert all(len(v) == 1 for v in lefts.values()) and len(set().union(*lefts.values())) == 3
+    # The timeline and the colour bars of the maps shown are on the screen too.
+    for el in ["timeline", *[f"bar-{m}" for m in maps]]:
+        r = browser.execute_script("const r = document.getElementById(arguments[0]).getBoundingClientRect();"
+                                   "return {left: r.left, top: r.top, right: r.right, bottom: r.bottom};", el)
+        assert _inside(r, got["view"]), (el, r)
+    browser.execute_script("window.uavViewer.setStep(12)")
+    browser.save_screenshot(str(SHOTS / f"{name}-1280x720.png"))
+    # All three maps of three records still fit (smaller); a larger window gives larger maps.
+    if name == "abc":
+        browser.find_element(By.ID, "layer-response").click()
+        got = _boxes(browser)
+        assert len(got["maps"]) == 9 and got["scroll"] == [W, H] and all(_inside(b, got["view"]) for b in got["maps"])
+        browser.find_element(By.ID, "layer-response").click()
+    set_viewport(browser, 1920, 1080)
+    browser.execute_script("window.dispatchEvent(new Event('resize'))")
+    time.sleep(0.3)
+    big = _boxes(browser)
+    assert big["scroll"] == [1920, 1080] and all(_inside(b, big["view"]) for b in big["maps"])
+    assert min(b["width"] for b in big["maps"]) >= 1.3 * 280
+    assert _errors(browser) == []
+
+
+def test_the_timeline_markers_jump_to_their_step(browser, viewer):
+    recs = viewer("abc")
+    marks = browser.find_elements(By.CSS_SELECTOR, "#timeline .mark")
+    finds = sorted((r, f) for r, rec in enumerate(recs) for f in set(rec.found_step) if f is not None)
+    locks = sorted((r, int(rec["step"][i])) for r, rec in enumerate(recs) for i, u in zip(*np.nonzero(rec["false_locks"] >= 0)))
+    got = sorted((int(m.get_attribute("data-run")), int(m.get_attribute("data-step")), m.get_attribute("data-kind"))
+                 for m in marks)
+    assert got == sorted([(r, f, "find") for r, f in finds] + [(r, k, "lock") for r, k in locks])
+    assert finds, "the records should find something for this test to mean anything"
+    browser.execute_script("window.uavViewer.setStep(0)")
+    for m in marks:
+        m.click()
+        step = int(m.get_attribute("data-step"))
+        assert _step(browser) == step
+        run = int(m.get_attribute("data-run"))
+        if m.get_attribute("data-kind") == "find":  # the status of that record now counts the find
+            assert f"step {step}:" in browser.find_element(By.ID, f"status-{run}").text
+        centre = "const r = arguments[0].getBoundingClientRect(); return r.left + r.width / 2;"
+        cursor = browser.execute_script(centre, browser.find_element(By.ID, "timeline-cursor"))
+        assert abs(cursor - browser.execute_script(centre, m)) <= 1.5  # the cursor stands on the marker
+    # A click elsewhere on the timeline jumps to the step under the pointer.
+    canvas = browser.find_element(By.ID, "timeline-canvas")
+    x = browser.execute_script("return window.uavViewer.state.maxStep")
+    target = browser.execute_script("""const c = arguments[0].getBoundingClientRect(),
+        s = document.getElementById('step').getBoundingClientRect(); return [s.left + 7 + (s.width - 14) * 0.5, c.top + 8];""",
+                                    canvas)
+    actions = ActionBuilder(browser)
+    actions.pointer_action.move_to_location(int(round(target[0])), int(target[1])).click()
+    actions.perform()
+    assert abs(_step(browser) - x / 2) <= 1
+    assert _errors(browser) == []
+
+
+def test_the_png_button_and_the_s_key_save_the_view(browser, viewer, downloads):
+    viewer("ab")
+    browser.execute_script("window.uavViewer.setStep(12)")
+    browser.find_element(By.ID, "png").click()
+    browser.execute_script("window.uavViewer.setStep(20)")
+    browser.find_element(By.TAG_NAME, "body").send_keys("s")
+    want = [downloads / "csmtpe-vs-greedy-on-paper-seed-0-step12.png", downloads / "csmtpe-vs-greedy-on-paper-seed-0-step20.png"]
+    end = time.monotonic() + 10
+    while time.monotonic() < end and not all(p.exists() and p.stat().st_size for p in want):
+        time.sleep(0.1)
+    shots = []
+    for p in want:
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        with Image.open(p) as im:
+            assert im.size == (2 * W, 2 * H)  # twice the page's pixels
+            shots.append(im.convert("RGB"))
+    # The first map is in the file where it is on the page, drawn (many colours), and the two steps differ.
+    r = browser.find_element(By.ID, "map-0-certainty").rect
+    box = tuple(int(2 * v) for v in (r["x"], r["y"], r["x"] + r["width"], r["y"] + r["height"]))
+    assert len(shots[0].crop(box).getcolors(1 << 20) or range(1 << 20)) > 50
+    assert _changed_pixels(shots[0].crop(box), shots[1].crop(box)) > 2000
+    shots[1].save(SHOTS / "export.png")
+    assert _errors(browser) == []
+
+
+def test_colour_scales_per_map_all_steps_per_step_or_log(browser, viewer):
+    (a, b) = viewer("ab")
+    browser.execute_script("window.uavViewer.setStep(20)")
+    canvas = browser.find_element(By.ID, "map-0-prob")
+    before = _png(canvas)
+    text = lambda key: browser.find_element(By.ID, f"bar-{key}-text").text  # noqa: E731
+    assert text("prob").startswith("square root, 0 to ") and text("prob").endswith("over all steps")
+    Select(browser.find_element(By.ID, "scale-prob")).select_by_value("step")
+    top = max(float(r["prob"][min(20, len(r) - 1)].max()) for r in (a, b))
+    shown = browser.execute_script("return window.uavViewer.scaleAt('prob', 20).hi")
+    assert abs(shown - top) <= 1e-3 * top and text("prob").endswith("at this step")
+    assert _changed_pixels(before, _png(canvas)) > 1000  # brighter: the same map on a shorter scale
+    Select(browser.find_element(By.ID, "scale-prob")).select_by_value("log")
+    assert text("prob").startswith("log10, 4 decades")
+    Select(browser.find_element(By.ID, "scale-prob")).select_by_value("all")
+    assert _changed_pixels(before, _png(canvas)) == 0
+    assert _errors(browser) == []
+
+
+def test_an_area_from_geojson_reads_out_lon_lat(browser, tmp_path):
+    pytest.importorskip("pyproj")
+    from uavsearch.geo import area_from_geojson, lon_lat
+
+    ring = [[10.70, 59.90], [10.76, 59.90], [10.76, 59.93], [10.70, 59.93], [10.70, 59.90]]
+    v = area_from_geojson({"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [ring]}})
+    s = us.Scenario(name="oslo", area=v["area"], uavs=[[500.0, 500.0]], targets=[{"kind": "uniform"}], steps=3)
+    r = us.run_mission(s, "greedy", 0, record_to=tmp_path / "g.npz").record_path
+    set_viewport(browser, W, H)
+    open_viewer(browser, write_html(r, tmp_path / "g.html"))
+    # Longitude along the top of the maps, latitude along the right of the last one; metres on the left and bottom.
+    shown = lambda m, side: browser.find_element(By.CSS_SELECTOR, f"#runs .panel[data-map={m}] .axis-{side}").is_displayed()  # noqa: E731
+    assert all(shown(m, "top") and shown(m, "bottom") for m in ("prob", "certainty", "response"))
+    assert shown("response", "right") and not shown("prob", "right") and shown("prob", "left")
+    g = Record.load(r).grid
+    for x, y in ((1234.0, 987.0), (0.3 * g["width"], 0.8 * g["height"])):
+        _hover(browser, browser.find_element(By.ID, "map-0-prob"), x, y, g)
+        where = browser.find_element(By.CSS_SELECTOR, "#readout .where")
+        shown = [float(where.get_attribute("data-lon")), float(where.get_attribute("data-lat"))]
+        px = g["width"] / browser.find_element(By.ID, "map-0-prob").rect["width"]  # metres per pixel: where the mouse is
+        hx = float(browser.execute_script("return window.uavViewer.state.hover.x"))
+        hy = float(browser.execute_script("return window.uavViewer.state.hover.y"))
+        assert abs(hx - x) <= px and abs(hy - y) <= px
+        lon, lat = lon_lat(v["area"]["geo"], hx, hy)
+        assert abs(shown[0] - float(lon)) < 1e-7 and abs(shown[1] - float(lat)) < 1e-7
+        assert "\u00b0E" in where.text and "\u00b0N" in where.text
+    browser.save_screenshot(str(SHOTS / "geo.png"))
+    assert _errors(browser) == []

@@ -101,7 +101,7 @@ function layout() {
   const W = holder.clientWidth, H = holder.clientHeight;
   const a = bestArrangement(N, K, W, H, state.layout), s = a.s, sh = Math.round(s * RATIO);
   const usedW = LAY.left + LAY.right + a.C * s + (a.C - 1) * LAY.gap;
-  const x0 = Math.max(0, Math.floor((W - usedW) / 2)) + LAY.left, y0 = LAY.top;
+  const x0 = Math.max(0, Math.floor((W - usedW) / 2)) + LAY.left;
   const taken = new Set();
   const cells = panels.filter(p => keys.includes(p.m.key)).map(p => {
     const [row, col] = a.at(p.r, keys.indexOf(p.m.key));
@@ -109,13 +109,15 @@ function layout() {
     return [p, row, col];
   });
   for (const [p, row, col] of cells) {
-    const x = x0 + col * (s + LAY.gap), y = y0 + row * (LAY.name + sh + LAY.gap);
+    // Row 0 has the longitude axis (an area with a geographic reference) between its names and its maps.
+    const x = x0 + col * (s + LAY.gap), y = row * (LAY.name + sh + LAY.gap) + (row ? LAY.top : 0);
     place(p.box, x, y);
     p.box.style.width = s + "px";
     p.name.style.width = s + "px";
     p.pw = s; p.ph = sh;
     p.ctx = sizeCanvas(p.canvas, s, sh);
-    p.canvas.style.top = LAY.name + "px";
+    p.mapTop = LAY.name + (row ? 0 : LAY.top);
+    p.canvas.style.top = p.mapTop + "px";
     p.edges = { left: col === 0, bottom: !taken.has(`${row + 1},${col}`), top: !!DATA.geo && row === 0,
                 right: !!DATA.geo && !taken.has(`${row},${col + 1}`) };
     for (const [side, c] of Object.entries(p.axes)) {
@@ -158,8 +160,10 @@ function axisTicks(side, len) {
     return ticks.map((v, i) => [v / along * len, tickText(v) + (i === ticks.length - 1 ? " m" : "")]);
   }
   const f = side === "top" ? (x => lonLat(x, G.height)[0]) : (y => lonLat(G.width, y)[1]);
-  const a = f(0), b = f(along), ticks = niceTicks(Math.min(a, b), Math.max(a, b), Math.max(2, Math.round(len / 90)));
-  const step = ticks.length > 1 ? ticks[1] - ticks[0] : 1, digits = Math.max(0, Math.ceil(-Math.log10(step) - 1e-9));
+  const a = f(0), b = f(along), ticks = niceTicks(Math.min(a, b), Math.max(a, b), Math.max(2, Math.round(len / 75)));
+  const step = ticks.length > 1 ? ticks[1] - ticks[0] : 1;
+  let digits = 0; // as many decimals as the step needs (0.025 -> 3)
+  while (digits < 8 && Math.abs(step * 10 ** digits - Math.round(step * 10 ** digits)) > 1e-6) digits++;
   return ticks.map(v => [solve(f, v, 0, along) / along * len, side === "top" ? lonText(v, digits) : latText(v, digits)]);
 }
 
@@ -169,10 +173,10 @@ function drawAxis(p, side, c, ctx = null) {
   const w = vertical ? LAY[side] : p.pw, h = vertical ? p.ph : LAY[side];
   if (!ctx) {
     ctx = sizeCanvas(c, w, h);
-    if (side === "left") { c.style.left = -w + "px"; c.style.top = LAY.name + "px"; }
-    if (side === "right") { c.style.left = p.pw + "px"; c.style.top = LAY.name + "px"; }
-    if (side === "bottom") { c.style.left = "0px"; c.style.top = LAY.name + p.ph + 1 + "px"; }
-    if (side === "top") { c.style.left = "0px"; c.style.top = -h + 1 + "px"; }
+    if (side === "left") { c.style.left = -w + "px"; c.style.top = p.mapTop + "px"; }
+    if (side === "right") { c.style.left = p.pw + "px"; c.style.top = p.mapTop + "px"; }
+    if (side === "bottom") { c.style.left = "0px"; c.style.top = p.mapTop + p.ph + 1 + "px"; }
+    if (side === "top") { c.style.left = "0px"; c.style.top = p.mapTop - h + "px"; }
   }
   if (!exporting) ctx.clearRect(0, 0, w, h);
   ctx.fillStyle = "#444"; ctx.strokeStyle = "#666"; ctx.lineWidth = 1;

@@ -92,7 +92,7 @@ function drawTimeline(ctx, width, clear = true) {
   ctx.textAlign = "right";
   ctx.fillText("targets found", timeline.x0 - 14, timelineY(T / 2));
   ctx.textAlign = "center"; ctx.textBaseline = "top";
-  for (const k of niceTicks(0, state.maxStep, Math.max(2, Math.round(timeline.w / 80)))) {
+  for (const k of niceTicks(0, state.maxStep, Math.max(2, Math.round(timeline.w / 80))).filter(Number.isInteger)) {
     const x = Math.round(timelineX(k)) + 0.5;
     ctx.fillStyle = "#666"; ctx.fillRect(x - 0.5, TL.top + TL.plot + 1, 1, 3);
     ctx.fillText(String(k), x, TL.top + TL.plot + 4);
