@@ -58,3 +58,30 @@ def open_viewer(driver, path: str | Path, timeout: float = 20.0) -> None:
             return
         time.sleep(0.05)
     raise TimeoutError(f"the viewer {path} was not ready after {timeout:.0f} s")
+
+
+def screenshot(html: str | Path, png: str | Path, step: int | None = None, window=(1280, 720)) -> Path:
+    """A screenshot of a viewer page at ``step`` in a ``window`` viewport (how docs/viewer.png is made)."""
+    d = headless_chrome(*window)
+    try:
+        open_viewer(d, html)
+        if step is not None:
+            d.execute_script("window.uavViewer.setStep(arguments[0])", int(step))
+        errors = [e for e in d.get_log("browser") if e.get("level") == "SEVERE"]
+        if errors:
+            raise RuntimeError(f"the viewer logged errors: {errors}")
+        Path(png).parent.mkdir(parents=True, exist_ok=True)
+        d.save_screenshot(str(png))
+    finally:
+        d.quit()
+    return Path(png)
+
+
+if __name__ == "__main__":  # python -m uavsearch.replay.browser VIEWER.html SHOT.png [STEP] [1280x720]
+    import sys
+
+    args = sys.argv[1:]
+    if not 2 <= len(args) <= 4:
+        raise SystemExit("usage: python -m uavsearch.replay.browser VIEWER.html SHOT.png [STEP] [WIDTHxHEIGHT]")
+    size = tuple(int(v) for v in (args[3] if len(args) > 3 else "1280x720").split("x"))
+    print(screenshot(args[0], args[1], int(args[2]) if len(args) > 2 else None, size))
