@@ -406,3 +406,13 @@ def test_an_area_from_geojson_reads_out_lon_lat(browser, tmp_path):
         assert "\u00b0E" in where.text and "\u00b0N" in where.text
     browser.save_screenshot(str(SHOTS / "geo.png"))
     assert _errors(browser) == []
+
+
+def test_the_timing_harness_measures_playing_and_drawing(pages):
+    """The harness of `python -m uavsearch.replay.bench` (which measures the speed; a test does not) runs."""
+    from uavsearch.replay.bench import measure
+
+    m = measure(pages["abc"][1], seconds=1.0, repeats=1, draw_frames=20)
+    assert m["console_errors"] == 0 and m["steps"] == 30 and m["html_bytes"] > 100_000
+    assert m["play_fps"] > 0 and m["draw_fps"] > 0 and m["frame_bound_fps"] > 0
+    assert (m["window"], m["maps_shown"], m["arrangement"]) == ([1280, 720], 6, "columns") and m["map_px"] >= 280

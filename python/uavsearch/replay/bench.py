@@ -45,7 +45,9 @@ def measure(html: Path, seconds: float = 4.0, repeats: int = 3, draw_frames: int
             draw.append(d.execute_script("return window.uavViewer.drawBench(arguments[0])", draw_frames))
         bound = d.execute_async_script("window.uavViewer.frameBound(2000).then(arguments[arguments.length - 1])")
         max_step = d.execute_script("return window.uavViewer.state.maxStep")
-        layout = d.execute_script("const l = window.uavViewer.layout(); return {shown: l.N * l.K, width: l.s, kind: l.kind};")
+        # (a viewer before issue 22 has no layout(): its figures are still measured, for a side-by-side comparison)
+        layout = d.execute_script("const v = window.uavViewer, l = v.layout ? v.layout() : null;"
+                                  "return l ? {shown: l.N * l.K, width: l.s, kind: l.kind} : {shown: null, width: null, kind: null};")
         errors = [e for e in d.get_log("browser") if e.get("level") == "SEVERE"]
     finally:
         d.quit()

@@ -16,14 +16,16 @@ function paintMap(p, i, lut) {
   p.offCtx.putImageData(img, 0, 0);
 }
 
-function drawPanel(p, ctx, pw, ph, i, s) {
+/** Draw frame i of panel p on scale s; the scale bar too when `bar` (the PNG export:
+ *  on the page it is a canvas of its own over the map, drawn once per layout). */
+function drawPanel(p, ctx, pw, ph, i, s, bar = false) {
   paintMap(p, i, lutOf(s));
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(p.off, 0, 0, pw, ph);
   const X = x => x / G.width * pw, Y = y => ph - y / G.height * ph;
   drawMask(ctx, X, Y);
   overlays(p, ctx, X, Y, pw, i);
-  scaleBar(ctx, pw, ph);
+  if (bar) scaleBar(ctx, pw, ph);
 }
 
 /** Masked mission cells (outside area.boundary or inside a no-fly zone), grey. */

@@ -64,7 +64,7 @@ function renderView() {
     const i = frameOf(p.run, state.step);
     at(p.canvas, () => {
       ctx.beginPath(); ctx.rect(0, 0, p.pw, p.ph); ctx.clip();
-      drawPanel(p, ctx, p.pw, p.ph, i, scaleAt(p.m.key, state.step));
+      drawPanel(p, ctx, p.pw, p.ph, i, scaleAt(p.m.key, state.step), true);
     });
     for (const [side, c] of Object.entries(p.axes)) if (p.edges[side]) at(c, () => drawAxis(p, side, c, ctx));
     drawText(ctx, p.name, ox, oy);

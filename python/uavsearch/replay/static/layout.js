@@ -62,6 +62,8 @@ function makePanel(run, r, m, holder) {
   name.append(sw, document.createTextNode(`${run.label} \u00b7 ${m.title.split(" (")[0]}`));
   const canvas = document.createElement("canvas");
   canvas.className = "map";
+  const bar = document.createElement("canvas");
+  bar.className = "bar";
   canvas.id = `map-${r}-${m.key}`;
   canvas.dataset.run = r; canvas.dataset.map = m.key;
   const axes = {};
@@ -70,12 +72,12 @@ function makePanel(run, r, m, holder) {
     a.className = `axis axis-${side}`;
     axes[side] = a;
   }
-  box.append(name, canvas, ...Object.values(axes));
+  box.append(name, canvas, bar, ...Object.values(axes));
   holder.append(box);
   const [h, w] = mapShape(m);
   const off = document.createElement("canvas");
   off.width = w; off.height = h;
-  const p = { run, r, m, box, name, canvas, axes, ctx: canvas.getContext("2d"), off, offCtx: off.getContext("2d"),
+  const p = { run, r, m, box, name, canvas, bar, axes, ctx: canvas.getContext("2d"), off, offCtx: off.getContext("2d"),
               img: new ImageData(w, h), h, w, pw: 0, ph: 0, edges: {} };
   canvas.addEventListener("mousemove", e => hover(p, e));
   canvas.addEventListener("mouseleave", () => { state.hover = null; if (!state.playing) drawAll(); });
@@ -118,6 +120,8 @@ function layout() {
     p.ctx = sizeCanvas(p.canvas, s, sh);
     p.mapTop = LAY.name + (row ? 0 : LAY.top);
     p.canvas.style.top = p.mapTop + "px";
+    scaleBar(sizeCanvas(p.bar, s, sh), s, sh);
+    p.bar.style.top = p.mapTop + "px";
     p.edges = { left: col === 0, bottom: !taken.has(`${row + 1},${col}`), top: !!DATA.geo && row === 0,
                 right: !!DATA.geo && !taken.has(`${row},${col + 1}`) };
     for (const [side, c] of Object.entries(p.axes)) {

@@ -61,9 +61,10 @@ function updateText() {
   DATA.runs.forEach((run, r) => {
     const i = frameOf(run, k), locks = countLocks(run, i);
     const ended = k > run.step[run.frames - 1] ? `; ended at step ${run.step[run.frames - 1]}` : "";
-    $(`status-${r}`).textContent =
-      `step ${run.step[i]}: ${run.found[i]} of ${run.n_targets} targets found, ${locks} false lock${locks === 1 ? "" : "s"}` +
+    const text = `step ${run.step[i]}: ${run.found[i]} of ${run.n_targets} targets found, ${locks} false lock${locks === 1 ? "" : "s"}` +
       (run.planning_ms[i] ? `, planning ${run.planning_ms[i].toFixed(0)} ms` : "") + ended;
+    const el = $(`status-${r}`);
+    if (el.textContent !== text) el.textContent = text;
   });
   readout();
 }
@@ -85,7 +86,11 @@ function hover(p, e) {
 
 function readout() {
   const el = $("readout"), h = state.hover;
-  if (!h) { el.innerHTML = '<div class="t muted">hover over a map to read a cell</div>'; return; }
+  if (!h) {
+    if (el.dataset.idle !== "1") { el.innerHTML = '<div class="t muted">hover over a map to read a cell</div>'; el.dataset.idle = "1"; }
+    return;
+  }
+  el.dataset.idle = "0";
   el.textContent = "";
   const where = document.createElement("div");
   where.className = "t where";
