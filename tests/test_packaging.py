@@ -165,8 +165,10 @@ def test_a_release_wheel_installs_in_a_fresh_venv_and_runs_the_demo():
     import zipfile
 
     names = zipfile.ZipFile(wheel).namelist()
+    from uavsearch.replay.html import SCRIPTS
+
     for f in ("uavsearch/py.typed", "uavsearch/_core.pyi", "uavsearch/scenarios/paper.toml",
-              "uavsearch/replay/static/viewer.js"):
+              "uavsearch/replay/static/viewer.html", *(f"uavsearch/replay/static/{n}" for n in SCRIPTS)):
         assert f in names, f
     assert any(n.endswith("licenses/LICENSE") for n in names)
     base = Path(sys.base_prefix) / "bin" / "python3"

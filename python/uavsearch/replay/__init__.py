@@ -1,6 +1,6 @@
 """Replays of missions: record files with their metadata, GIF and MP4
-animations, and a self-contained interactive HTML viewer (one record, or two
-side by side in step).
+animations, PNG frames, GeoJSON, and a self-contained interactive HTML viewer
+(1 to 6 records side by side, in step).
 
 ```python
 import uavsearch as us
@@ -8,7 +8,7 @@ from uavsearch.replay import Record, write_gif, write_html
 
 us.run_mission(us.Scenario.paper(), "csmtpe", seed=0, record_to="csmtpe.npz")   # streamed to disk
 us.run_mission(us.Scenario.paper(), "greedy", seed=0, record_to="greedy.npz")
-write_html(["csmtpe.npz", "greedy.npz"], "compare.html")   # side by side, in step
+write_html(["csmtpe.npz", "greedy.npz"], "compare.html")   # side by side, in step (up to 6)
 write_gif(Record.load("csmtpe.npz"), "csmtpe.gif")
 ```
 """
