@@ -43,7 +43,10 @@ def test_fig11_returns_a_figure_with_one_scale_per_row_and_a_legend(record, tmp_
         limits = {(ax.images[0].norm.vmin, ax.images[0].norm.vmax) for ax in row}
         assert limits == {record.map_range(key)} and record.map_range(key)[1] == float(record[key].max())
     assert [ax.get_title().split("k = ")[1] for ax in maps[:4]] == ["1", "19", "40", "45"]
-    assert len(fig.axes) - len(maps) == 3  # three colour bars
+    bars = [ax for ax in fig.axes if not ax.images]
+    assert len(bars) == 3  # three colour bars, each saying what kind of scale it is
+    assert [ax.get_ylabel().split("\n")[1] for ax in bars] == ["square root, over all steps", "linear, over all steps",
+                                                                "linear, over all steps"]
     legend = fig.legends[0]
     labels = [t.get_text() for t in legend.get_texts()]
     assert {"UAV 0", "UAV 1", "UAV 2", "target, found", "target, not found", "false lock (so far)"} <= set(labels)

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import MissingExtraError
+from ..geo import lon_lat
 from ..plots.mission import CMAP, MAPS, UAV_COLOURS, map_scales
 from .record import as_record
 
@@ -102,11 +104,12 @@ def geo_lattice(grid: dict) -> dict | None:
     geo = grid.get("geo")
     if not geo:
         return None
-    from ..geo import lon_lat
-
     n = GEO_LATTICE
     ys, xs = np.meshgrid(np.linspace(0, grid["height"], n + 1), np.linspace(0, grid["width"], n + 1), indexing="ij")
-    lon, lat = lon_lat(geo, xs.ravel(), ys.ravel())
+    try:
+        lon, lat = lon_lat(geo, xs.ravel(), ys.ravel())
+    except MissingExtraError:  # no pyproj here: the page shows metres only
+        return None
     return {"n": [n, n], "lon": np.round(lon, 9).tolist(), "lat": np.round(lat, 9).tolist(),
             "centre": list(geo["centre"]), "origin": list(geo["origin"])}
 
