@@ -91,6 +91,8 @@ def areas(draw):
     radii = np.array(draw(st.lists(st.floats(300, 740), min_size=k, max_size=k)))
     c = SIDE / 2
     boundary = [[c + r * np.cos(t), c + r * np.sin(t)] for r, t in zip(radii, angles)]
+    # Angles 0 and 5e-324 with equal radii give one vertex twice, which validation rightly refuses.
+    assume(min(np.hypot(*np.subtract(a, b)) for a, b in zip(boundary, boundary[1:] + boundary[:1])) > 1.0)
     x0, y0 = draw(st.floats(0, SIDE - 200)), draw(st.floats(0, SIDE - 200))
     w, h = draw(st.floats(100, 600)), draw(st.floats(100, 600))
     zone = [[x0, y0], [min(x0 + w, SIDE), y0], [min(x0 + w, SIDE), min(y0 + h, SIDE)], [x0, min(y0 + h, SIDE)]]
@@ -168,8 +170,9 @@ def test_pictures_and_replays_draw_the_mask(tmp_path):
     assert "masked" not in Record.from_result(r0).grid
     assert len(plot_map(r0).axes[0].images) == 1
     # The viewer greys the masked cells it is given.
-    js = (Path(us.__file__).parent / "replay" / "static" / "viewer.js").read_text()
-    assert "G.masked" in js
+    from uavsearch.replay.html import _scripts
+
+    assert "G.masked" in _scripts()
     path = rec.save(tmp_path / "coast.npz")
     assert Record.load(path).grid["masked"] == rec.grid["masked"]
 
