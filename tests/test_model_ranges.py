@@ -104,7 +104,8 @@ def test_eq11_12_whole_range(prior, p_d, p_f, alarm):
         den = d * x + f * (1 - x) if a else (1 - d) * x + (1 - f) * (1 - x)
         if den > 1e-12:
             ref = eq.eq11(x, d, f) if a else eq.eq12(x, d, f)
-            assert g == pytest.approx(ref, rel=1e-9, abs=1e-12)
+            # The transcription's denominator (1 - p_f + ...) cancels: its own error is about eps / den.
+            assert g == pytest.approx(ref, rel=1e-9 + 4 * np.finfo(float).eps / den, abs=1e-12)
 
 
 @given(arrays(float, 6, elements=unit), arrays(float, 6, elements=unit), arrays(bool, 6),
