@@ -76,9 +76,11 @@ function cellXY(c) { return [(c % G.nx + 0.5) * G.l_u, (Math.floor(c / G.nx) + 0
 
 // --- text ------------------------------------------------------------------
 const fmt = v => v === 0 ? "0" : Math.abs(v) < 1e-3 ? v.toExponential(3) : v.toPrecision(4);
-/** A tick label: short, no trailing zeros. */
-const tickText = v => v === 0 ? "0" : Math.abs(v) < 1e-3 || Math.abs(v) >= 1e5 ? v.toExponential(0).replace("e", "e")
-  : String(+v.toPrecision(3));
+/** A tick label: three significant digits at most, no trailing zeros (2.5e-4, 0.01, 4000). */
+function tickText(v) {
+  const t = Number(v.toPrecision(3));
+  return t === 0 ? "0" : Math.abs(t) < 1e-3 || Math.abs(t) >= 1e5 ? t.toExponential() : String(t);
+}
 
 /** Round values from lo to hi about `n` apart (1, 2, 5 times a power of ten). */
 function niceTicks(lo, hi, n) {
