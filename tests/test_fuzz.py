@@ -238,7 +238,8 @@ COMMANDS = {
     "bench": {"--json": None, "--repeats": "int", "--numpy-repeats": "int", "--plan-repeats": "int",
               "--skip-plan": None, "--skip-rollout": None},
     "demo": {"--out": "path"},
-    "replay": {"_arg": "path", "--gif": "path", "--mp4": "path", "--html": "path", "--fps": "float"},
+    "replay": {"_arg": "path", "--gif": "path", "--mp4": "path", "--html": "path", "--fps": "float", "--png": "path",
+               "--png-at": "text", "--geojson": "path", "--maps": "text", "--scale": "text"},
     "scenario show": {"_arg": "scenario"},
     "scenario list": {},
     # Issue 18: the study commands and the GeoJSON converter.

@@ -18,6 +18,7 @@ from .montecarlo.sweep import load_results
 from .scenario import (
     AreaParams,
     BaselineParams,
+    GeoRef,
     IgafaParams,
     MapParams,
     MotionParams,
@@ -45,6 +46,7 @@ __all__ = [
     "BaselineParams",
     "MotionParams",
     "NoFlyZone",
+    "GeoRef",
     "area_from_geojson",
     "SensingParams",
     "MapParams",

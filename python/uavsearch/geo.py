@@ -29,9 +29,11 @@ import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ._core import ScenarioError
 from .errors import MissingExtraError
-from .scenario import toml_text
+from .scenario import Scenario, UniformPrior, toml_text
 
 ROLES = ("boundary", "no_fly")
 
@@ -180,10 +182,11 @@ def area_from_geojson(source: str | Path | dict[str, Any], l_u: float | None = N
     width = max(1, math.ceil(max(p[0] for p in boundary) / l_u)) * float(l_u)
     height = max(1, math.ceil(max(p[1] for p in boundary) / l_u)) * float(l_u)
     origin = tr.transform(x0, y0, direction="INVERSE")
-    values = {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary},
+    origin = [round((origin[0] + 180.0) % 360.0 - 180.0, 9), round(origin[1], 9)]
+    geo = {"centre": [lon0, lat0], "origin": origin}  # area.geo: replays map the metres back to lon/lat
+    values = {"area": {"width": width, "height": height, "l_u": float(l_u), "boundary": boundary, "geo": geo},
               "no_fly": [{"polygon": local(project(z))} for z in zones],
-              "origin": [round((origin[0] + 180.0) % 360.0 - 180.0, 9), round(origin[1], 9)],
-              "crs": _crs(lon0, lat0)}
+              "origin": origin, "crs": _crs(lon0, lat0)}
     _check_loads(values, bounds[0][1], zone_places)
     return values
 
@@ -213,8 +216,6 @@ def _check_loads(values: dict[str, Any], boundary_place: str, zone_places: list[
     """Refuse an area that a scenario would refuse (a ring that crosses itself,
     a zone outside the boundary, a degenerate ring, too many vertices, no
     free cell), naming its place in the GeoJSON: the TOML written always loads."""
-    from .scenario import Scenario, UniformPrior
-
     a = values["area"]
     probe = [[a["l_u"] / 2, a["l_u"] / 2]]  # any start: only the area's and the zones' errors count here
     try:
@@ -226,6 +227,16 @@ def _check_loads(values: dict[str, Any], boundary_place: str, zone_places: list[
             raise ScenarioError(f"{zone_places[int(m.group(1))]}: {msg}") from None
         if msg.startswith(("area", "no_fly")):
             raise ScenarioError(f"{boundary_place} (the boundary): {msg}") from None
+
+
+def lon_lat(geo, x, y):
+    """Longitude and latitude (degrees, WGS 84) of an area's points (x, y),
+    metres, through its geographic reference ``area.geo`` (a GeoRef or a dict)."""
+    centre, origin = (geo.centre, geo.origin) if hasattr(geo, "centre") else (geo["centre"], geo["origin"])
+    tr = _transformer(*centre)
+    x0, y0 = tr.transform(*origin)
+    lon, lat = tr.transform(np.asarray(x, dtype=float) + x0, np.asarray(y, dtype=float) + y0, direction="INVERSE")
+    return np.asarray(lon), np.asarray(lat)
 
 
 def to_toml(values: dict[str, Any], source: str = "") -> str:
