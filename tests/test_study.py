@@ -40,10 +40,10 @@ def test_the_study_runs_as_written(tmp_path, monkeypatch, capsys):
             argv = [a if a != "0:40" else "0:3" for a in argv] + ["--steps", "15", "--workers", "1"]
         assert main(argv) == 0, capsys.readouterr().err
     printed = capsys.readouterr().out
-    assert "### corridor, sensing.p_false=0.05" in printed and (out / "compare.png").stat().st_size > 20_000
+    assert "### corridor, sensing.p_false=0.15" in printed and (out / "compare.png").stat().st_size > 20_000
     code = block("python").replace('"out/study"', repr(str(out)))
     scope: dict = {}
     exec(compile(code, "user-guide.md", "exec"), scope)
     df, c = scope["df"], scope["c"]
     assert df.shape[0] == 3 * 3 * 2 and {"sensing.p_false", "found_15", "found_step_2"} <= set(df.columns)
-    assert list(c.columns) == [0.01, 0.05] and len(c) == 3
+    assert list(c.columns) == [0.05, 0.15] and len(c) == 3
