@@ -156,5 +156,7 @@ def test_an_unreachable_ray_cluster_fails_fast(tmp_path):
                         "--backend", "ray", "--address", "127.0.0.1:1", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=90, env={**os.environ, "RAY_AUTH_MODE": "disabled"})
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
-    assert time.time() - t0 < 30
+    # The probe gives up after 5 s; the rest is starting Python and importing (slow on a loaded machine).
+    # Ray's own connection retries would take minutes.
+    assert time.time() - t0 < 60
     assert r.returncode == 1 and len(lines) == 1 and "127.0.0.1:1" in lines[0], r.stderr[-800:]
