@@ -663,7 +663,7 @@ mod tests {
             masked in any::<bool>(), n_uavs in 0usize..4,
         ) {
             let l_u = 100.0;
-            let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new() };
+            let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
             let mut sc = Scenario { area, ..Scenario::paper() };
             sc.motion = motion(strength);
             if masked && nx > 2 && ny > 2 {
