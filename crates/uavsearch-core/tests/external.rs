@@ -79,7 +79,7 @@ fn outside_controls_give_the_planned_mission() {
 #[test]
 fn bad_outside_controls_name_the_step_uav_and_control_and_change_nothing() {
     let mut s = fast();
-    s.uavs = vec![[50.0, 50.0], [150.0, 50.0], [2050.0, 2050.0]];
+    s.uavs = vec![[50.0, 50.0].into(), [150.0, 50.0].into(), [2050.0, 2050.0].into()];
     let mut m = Mission::external(&s, 1, &MissionOptions::default()).unwrap();
     m.step_with(&[8, 8, 8], PlanOutput::default(), 0.0).unwrap();
     let before = (m.world.uav_cells.clone(), m.world.maps.clone(), m.result.clone());
@@ -102,7 +102,7 @@ fn bad_outside_controls_name_the_step_uav_and_control_and_change_nothing() {
 #[test]
 fn masked_actions_raise_when_asked_to() {
     let mut s = fast();
-    s.uavs = vec![[50.0, 50.0], [150.0, 50.0], [2050.0, 2050.0]];
+    s.uavs = vec![[50.0, 50.0].into(), [150.0, 50.0].into(), [2050.0, 2050.0].into()];
     let raise = EnvOptions { invalid: InvalidAction::Raise, ..EnvOptions::default() };
     let mut env = SearchEnv::new(&s, raise, 0).unwrap();
     let e = env.step(&[0, 8, 8]).unwrap_err();
@@ -156,7 +156,7 @@ proptest! {
     #[test]
     fn resolved_controls_are_always_legal(seed in 0u64..1000, requests in proptest::collection::vec(0i64..12, 40 * 4)) {
         let mut s = fast();
-        s.uavs = vec![[50.0, 50.0], [150.0, 50.0], [150.0, 150.0], [50.0, 150.0]];
+        s.uavs = vec![[50.0, 50.0].into(), [150.0, 50.0].into(), [150.0, 150.0].into(), [50.0, 150.0].into()];
         let mut m = Mission::external(&s, seed, &MissionOptions { record: false, steps: Some(40) }).unwrap();
         for req in requests.chunks(4) {
             if m.finished() { break; }

@@ -113,7 +113,7 @@ proptest! {
 
     #[test]
     fn world_keeps_invariants(seed in 0u64..1000, moves in prop::collection::vec(prop::collection::vec(0usize..N_CONTROLS, 3), 1..15)) {
-        let scenario = Scenario { area: small_area(), uavs: vec![[150.0, 150.0], [550.0, 450.0], [850.0, 650.0]],
+        let scenario = Scenario { area: small_area(), uavs: vec![[150.0, 150.0].into(), [550.0, 450.0].into(), [850.0, 650.0].into()],
             targets: vec![uavsearch_core::Prior::Uniform, uavsearch_core::Prior::Uniform], ..Scenario::paper() };
         let mut w = World::new(scenario, seed).unwrap();
         for mv in moves {
@@ -158,7 +158,7 @@ proptest! {
         s.sensing.d_min = d_min;
         s.sensing.d_max = d_max;
         s.motion.l_tmax = l_tmax;
-        s.uavs[0][0] = ux;
+        s.uavs[0] = [ux, s.uav_position(0)[1]].into();
         if let uavsearch_core::Prior::Normal { cov, .. } = &mut s.targets[1] {
             cov[0][1] = c01;
             cov[1][0] = c01;
@@ -209,7 +209,7 @@ proptest! {
     #[test]
     fn world_keeps_mass_under_any_accepted_force(seed in 0u64..100, a_a in amplitude(), a_b in amplitude(),
                                                  moves in prop::collection::vec(0usize..N_CONTROLS, 1..6)) {
-        let mut s = Scenario { area: small_area(), uavs: vec![[150.0, 150.0], [550.0, 450.0], [850.0, 650.0]], ..Scenario::paper() };
+        let mut s = Scenario { area: small_area(), uavs: vec![[150.0, 150.0].into(), [550.0, 450.0].into(), [850.0, 650.0].into()], ..Scenario::paper() };
         s.targets = vec![uavsearch_core::Prior::Uniform];
         s.motion.a_a = a_a;
         s.motion.a_b = a_b;

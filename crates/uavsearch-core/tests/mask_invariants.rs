@@ -40,7 +40,7 @@ fn with_uavs(mut s: Scenario, picks: &[usize]) -> Option<Scenario> {
     let mut cells: Vec<usize> = picks.iter().map(|&p| free[p % free.len()]).collect();
     cells.sort();
     cells.dedup();
-    s.uavs = cells.iter().map(|&c| g.center(c)).collect();
+    s.uavs = cells.iter().map(|&c| g.center(c).into()).collect();
     s.validate().ok().map(|_| s)
 }
 

@@ -27,7 +27,7 @@ fn records_carry_alarms_and_false_locks_that_match_the_result() {
     assert_eq!(false_locks, m.result.false_locks);
     assert!(false_locks > 0, "p_false = 0.9 and p_thold = 0.005 should give false locks in 15 steps");
     let g = &m.world.grid;
-    let half = m.world.window.half as i64;
+    let half = m.world.windows[0].half as i64;
     let mut any_alarm = false;
     for r in &records {
         for (uav, cells) in r.alarms.iter().enumerate() {

@@ -200,7 +200,10 @@ impl PyEnvCore {
             info.set_item(intern!(py, "found"), o.found)?;
             info.set_item(intern!(py, "false_locks"), o.false_locks)?;
             info.set_item(intern!(py, "tracking"), t.map_or(-1, |t| t as i64))?;
+            let world = &e.mission().world;
             let state = match (t, detached[i]) {
+                _ if world.has_left(i) => intern!(py, "left"),
+                _ if !world.is_active(i) => intern!(py, "waiting"),
                 (Some(_), _) => intern!(py, "tracking"),
                 (None, Some(_)) => intern!(py, "detached"),
                 (None, None) => intern!(py, "searching"),
@@ -276,6 +279,19 @@ impl PyEnvCore {
     #[getter]
     fn done(&self) -> bool {
         self.inner.done()
+    }
+
+    /// Which UAVs have left the mission (their endurance spent, `uavs` tables).
+    #[getter]
+    fn left(&self) -> Vec<bool> {
+        let w = &self.inner.mission().world;
+        (0..w.n_uavs()).map(|i| w.has_left(i)).collect()
+    }
+
+    /// Which UAVs fly in the coming step (from `start_step` for `endurance` steps).
+    #[getter]
+    fn active(&self) -> Vec<bool> {
+        self.inner.mission().world.active()
     }
 
     /// Which target each UAV tracks (None: it searches), Table 2's state.

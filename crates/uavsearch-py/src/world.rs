@@ -103,14 +103,31 @@ impl PyWorld {
 
     #[getter]
     fn alarms<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i8>> {
-        let s = self.inner.window.side();
+        let s = self.inner.window_side();
         vecn(py, self.inner.alarm_windows(), &[self.inner.n_uavs(), s, s])
+    }
+
+    /// Which UAVs fly in the coming step (`uavs` tables: from `start_step` for `endurance` steps).
+    #[getter]
+    fn active(&self) -> Vec<bool> {
+        self.inner.active()
+    }
+
+    /// UAV `uav`'s own window of p^D (Eq 6 with its sensor), (gamma_D, gamma_D).
+    fn uav_window_pd<'py>(&self, py: Python<'py>, uav: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let Some(w) = self.inner.windows.get(uav) else {
+            return Err(crate::error::WorldError::new_err(format!("uav = {uav} is out of range: must be an integer in [0, {})", self.inner.n_uavs())));
+        };
+        let s = w.side();
+        Ok(vec2(py, w.cells.iter().map(|c| c.p_d).collect(), s, s))
     }
 
     #[getter]
     fn window_pd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let s = self.inner.window.side();
-        vec2(py, self.inner.window.cells.iter().map(|c| c.p_d).collect(), s, s)
+        // The scenario's window (a UAV with its own sensor: `uav_window_pd`).
+        let w = uavsearch_core::model::DetectionWindow::new(&self.inner.scenario.sensing, self.inner.grid.l_u);
+        let s = w.side();
+        vec2(py, w.cells.iter().map(|c| c.p_d).collect(), s, s)
     }
 
     /// J (Eq 25) of a plan from the current state: `controls[s * horizon + q]`.

@@ -44,7 +44,7 @@ impl BridgeProblem {
         // As the built-in MPC: the driving plan is the last step's, shifted;
         // a move it can no longer make (another UAV stands there) is a stay.
         super::plan::check_searching(world, searching)?;
-        let problem = PlanProblem::new(s, &world.grid, world.field.clone(), &world.maps, world.poses(), searching.to_vec(), driving.as_deref());
+        let problem = PlanProblem::new(s, &world.grid, world.field.clone(), &world.maps, world.poses(), searching.to_vec(), &world.active(), driving.as_deref());
         let cells: Vec<usize> = searching.iter().map(|&i| world.uav_cells[i]).collect();
         let others: Vec<usize> = (0..world.n_uavs()).filter(|i| !searching.contains(i)).map(|i| world.uav_cells[i]).collect();
         let space = SearchSpace::with_obstacles(&world.grid, cells, others, nk, s.igafa.n_l as usize);

@@ -30,7 +30,7 @@ pub fn problem(world: &World, searching: &[usize], mode: EvalMode, driving: Opti
     if let Some(d) = driving {
         check_controls(world, searching, nk, d, "driving")?;
     }
-    Ok(PlanProblem::new(&s, &world.grid, world.field.clone(), &world.maps, world.poses(), searching.to_vec(), driving))
+    Ok(PlanProblem::new(&s, &world.grid, world.field.clone(), &world.maps, world.poses(), searching.to_vec(), &world.active(), driving))
 }
 
 fn check_controls(world: &World, searching: &[usize], nk: usize, controls: &[u8], field: &str) -> Result<(), PlannerError> {
@@ -116,7 +116,7 @@ pub fn plan_once(
         std::borrow::Cow::Borrowed(world)
     };
     let output = planner.plan(&crate::planner::PlanRequest { world: &w, searching, step, seed });
-    let pb = PlanProblem::new(&w.scenario, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), None);
+    let pb = PlanProblem::new(&w.scenario, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), &w.active(), None);
     let stay = vec![crate::grid::STAY as u8; searching.len() * pb.horizon];
     let j_stay = pb.evaluate(&stay, &mut EvalScratch::default());
     Ok(PlanOnce { output, j_stay })

@@ -36,8 +36,8 @@ pub(super) fn after_step(
     }
     for &uav in searching {
         let centre = world.uav_cells[uav];
-        let best = world
-            .window
+        // The locking UAV's own window (`uavs` tables).
+        let best = world.windows[uav]
             .cells_around(&world.grid, centre)
             .map(|(_, c, _)| (c, world.maps.existence_at(c)))
             .filter(|&(_, p)| p >= thold)

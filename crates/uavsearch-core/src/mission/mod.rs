@@ -118,9 +118,11 @@ impl Mission {
         self.limit
     }
 
-    /// Whether the mission has ended: every target found, or the step limit.
+    /// Whether the mission has ended: every target found, the step limit, or
+    /// every UAV gone (its endurance spent, `uavs` tables).
     pub fn finished(&self) -> bool {
-        self.result.steps_run >= self.limit || self.result.found_step.iter().all(Option::is_some)
+        let w = &self.world;
+        self.result.steps_run >= self.limit || self.result.found_step.iter().all(Option::is_some) || (0..w.n_uavs()).all(|i| w.has_left(i))
     }
 
     /// Which target each UAV tracks.
@@ -134,9 +136,10 @@ impl Mission {
         (0..self.world.n_uavs()).filter(|&i| self.is_searching(i)).collect()
     }
 
-    /// Whether UAV `uav` searches (neither tracking nor detached).
+    /// Whether UAV `uav` searches: in the mission (`uavs` tables: from its
+    /// start step for its endurance), neither tracking nor detached.
     pub fn is_searching(&self, uav: usize) -> bool {
-        self.tracking[uav].is_none() && self.detached[uav].is_none()
+        self.tracking[uav].is_none() && self.detached[uav].is_none() && self.world.is_active(uav)
     }
 
     /// The cell each UAV detached on after a false lock (None: it did not).
@@ -240,7 +243,8 @@ fn joint_controls(world: &World, searching: &[usize], planned: &[usize], trackin
         next[uav] = g.apply(world.uav_cells[uav], u).expect("planned controls are legal");
     }
     let target_cells = world.target_cells();
-    let dest = |uav: usize| tracking[uav].map(|j| target_cells[j]).or(detached[uav]);
+    // A UAV out of the mission holds its cell, whatever it tracked.
+    let dest = |uav: usize| if world.is_active(uav) { tracking[uav].map(|j| target_cells[j]).or(detached[uav]) } else { None };
     for uav in 0..world.n_uavs() {
         if let Some(cell) = dest(uav) {
             let u = step_towards(g, &next, uav, cell);

@@ -6,8 +6,10 @@ pub mod influence;
 pub mod motion_cost;
 pub mod problem;
 mod rollout;
+pub mod sensor;
 pub(crate) mod shared;
 
 pub use influence::influence;
 pub use motion_cost::{motion_cost_matrix, turn_cost_matrix};
 pub use problem::{EvalScratch, PlanProblem};
+pub use sensor::Sensor;

@@ -7,8 +7,8 @@
 use super::influence;
 use super::motion_cost::motion_cost_matrix;
 use crate::grid::{Grid, N_CONTROLS, STAY};
-use crate::maps::{filter_false_alarm, miss_odds_factor, reading_likelihood, ForceField, SearchMaps, UavPose};
-use crate::model::DetectionWindow;
+use super::sensor::Sensor;
+use crate::maps::{ForceField, SearchMaps, UavPose};
 use crate::scenario::{EvalMode, Scenario};
 use std::sync::Arc;
 
@@ -16,7 +16,8 @@ use std::sync::Arc;
 #[derive(Clone, Debug)]
 pub struct PlanProblem {
     pub grid: Grid,
-    pub window: DetectionWindow,
+    /// Each UAV's sensor (window, likelihood, Eq 12 and 17 factors), by UAV index.
+    pub sensors: Vec<Sensor>,
     pub field: Arc<ForceField>,
     /// The maps at t_k, after the last update.
     pub maps: SearchMaps,
@@ -24,6 +25,8 @@ pub struct PlanProblem {
     pub uavs: Vec<UavPose>,
     /// The UAVs that plan (indices into `uavs`); the others (tracking) hold their cells.
     pub searching: Vec<usize>,
+    /// Which UAVs the targets see in Eq 10 (those in the mission); empty: all.
+    pub seen: Vec<bool>,
     /// N_K.
     pub horizon: usize,
     pub mode: EvalMode,
@@ -32,8 +35,6 @@ pub struct PlanProblem {
     pub lambda_g: f64,
     pub guidance: Option<super::guidance::Guidance>,
     pub cost: [[f64; N_CONTROLS]; N_CONTROLS],
-    /// The sensing model (for the likelihood of a virtual reading).
-    pub sensing: crate::scenario::SensingParams,
     pub eta_h: f64,
     pub eta_r1: f64,
     pub eta_r2: f64,
@@ -43,8 +44,6 @@ pub struct PlanProblem {
     pub force_cutoff: f64,
     /// omega_IC^q for q = 1..=N_K, at index q (index 0 unused).
     pub omega: Vec<f64>,
-    /// Eq 17's factor 1 - (p^D)^(1 / eta_R1) of each window place (row-major).
-    pub miss_response: Vec<f64>,
     /// eta_H^j and eta_R2^j for j = 0..=N_K (lazy decay, Eq 15 and 18).
     pub pow_h: Vec<f64>,
     pub pow_r2: Vec<f64>,
@@ -53,14 +52,6 @@ pub struct PlanProblem {
     /// Shared mode: per step, for each mission cell, its fine cells' values of
     /// `base` and then their odds p / (1 - p), side by side (one cache line).
     pub packed: Vec<Vec<f64>>,
-    /// Eq 12 as an odds factor, (1 - P(alarm | target)) / (1 - P(alarm | no
-    /// target)), per window place: (1 - p^D) / (1 - p^F) with the paper's
-    /// likelihood, 1 - p^D with the consistent one for every false-alarm model
-    /// (maps::likelihood). Neither depends on the window's size, so one value
-    /// per place serves windows cut by the area's edge too.
-    pub miss_odds: Vec<f64>,
-    /// p^D of each window place (row-major), as the shared evaluation reads it.
-    pub window_p_d: Vec<f64>,
 }
 
 impl PlanProblem {
@@ -68,7 +59,9 @@ impl PlanProblem {
     ///
     /// `driving` (shared mode only) gives the controls that drive the shared
     /// prediction, in the candidate layout: the previous plan shifted by one
-    /// step; `None` holds every UAV in place.
+    /// step; `None` holds every UAV in place. `seen` says which UAVs are in
+    /// the mission (the world's `active()`; empty: all); Eq 10 sees only those.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         scenario: &Scenario,
         grid: &Grid,
@@ -76,31 +69,32 @@ impl PlanProblem {
         maps: &SearchMaps,
         uavs: Vec<UavPose>,
         searching: Vec<usize>,
+        seen: &[bool],
         driving: Option<&[u8]>,
     ) -> Self {
         let pp = &scenario.planner;
         let horizon = pp.horizon as usize;
-        let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
-        let miss_response = window.cells.iter().map(|c| 1.0 - c.p_d.powf(1.0 / scenario.maps.eta_r1)).collect();
-        let n_window = window.cells.len();
-        let b = filter_false_alarm(&scenario.sensing, n_window, n_window);
-        let miss_odds = window.cells.iter().map(|c| miss_odds_factor(reading_likelihood(scenario.sensing.likelihood, c.p_d, b))).collect();
-        let window_p_d = window.cells.iter().map(|c| c.p_d).collect();
+        let sensors = (0..uavs.len())
+            .map(|i| {
+                let s = if i < scenario.uavs.len() { scenario.uav_sensing(i) } else { scenario.sensing.clone() };
+                Sensor::new(s, grid.l_u, scenario.maps.eta_r1)
+            })
+            .collect();
+        let seen = if seen.iter().all(|&a| a) { Vec::new() } else { seen.to_vec() };
         let mut prob = PlanProblem {
             grid: grid.clone(),
-            window,
-            miss_response,
+            sensors,
             field,
             maps: maps.clone(),
             uavs,
             searching,
+            seen,
             horizon,
             mode: pp.mode,
             weights: [pp.lambda_e, pp.lambda_h, pp.lambda_r, pp.lambda_c],
             lambda_g: pp.lambda_g,
             guidance: None,
             cost: motion_cost_matrix(pp),
-            sensing: scenario.sensing.clone(),
             eta_h: scenario.maps.eta_h,
             eta_r1: scenario.maps.eta_r1,
             eta_r2: scenario.maps.eta_r2,
@@ -113,8 +107,6 @@ impl PlanProblem {
             pow_r2: (0..=horizon).map(|j| scenario.maps.eta_r2.powi(j as i32)).collect(),
             base: Vec::new(),
             packed: Vec::new(),
-            miss_odds,
-            window_p_d,
         };
         if prob.mode == EvalMode::Shared {
             prob.base = super::shared::base_sequence(&prob, driving);
@@ -131,7 +123,9 @@ impl PlanProblem {
                 }
             };
             let start: Vec<usize> = prob.searching.iter().map(|&i| prob.uavs[i].cell).collect();
-            let g = super::guidance::Guidance::new(&prob.grid, end, &start, horizon, prob.window.half as usize, scenario.sensing.gamma_d as usize);
+            // The scenario's window sizes the guidance (docs/assumptions.md, "UAVs that differ").
+            let half = (scenario.sensing.gamma_d / 2) as usize;
+            let g = super::guidance::Guidance::new(&prob.grid, end, &start, horizon, half, scenario.sensing.gamma_d as usize);
             prob.guidance = Some(g);
         }
         prob
@@ -189,7 +183,15 @@ impl PlanProblem {
         }
     }
 
-    /// The products of Eq 20, 22 and 23 over the window of a UAV in `cell`.
+    /// The poses Eq 10 sees: those of the UAVs in the mission.
+    pub fn visible<'a>(&self, poses: &'a [UavPose]) -> std::borrow::Cow<'a, [UavPose]> {
+        if self.seen.is_empty() {
+            return std::borrow::Cow::Borrowed(poses);
+        }
+        std::borrow::Cow::Owned(poses.iter().zip(&self.seen).filter(|(_, &a)| a).map(|(p, _)| *p).collect())
+    }
+
+    /// The products of Eq 20, 22 and 23 over the window of UAV `uav` in `cell`.
     ///
     /// `cell_products(c, fine, p_d, chi)` gives, for mission cell c (whose fine
     /// cells are `fine`), the products over its fine cells of `1 - p^- p^D`
@@ -197,6 +199,7 @@ impl PlanProblem {
     #[inline]
     pub(crate) fn window_terms(
         &self,
+        uav: usize,
         cell: usize,
         cell_products: impl Fn(usize, FineCells, f64, f64) -> (f64, f64),
         chi: impl Fn(usize) -> f64,
@@ -204,7 +207,7 @@ impl PlanProblem {
     ) -> (f64, f64, f64) {
         let (gt, mx) = (self.grid.gamma_t, self.grid.mx);
         let (mut e, mut h, mut r) = (1.0, 1.0, 1.0);
-        for (_, c, row, col, p_d) in self.window.cells_around_rc(&self.grid, cell) {
+        for (_, c, row, col, p_d) in self.sensors[uav].window.cells_around_rc(&self.grid, cell) {
             let (x, y) = (chi(c), psi(c));
             let (ce, ch) = cell_products(c, FineCells { first: row * gt * mx + col * gt, gt, mx }, p_d, x);
             e *= ce;

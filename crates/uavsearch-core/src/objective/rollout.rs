@@ -32,13 +32,13 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         }
         // p^-(t_{k+q} | t_k) by Eq 10 from the candidate's UAV state.
         if pb.predict {
-            predict_with_field_cut(&s.p, g, &pb.field, &poses, pb.l_tmax, pb.force_cutoff, &mut s.p2, &mut s.rows);
+            predict_with_field_cut(&s.p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, &mut s.p2, &mut s.rows);
             cap_at_one(&mut s.p2);
             std::mem::swap(&mut s.p, &mut s.p2);
         }
         let w = pb.omega[q];
         for &uav in &pb.searching {
-            let (e, h, r) = pb.window_terms(poses[uav].cell, |_, fine, p_d, x| fine.products(&s.p, p_d, x), |c| s.chi[c], |c| s.psi[c]);
+            let (e, h, r) = pb.window_terms(uav, poses[uav].cell, |_, fine, p_d, x| fine.products(&s.p, p_d, x), |c| s.chi[c], |c| s.psi[c]);
             j_e += w * e;
             j_h += w * h;
             j_r += w * r;
@@ -46,12 +46,13 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         // No target is found in the virtual search: Eq 12, 14 and 17 in the
         // windows (UAV after UAV), Eq 13, 15 and 18 elsewhere.
         s.seen.iter_mut().for_each(|v| *v = false);
-        let n_window = pb.window.cells.len();
         for &uav in &pb.searching {
-            // The likelihood of a reading in this window (maps::likelihood).
-            let b = filter_false_alarm(&pb.sensing, pb.window.cells_around(g, poses[uav].cell).count(), n_window);
-            for (k, c, p_d) in pb.window.cells_around(g, poses[uav].cell) {
-                let l = reading_likelihood(pb.sensing.likelihood, p_d, b);
+            // The likelihood of a reading in this UAV's window (maps::likelihood).
+            let sensor = &pb.sensors[uav];
+            let n_window = sensor.window.cells.len();
+            let b = filter_false_alarm(&sensor.sensing, sensor.window.cells_around(g, poses[uav].cell).count(), n_window);
+            for (k, c, p_d) in sensor.window.cells_around(g, poses[uav].cell) {
+                let l = reading_likelihood(sensor.sensing.likelihood, p_d, b);
                 s.seen[c] = true;
                 let (row, col) = g.row_col(c);
                 for fr in row * gt..(row + 1) * gt {
@@ -61,7 +62,7 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
                     }
                 }
                 s.chi[c] = certainty_visit(s.chi[c], p_d);
-                s.psi[c] *= pb.miss_response[k]; // Eq 17
+                s.psi[c] *= sensor.miss_response[k]; // Eq 17
             }
         }
         for (c, &seen) in s.seen.iter().enumerate() {

@@ -43,7 +43,7 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec
             }
         }
         if pb.predict {
-            predict_with_field_cut(&p, g, &pb.field, &poses, pb.l_tmax, pb.force_cutoff, &mut p2, &mut rows);
+            predict_with_field_cut(&p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, &mut p2, &mut rows);
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }
@@ -141,11 +141,14 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
     let (chi0, psi0) = (&pb.maps.certainty, &pb.maps.response);
     let gt = g.gamma_t;
     let n_cells = g.n_cells();
-    let side = pb.window.side();
-    let p_ds = &pb.window_p_d;
     assert!(chi0.len() == n_cells && psi0.len() == n_cells && s.cells.len() == n_cells);
-    assert!(p_ds.len() == side * side && pb.miss_odds.len() == side * side && pb.miss_response.len() == side * side);
-    let reach = 2 * pb.window.half as i64;
+    // Each searching UAV's sensor, in `searching` order.
+    let sensors: Vec<&super::Sensor> = pb.searching.iter().map(|&i| &pb.sensors[i]).collect();
+    for sn in &sensors {
+        let n = sn.window.side() * sn.window.side();
+        assert!(sn.window_p_d.len() == n && sn.miss_odds.len() == n && sn.miss_response.len() == n);
+    }
+    let halves: Vec<i64> = sensors.iter().map(|sn| sn.window.half as i64).collect();
     // (row, col) of each searching UAV, moved by the controls (no divisions in the loop).
     let mut rc: Vec<(i64, i64)> = pb
         .searching
@@ -169,15 +172,15 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
         let w = pb.omega[q];
         // Windows of different UAVs that overlap this step must all read the
         // maps before any of this step's updates: then two passes; else one.
-        let overlap = rc
-            .iter()
-            .enumerate()
-            .any(|(a, p)| rc[a + 1..].iter().any(|o| (p.0 - o.0).abs().max((p.1 - o.1).abs()) <= reach));
-        let half = pb.window.half as i64;
+        let overlap = rc.iter().enumerate().any(|(a, p)| {
+            rc[a + 1..].iter().enumerate().any(|(b, o)| (p.0 - o.0).abs().max((p.1 - o.1).abs()) <= halves[a] + halves[a + 1 + b])
+        });
         for pass in 0..if overlap { 2 } else { 1 } {
             let (read, write) = if overlap { (pass == 0, pass == 1) } else { (true, true) };
-            for &(ur, uc) in &rc {
+            for (si, &(ur, uc)) in rc.iter().enumerate() {
                 let (ur, uc) = (ur as usize, uc as usize);
+                let sn = sensors[si];
+                let (half, side, p_ds) = (halves[si], sn.window.side(), &sn.window_p_d);
                 let (mut e, mut h, mut r) = (1.0, 1.0, 1.0);
                 // The window's rows and columns inside the grid.
                 let (r0, r1) = ((ur as i64 - half).max(0) as usize, ((ur as i64 + half) as usize).min(g.ny - 1));
@@ -194,8 +197,8 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
                         let (p_d, miss_odds, miss_psi, st, chi_0, psi_0) = unsafe {
                             (
                                 *p_ds.get_unchecked(k),
-                                *pb.miss_odds.get_unchecked(k),
-                                *pb.miss_response.get_unchecked(k),
+                                *sn.miss_odds.get_unchecked(k),
+                                *sn.miss_response.get_unchecked(k),
                                 s.cells.get_unchecked_mut(c),
                                 *chi0.get_unchecked(c),
                                 *psi0.get_unchecked(c),

@@ -61,16 +61,17 @@ impl Coverage {
         order.sort_by_key(|&i| (g.row_col(w.uav_cells[i]).1, i));
         self.routes = vec![Vec::new(); n];
         self.next = vec![0; n];
-        let gamma_d = w.scenario.sensing.gamma_d as usize;
+        // Each UAV's lanes are its own gamma_D apart (`uavs` tables).
+        let gamma_d = |uav: usize| w.sensing[uav].gamma_d as usize;
         if g.mask.is_some() {
             for (&uav, (c0, c1)) in order.iter().zip(super::coverage_masked::strips(g, n)) {
-                self.routes[uav] = super::coverage_masked::route(g, c0, c1, gamma_d, w.uav_cells[uav]);
+                self.routes[uav] = super::coverage_masked::route(g, c0, c1, gamma_d(uav), w.uav_cells[uav]);
             }
             return;
         }
         for (k, &uav) in order.iter().enumerate() {
             let (c0, c1) = (k * g.nx / n, ((k + 1) * g.nx / n).max(k * g.nx / n + 1));
-            self.routes[uav] = Coverage::sweep(g, c0, c1, gamma_d, w.uav_cells[uav]);
+            self.routes[uav] = Coverage::sweep(g, c0, c1, gamma_d(uav), w.uav_cells[uav]);
         }
     }
 }

@@ -33,7 +33,7 @@ impl Planner for Greedy {
         let mut out = PlanOutput { horizon: 1, best: 0.0, ..PlanOutput::default() };
         let mut scratch = EvalScratch::default();
         for &uav in req.searching {
-            let pb = PlanProblem::new(&self.scenario, g, w.field.clone(), &w.maps, w.poses(), vec![uav], None);
+            let pb = PlanProblem::new(&self.scenario, g, w.field.clone(), &w.maps, w.poses(), vec![uav], &w.active(), None);
             let mut best = (f64::INFINITY, crate::grid::STAY);
             for u in 0..N_CONTROLS {
                 if !g.legal(&cells, uav, u) {

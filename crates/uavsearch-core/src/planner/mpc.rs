@@ -98,7 +98,7 @@ impl Planner for MpcPlanner {
             EvalMode::Shared => self.driving(req.searching, nk),
             EvalMode::Rollout => None,
         };
-        let pb = PlanProblem::new(s, &w.grid, w.field.clone(), &w.maps, w.poses(), req.searching.to_vec(), driving.as_deref());
+        let pb = PlanProblem::new(s, &w.grid, w.field.clone(), &w.maps, w.poses(), req.searching.to_vec(), &w.active(), driving.as_deref());
         let cells: Vec<usize> = req.searching.iter().map(|&i| w.uav_cells[i]).collect();
         let others: Vec<usize> = (0..w.n_uavs()).filter(|i| !req.searching.contains(i)).map(|i| w.uav_cells[i]).collect();
         let mut space = SearchSpace::with_obstacles(&w.grid, cells, others, nk, s.igafa.n_l as usize);

@@ -5,11 +5,13 @@ pub mod limits;
 mod optimizer_params;
 mod params;
 mod planner_params;
+mod uav;
 mod validate;
 
 pub use baseline_params::BaselineParams;
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
+pub use uav::{UavParams, UavSpec};
 pub use params::{
     paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,
     MissionParams, MotionParams, NoFlyZone, Prior, SensingParams,
@@ -33,8 +35,10 @@ pub struct Scenario {
     pub motion: MotionParams,
     pub sensing: SensingParams,
     pub maps: MapParams,
-    /// UAV start positions, metres. A UAV sits in the mission cell that holds it.
-    pub uavs: Vec<[f64; 2]>,
+    /// The UAVs: each a start position `[x, y]`, metres (a UAV sits in the
+    /// mission cell that holds it), or a table with its own sensor and
+    /// endurance ([`UavSpec`]; not in the paper).
+    pub uavs: Vec<UavSpec>,
     /// One prior per target; the number of targets is the length of this list.
     pub targets: Vec<Prior>,
     /// The step limit of a mission.
@@ -104,6 +108,21 @@ impl Scenario {
 
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// The start position of UAV `i`, metres.
+    pub fn uav_position(&self, i: usize) -> [f64; 2] {
+        self.uavs[i].position()
+    }
+
+    /// The sensing of UAV `i`: `sensing` with the UAV's own values (Eq 6, p^F).
+    pub fn uav_sensing(&self, i: usize) -> SensingParams {
+        self.uavs[i].sensing(&self.sensing)
+    }
+
+    /// Whether every UAV is a plain position (the paper's identical UAVs).
+    pub fn uavs_identical(&self) -> bool {
+        self.uavs.iter().all(|u| matches!(u, UavSpec::At(_)))
     }
 
     /// Check every value; the error names the field and its allowed range.

@@ -287,8 +287,8 @@ pub enum Prior {
 }
 
 /// The paper's UAV start positions (Section 6.2), metres.
-pub fn paper_uavs() -> Vec<[f64; 2]> {
-    vec![[850.0, 850.0], [1850.0, 3550.0], [1250.0, 2250.0]]
+pub fn paper_uavs() -> Vec<super::UavSpec> {
+    vec![[850.0, 850.0].into(), [1850.0, 3550.0].into(), [1250.0, 2250.0].into()]
 }
 
 /// The paper's two target priors (Section 6.1).

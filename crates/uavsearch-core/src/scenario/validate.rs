@@ -127,28 +127,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     limits::MAX_RESAMPLE.check(m.max_resample as i128)?;
 
     let d = &s.sensing;
-    if d.gamma_d < 1 || d.gamma_d % 2 == 0 || d.gamma_d > 99 {
-        return Err(ScenarioError::range("sensing.gamma_d", d.gamma_d, "an odd integer in [1, 99]"));
-    }
-    probability("sensing.p_max", d.p_max)?;
-    probability("sensing.p_min", d.p_min)?;
-    if d.p_min > d.p_max {
-        return Err(ScenarioError::range(
-            "sensing.p_min",
-            d.p_min,
-            format!("<= sensing.p_max = {}", d.p_max),
-        ));
-    }
-    non_negative("sensing.d_min", d.d_min)?;
-    finite("sensing.d_max", d.d_max)?;
-    if d.d_min >= d.d_max {
-        return Err(ScenarioError::range(
-            "sensing.d_min",
-            d.d_min,
-            format!("< sensing.d_max = {}", d.d_max),
-        ));
-    }
-    probability("sensing.p_false", d.p_false)?;
+    validate_sensor("sensing", d)?;
     if let Some(p_f) = d.p_filter {
         probability("sensing.p_filter", p_f)?;
     }
@@ -166,7 +145,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     limits::STEPS.check(s.steps as i128)?;
 
     if s.uavs.is_empty() {
-        return Err(ScenarioError::inconsistent("uavs", "at least one UAV is needed (a list of [x, y] start positions, metres)"));
+        return Err(ScenarioError::inconsistent("uavs", "at least one UAV is needed (a list of [x, y] start positions, metres, or of { position = [x, y], ... } tables)"));
     }
     if s.targets.is_empty() {
         return Err(ScenarioError::inconsistent("targets", "at least one target prior is needed (a [[targets]] table with kind = \"normal\" or \"uniform\")"));
@@ -177,8 +156,13 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     let n_free = validate_shapes(s, &shapes, nx, ny)?;
 
     let mut taken = std::collections::HashMap::new();
-    for (i, u) in s.uavs.iter().enumerate() {
+    for (i, spec) in s.uavs.iter().enumerate() {
         let field = format!("uavs[{i}]");
+        let u = spec.position();
+        if let super::UavSpec::Table(t) = spec {
+            validate_uav(&field, t, &spec.sensing(&s.sensing))?;
+        }
+        let field = if matches!(spec, super::UavSpec::Table(_)) { format!("{field}.position") } else { field };
         if !(u[0].is_finite() && u[1].is_finite() && u[0] >= 0.0 && u[0] < a.width && u[1] >= 0.0 && u[1] < a.height) {
             return Err(ScenarioError::range(
                 field,
@@ -224,6 +208,40 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     validate_planner(&s.planner)?;
     validate_igafa(&s.igafa)?;
     validate_baselines(&s.baselines)
+}
+
+/// A sensor's Eq 6 and p^F: `sensing`, or a UAV's own (`prefix` = "uavs[i]").
+fn validate_sensor(prefix: &str, d: &super::SensingParams) -> Result<(), ScenarioError> {
+    if d.gamma_d < 1 || d.gamma_d % 2 == 0 || d.gamma_d > 99 {
+        return Err(ScenarioError::range(format!("{prefix}.gamma_d"), d.gamma_d, "an odd integer in [1, 99]"));
+    }
+    probability(&format!("{prefix}.p_max"), d.p_max)?;
+    probability(&format!("{prefix}.p_min"), d.p_min)?;
+    if d.p_min > d.p_max {
+        return Err(ScenarioError::range(format!("{prefix}.p_min"), d.p_min, format!("<= {prefix}.p_max = {}", d.p_max)));
+    }
+    non_negative(&format!("{prefix}.d_min"), d.d_min)?;
+    finite(&format!("{prefix}.d_max"), d.d_max)?;
+    if d.d_min >= d.d_max {
+        return Err(ScenarioError::range(format!("{prefix}.d_min"), d.d_min, format!("< {prefix}.d_max = {}", d.d_max)));
+    }
+    probability(&format!("{prefix}.p_false"), d.p_false)
+}
+
+/// A UAV's table: its sensor with the scenario's values where unset (a
+/// message names `uavs[i].field`; for a pair such as p_min <= p_max the other
+/// value may be the scenario's), its start step and endurance.
+fn validate_uav(field: &str, t: &super::UavParams, merged: &super::SensingParams) -> Result<(), ScenarioError> {
+    validate_sensor(field, merged)?;
+    if let Some(k) = t.start_step {
+        limits::STEPS.check_as(&format!("{field}.start_step"), k as i128)?;
+    }
+    if let Some(n) = t.endurance {
+        if !(1..=limits::STEPS.hi as i64).contains(&n) {
+            return Err(ScenarioError::range(format!("{field}.endurance"), n, format!("an integer in [1, {}] (steps of flight)", limits::STEPS.hi)));
+        }
+    }
+    Ok(())
 }
 
 /// The boundary and the no-fly polygons; returns the free mission cells.

@@ -25,7 +25,10 @@ use rand_pcg::Pcg64;
 pub struct World {
     pub scenario: Scenario,
     pub grid: Grid,
-    pub window: DetectionWindow,
+    /// Each UAV's detection window (Eq 6 with its own sensor; `uavs` tables).
+    pub windows: Vec<DetectionWindow>,
+    /// Each UAV's sensing: `sensing` with its own values ([`Scenario::uav_sensing`]).
+    pub sensing: Vec<crate::scenario::SensingParams>,
     /// Mission cell of each UAV.
     pub uav_cells: Vec<usize>,
     /// Unit heading of each UAV's last move, zero when it stayed.
@@ -135,10 +138,11 @@ impl World {
         scenario.validate()?;
         check_memory(&scenario, None)?;
         let grid = Grid::of(&scenario);
-        let window = DetectionWindow::new(&scenario.sensing, grid.l_u);
+        let sensing: Vec<_> = (0..scenario.uavs.len()).map(|i| scenario.uav_sensing(i)).collect();
+        let windows = sensing.iter().map(|s| DetectionWindow::new(s, grid.l_u)).collect();
         let prob = crate::maps::prior::initial_map(&grid, &scenario.targets, scenario.maps.prior)?;
-        let uav_cells = scenario.uavs.iter().map(|&p| {
-            let (r, c) = grid.cell_of(p);
+        let uav_cells = scenario.uavs.iter().map(|u| {
+            let (r, c) = grid.cell_of(u.position());
             grid.index(r, c)
         });
         let uav_cells: Vec<usize> = uav_cells.collect();
@@ -158,7 +162,8 @@ impl World {
             rng_motion: stream(seed, Stream::TargetMotion),
             rng_sensing: stream(seed, Stream::Sensing),
             scratch: vec![0.0; grid.n_fine()],
-            window,
+            windows,
+            sensing,
             grid,
             scenario,
         })
@@ -166,6 +171,44 @@ impl World {
 
     pub fn n_uavs(&self) -> usize {
         self.uav_cells.len()
+    }
+
+    /// Whether UAV `uav` flies in the coming step (from `start_step` for
+    /// `endurance` steps, `uavs` tables). An inactive UAV holds its cell
+    /// (no other UAV enters it), neither moves nor senses, and the targets
+    /// and Eq 10 do not see it (docs/assumptions.md, "UAVs that differ").
+    pub fn is_active(&self, uav: usize) -> bool {
+        self.scenario.uavs[uav].active_in(self.step)
+    }
+
+    /// [`Self::is_active`] of every UAV.
+    pub fn active(&self) -> Vec<bool> {
+        (0..self.n_uavs()).map(|i| self.is_active(i)).collect()
+    }
+
+    /// Whether UAV `uav` has left the mission for good (its endurance spent).
+    pub fn has_left(&self, uav: usize) -> bool {
+        self.scenario.uavs[uav].gone_by(self.step)
+    }
+
+    /// The side of the largest UAV window (the alarms' array).
+    pub fn window_side(&self) -> usize {
+        self.windows.iter().map(|w| w.side()).max().unwrap_or(1)
+    }
+
+    /// The poses of the UAVs the targets and Eq 10 see: the active ones.
+    pub fn active_poses(&self) -> Vec<UavPose> {
+        let mut poses = self.poses();
+        if self.scenario.uavs_identical() {
+            return poses;
+        }
+        let active = self.active();
+        let mut i = 0;
+        poses.retain(|_| {
+            i += 1;
+            active[i - 1]
+        });
+        poses
     }
 
     /// UAV positions (cell centres), metres.
@@ -202,6 +245,11 @@ impl World {
         for (uav, (&u, &cell)) in controls.iter().zip(&self.uav_cells).enumerate() {
             if u < 0 || u >= N_CONTROLS as i64 {
                 return Err(WorldError::ControlRange { uav, control: u });
+            }
+            if !self.is_active(uav) {
+                // An inactive UAV's control is ignored: it holds its cell.
+                next.push(cell);
+                continue;
             }
             let to = self.grid.apply(cell, u as usize).ok_or_else(|| match self.grid.apply_rect(cell, u as usize) {
                 Some(to) => WorldError::Masked { uav, control: u as usize, cell: to },
@@ -249,8 +297,9 @@ impl World {
         let next = self.check_controls(controls)?;
         // 1. The UAVs move; a heading is the direction of the last move.
         for (i, &u) in controls.iter().enumerate() {
-            self.headings[i] = heading_of(u as usize);
-            self.last_controls[i] = u as usize;
+            let u = if self.is_active(i) { u as usize } else { crate::grid::STAY };
+            self.headings[i] = heading_of(u);
+            self.last_controls[i] = u;
         }
         self.uav_cells = next;
         self.advance();
@@ -259,13 +308,15 @@ impl World {
 
     /// Steps 2-5 of a step, after the UAVs have moved.
     fn advance(&mut self) {
-        let uavs = self.uav_positions();
+        let active = self.active();
+        let seen = |v: &[[f64; 2]]| v.iter().zip(&active).filter(|(_, &a)| a).map(|(p, _)| *p).collect::<Vec<_>>();
+        let (uavs, headings) = (seen(&self.uav_positions()), seen(&self.headings));
         let motion = &self.scenario.motion;
-        // 2. The targets move.
-        targets::move_targets(&self.grid, &mut self.targets, &uavs, &self.headings, motion, &mut self.rng_motion);
+        // 2. The targets move (Eq 1-5), evading the UAVs in the mission.
+        targets::move_targets(&self.grid, &mut self.targets, &uavs, &headings, motion, &mut self.rng_motion);
         // 3. Eq 10, from the same UAV state.
         if self.scenario.maps.predict {
-            let poses = self.poses();
+            let poses = self.active_poses();
             let cut = self.scenario.maps.force_cutoff;
             predict_with_field_cut(&self.maps.prob, &self.grid, &self.field, &poses, motion.l_tmax, cut, &mut self.scratch, &mut self.rows);
             std::mem::swap(&mut self.maps.prob, &mut self.scratch);
@@ -275,24 +326,20 @@ impl World {
         }
         // 4. Sensing.
         let target_cells = self.target_cells();
-        self.observations = sensing::sense(
-            &self.grid,
-            &self.window,
-            &self.uav_cells,
-            &target_cells,
-            &self.scenario.sensing,
-            &mut self.rng_sensing,
-        );
+        let sensors = sensing::Sensors { windows: &self.windows, sensing: &self.sensing, active: &active };
+        self.observations = sensing::sense(&self.grid, &sensors, &self.uav_cells, &target_cells, &mut self.rng_sensing);
         // 5. Eq 11-18.
         self.maps.update(&self.observations, &self.scenario.maps, self.scenario.sensing.likelihood);
         self.step += 1;
     }
 
     /// The last step's alarms as an (N_U, gamma_D, gamma_D) row-major array:
-    /// 1 alarm, 0 no alarm, -1 outside the grid or masked (not read).
+    /// 1 alarm, 0 no alarm, -1 outside the grid or masked (not read). With
+    /// UAVs of different gamma_D, the side is the largest ([`Self::window_side`]),
+    /// each window centred in it; an inactive UAV's window is all -1.
     pub fn alarm_windows(&self) -> Vec<i8> {
-        let side = self.window.side();
-        let half = self.window.half as i64;
+        let side = self.window_side();
+        let half = (side / 2) as i64;
         let mut out = vec![-1i8; self.n_uavs() * side * side];
         for o in &self.observations {
             let (ur, uc) = self.grid.row_col(self.uav_cells[o.uav]);
@@ -327,7 +374,7 @@ mod tests {
         assert!(matches!(w.step(&[1, 2]), Err(WorldError::ControlCount { .. })));
         assert!(matches!(w.step(&[1, 2, 9]), Err(WorldError::ControlRange { .. })));
         let mut s = Scenario::paper();
-        s.uavs = vec![[50.0, 50.0], [150.0, 50.0]];
+        s.uavs = vec![[50.0, 50.0].into(), [150.0, 50.0].into()];
         let mut w = World::new(s, 1).unwrap();
         assert!(matches!(w.step(&[5, 8]), Err(WorldError::LeavesGrid { .. })));
         assert!(matches!(w.step(&[0, 8]), Err(WorldError::Collision { .. })));

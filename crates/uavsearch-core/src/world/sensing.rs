@@ -20,20 +20,21 @@ use rand::RngExt;
 /// is: per UAV, two uniforms for its false alarm (per_uav), then for each of
 /// the gamma_D^2 window places, inside the area or not, one uniform for the
 /// detection (and one for the false alarm, per_cell). So two planners run on
-/// one seed see the same noise at every step.
-pub fn sense<R: RngExt + ?Sized>(
-    grid: &Grid,
-    window: &DetectionWindow,
-    uav_cells: &[usize],
-    target_cells: &[usize],
-    s: &SensingParams,
-    rng: &mut R,
-) -> Vec<Observation> {
-    let n_window = window.cells.len();
-    let mut out = Vec::with_capacity(uav_cells.len() * n_window);
-    let mut place_cells: Vec<Option<(usize, f64)>> = vec![None; n_window];
+/// one seed see the same noise at every step. A UAV out of the mission
+/// (`sensors.active`) consumes its draws too but reads nothing, so the other
+/// UAVs' noise does not depend on when it flies.
+///
+/// Each UAV reads with its own window, Eq 6 and p^F (`uavs` tables).
+pub fn sense<R: RngExt + ?Sized>(grid: &Grid, sensors: &Sensors<'_>, uav_cells: &[usize], target_cells: &[usize], rng: &mut R) -> Vec<Observation> {
+    let n_max = sensors.windows.iter().map(|w| w.cells.len()).max().unwrap_or(0);
+    let mut out = Vec::with_capacity(uav_cells.len() * n_max);
+    let mut place_cells: Vec<Option<(usize, f64)>> = Vec::with_capacity(n_max);
     for (uav, &cell) in uav_cells.iter().enumerate() {
-        place_cells.iter_mut().for_each(|p| *p = None);
+        let (window, s) = (&sensors.windows[uav], &sensors.sensing[uav]);
+        let active = sensors.active.get(uav).copied().unwrap_or(true);
+        let n_window = window.cells.len();
+        place_cells.clear();
+        place_cells.resize(n_window, None);
         for (k, c, p_d) in window.cells_around(grid, cell) {
             place_cells[k] = Some((c, p_d));
         }
@@ -61,12 +62,22 @@ pub fn sense<R: RngExt + ?Sized>(
                 FalseAlarmModel::PerCell => rng.random::<f64>() < s.p_false,
             };
             let Some((c, p_d)) = *place else { continue };
+            if !active {
+                continue;
+            }
             let present = target_cells.contains(&c);
             let alarm = (present && u_detect < p_d) || false_here;
             out.push(Observation { uav, cell: c, p_d, p_false: b, alarm });
         }
     }
     out
+}
+
+/// Each UAV's window and sensing, and whether it flies this step.
+pub struct Sensors<'a> {
+    pub windows: &'a [DetectionWindow],
+    pub sensing: &'a [SensingParams],
+    pub active: &'a [bool],
 }
 
 #[cfg(test)]
@@ -78,12 +89,14 @@ mod tests {
     fn count_false(s: &SensingParams, uav_cells: &[usize], steps: usize) -> (usize, usize) {
         let sc = Scenario::paper();
         let grid = Grid::new(&sc.area);
-        let window = DetectionWindow::new(s, grid.l_u);
+        let windows = vec![DetectionWindow::new(s, grid.l_u); uav_cells.len()];
+        let sensing = vec![s.clone(); uav_cells.len()];
+        let sensors = Sensors { windows: &windows, sensing: &sensing, active: &[] };
         let mut rng = stream(11, Stream::Sensing);
         let mut alarms = 0;
         let mut max_per_uav_step = 0;
         for _ in 0..steps {
-            let obs = sense(&grid, &window, uav_cells, &[], s, &mut rng);
+            let obs = sense(&grid, &sensors, uav_cells, &[], &mut rng);
             for u in 0..uav_cells.len() {
                 let n = obs.iter().filter(|o| o.uav == u && o.alarm).count();
                 alarms += n;
@@ -122,11 +135,15 @@ mod tests {
         let s = SensingParams::default();
         let sc = Scenario::paper();
         let grid = Grid::new(&sc.area);
-        let window = DetectionWindow::new(&s, grid.l_u);
+        let windows = vec![DetectionWindow::new(&s, grid.l_u); 2];
+        let sensing = vec![s.clone(); 2];
+        let sensors = Sensors { windows: &windows, sensing: &sensing, active: &[] };
         let mut a = stream(3, Stream::Sensing);
         let mut b = stream(3, Stream::Sensing);
-        sense(&grid, &window, &[0, 41], &[], &s, &mut a);
-        sense(&grid, &window, &[820, 1599], &[], &s, &mut b);
+        sense(&grid, &sensors, &[0, 41], &[], &mut a);
+        let idle = Sensors { active: &[true, false], ..sensors };
+        let obs = sense(&grid, &idle, &[820, 1599], &[], &mut b);
+        assert!(obs.iter().all(|o| o.uav == 0) && !obs.is_empty());
         assert_eq!(a.random::<u64>(), b.random::<u64>());
     }
 }
