@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
 import tomlkit
-from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError,
-                      model_serializer, model_validator)
+from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Discriminator, Field, Strict, StrictBool, Tag,
+                      ValidationError, model_serializer, model_validator)
 
 from . import _core
 from ._core import ScenarioError
@@ -53,7 +53,7 @@ def _where(loc: tuple) -> str:
     for i, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-        elif i > 0 and isinstance(loc[i - 1], int) and part in ("normal", "uniform"):
+        elif i > 0 and isinstance(loc[i - 1], int) and part in ("normal", "uniform", "position", "table"):
             continue  # the discriminator's branch, not a field
         else:
             out += ("." if out else "") + str(part)
@@ -278,6 +278,36 @@ class UniformPrior(_Frozen):
 Prior = Annotated[Union[NormalPrior, UniformPrior], Field(discriminator="kind")]
 
 
+class UavParams(_Frozen):
+    """One UAV of ``uavs`` as a table (not in the paper): its own sensor (Eq 6,
+    p^F) and its time in the mission; every unset field is the scenario's value."""
+
+    position: tuple[Num, Num] = Field(description="start position [x, y], metres")
+    gamma_d: Optional[Int] = Field(None, description="gamma_D of its window (odd); unset: sensing.gamma_d")
+    p_max: Optional[Num] = Field(None, description="p^D_max of Eq 6; unset: sensing.p_max")
+    p_min: Optional[Num] = Field(None, description="p^D_min of Eq 6; unset: sensing.p_min")
+    d_min: Optional[Num] = Field(None, description="delta_Dmin of Eq 6, metres; unset: sensing.d_min")
+    d_max: Optional[Num] = Field(None, description="delta_Dmax of Eq 6, metres; unset: sensing.d_max")
+    p_false: Optional[Num] = Field(None, description="its p^F; unset: sensing.p_false")
+    start_step: Optional[Int] = Field(None, description="the first step it flies in (0-based); unset: 0")
+    endurance: Optional[Int] = Field(None, description="steps it flies from start_step, then it leaves; unset: to the end")
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler):
+        # Unset fields are left out, as the core writes them (TOML has no null).
+        data = handler(self)
+        return {k: v for k, v in data.items() if v is not None} if isinstance(data, dict) else data
+
+
+def _uav_kind(v: Any) -> str:
+    return "table" if isinstance(v, (dict, UavParams)) else "position"
+
+
+#: One entry of ``uavs``: a start position [x, y], metres, or a :class:`UavParams` table.
+Uav = Annotated[Union[Annotated[tuple[Num, Num], Tag("position")], Annotated[UavParams, Tag("table")]],
+                Discriminator(_uav_kind)]
+
+
 def _default_targets() -> tuple:
     return tuple(NormalPrior(**t) for t in _DEFAULTS["targets"])
 
@@ -294,7 +324,7 @@ class Scenario(_Frozen):
     motion: MotionParams = MotionParams()
     sensing: SensingParams = SensingParams()
     maps: MapParams = MapParams()
-    uavs: tuple[tuple[Num, Num], ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
+    uavs: tuple[Uav, ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
     targets: tuple[Prior, ...] = Field(default_factory=_default_targets)
     steps: Int = _DEFAULTS["steps"]
     mission: MissionParams = MissionParams()
@@ -372,6 +402,11 @@ class Scenario(_Frozen):
     @property
     def n_uavs(self) -> int:
         return len(self.uavs)
+
+    def uav_position(self, i: int) -> tuple[float, float]:
+        """The start position of UAV ``i``, metres (a plain entry or a table's ``position``)."""
+        u = self.uavs[i]
+        return tuple(u.position) if isinstance(u, UavParams) else tuple(u)  # type: ignore[return-value]
 
     @property
     def n_targets(self) -> int:

@@ -135,13 +135,26 @@ class World:
 
     @property
     def alarms(self) -> np.ndarray:
-        """Last step's alarms, shape (N_U, gamma_D, gamma_D): 1, 0, or -1 outside the grid."""
+        """Last step's alarms, shape (N_U, gamma_D, gamma_D): 1, 0, or -1 outside the grid (or not read).
+        With UAVs of different gamma_D (``uavs`` tables) the side is the largest, each window centred."""
         return self._w.alarms
 
     @property
     def window_pd(self) -> np.ndarray:
-        """p^D of each place in the detection window (Eq 6), shape (gamma_D, gamma_D)."""
+        """p^D of each place in the scenario's detection window (Eq 6), shape (gamma_D, gamma_D)."""
         return self._w.window_pd
+
+    def uav_window_pd(self, uav: int) -> np.ndarray:
+        """p^D of each place in UAV ``uav``'s own window (Eq 6 with its sensor, ``uavs`` tables)."""
+        if isinstance(uav, (bool, np.bool_)) or not isinstance(uav, (int, np.integer)) \
+                or not 0 <= uav < self.scenario.n_uavs:
+            raise WorldError(f"uav = {uav!r} is out of range: must be an integer in [0, {self.scenario.n_uavs - 1}]")
+        return self._w.uav_window_pd(int(uav))
+
+    @property
+    def active(self) -> list[bool]:
+        """Which UAVs fly in the coming step: all, unless a ``uavs`` table sets start_step or endurance."""
+        return list(self._w.active)
 
     @property
     def last_controls(self) -> list[int]:

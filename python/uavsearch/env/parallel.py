@@ -106,10 +106,13 @@ class SearchParallelEnv(ParallelEnv):
     def _infos_of(self, found: int, false_locks: int) -> dict:
         c = self._core
         step = c.steps_run
-        return {a: {"found": found, "false_locks": false_locks, "tracking": -1, "state": "searching", "step": step}
-                if t is None else
-                {"found": found, "false_locks": false_locks, "tracking": t, "state": "tracking", "step": step}
-                for a, t in zip(self.possible_agents, c.tracking)}
+        left, active = c.left, c.active
+
+        def state(i: int, t: int | None) -> str:
+            return "left" if left[i] else "waiting" if not active[i] else "searching" if t is None else "tracking"
+        return {a: {"found": found, "false_locks": false_locks, "tracking": -1 if t is None else t, "state": state(i, t),
+                    "step": step}
+                for i, (a, t) in enumerate(zip(self.possible_agents, c.tracking))}
 
     def _infos(self) -> dict:
         return self._infos_of(self._core.found, self._core.false_locks)
@@ -144,11 +147,20 @@ class SearchParallelEnv(ParallelEnv):
             obs, masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(a)
             obs, infos = self._observations(obs, masks), self._infos_of(found, false_locks)
         agents = self.agents
+        if len(agents) < len(self.possible_agents):  # agents that left get no more entries
+            obs, infos = {a: obs[a] for a in agents}, {a: infos[a] for a in agents}
         rewards = dict.fromkeys(agents, reward)
         terminations = dict.fromkeys(agents, terminated)
         truncations = dict.fromkeys(agents, truncated)
         if terminated or truncated:
             self.agents = []
+        else:
+            # A UAV past its endurance (a `uavs` table) leaves: terminated, and out of the agents.
+            left = self._core.left
+            for a in agents:
+                if left[self._index[a]]:
+                    terminations[a] = True
+            self.agents = [a for a in agents if not left[self._index[a]]]
         return obs, rewards, terminations, truncations, infos
 
     def render(self):

@@ -57,7 +57,7 @@ def run_fig8(scenario: Scenario | None = None, steps=STEPS) -> Fig8Result:
     nx, ny = int(round(a.width / a.l_u)), int(round(a.height / a.l_u))
     p0 = World(s, seed=0).probability  # the prior map (UAVs do not change it)
     centre = lambda cell: ((cell % nx + 0.5) * a.l_u, (cell // nx + 0.5) * a.l_u)  # noqa: E731
-    start = [int(u[1] // a.l_u) * nx + int(u[0] // a.l_u) for u in s.uavs]
+    start = [int(u[1] // a.l_u) * nx + int(u[0] // a.l_u) for u in map(s.uav_position, range(s.n_uavs))]
     m = s.motion
     kw = dict(cell=a.l_t, l_tmax=m.l_tmax, a_a=m.a_a, delta_a=m.delta_a, a_b=m.a_b, delta_b1=m.delta_b1, delta_b2=m.delta_b2)
     result = Fig8Result(steps=tuple(steps))
