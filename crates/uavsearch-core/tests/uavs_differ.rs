@@ -168,3 +168,65 @@ fn the_targets_do_not_see_a_uav_out_of_the_mission() {
     assert_eq!(p_away, p_alone, "Eq 10 does not see it either");
     assert_ne!(run(&near, &[1, 8]).0, t_away);
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Over the whole range validation accepts: a UAV's readings carry its own
+        /// Eq 6 (p^D in [p_min, p_max], a window of at most gamma_D^2 cells) and
+        /// its own p^F, only while it flies, and the maps stay probabilities.
+        #[test]
+        fn a_uav_reads_with_its_own_sensor_while_it_flies(
+            half in 0i64..5,
+            p_max in 0.0f64..=1.0,
+            p_min_frac in 0.0f64..=1.0,
+            d_min in 0.0f64..800.0,
+            d_span in 1.0f64..800.0,
+            p_false in 0.0f64..=1.0,
+            start in 0i64..4,
+            endurance in 1i64..4,
+            likelihood_paper in any::<bool>(),
+        ) {
+            let p_min = p_max * p_min_frac;
+            let mut s = with_table(1, |u| {
+                u.gamma_d = Some(2 * half + 1);
+                u.p_max = Some(p_max);
+                u.p_min = Some(p_min);
+                u.d_min = Some(d_min);
+                u.d_max = Some(d_min + d_span);
+                u.p_false = Some(p_false);
+                u.start_step = Some(start);
+                u.endurance = Some(endurance);
+            });
+            if !likelihood_paper {
+                s.sensing.likelihood = uavsearch_core::scenario::LikelihoodModel::Consistent;
+            }
+            prop_assert!(s.validate().is_ok());
+            let mut w = World::new(s.clone(), 3).unwrap();
+            for k in 0..8usize {
+                w.step(&[0, 2, 4]).unwrap();
+                let own: Vec<_> = w.observations.iter().filter(|o| o.uav == 1).collect();
+                let flies = (start as usize..(start + endurance) as usize).contains(&k);
+                prop_assert_eq!(!own.is_empty(), flies, "step {}", k);
+                prop_assert!(own.len() <= ((2 * half + 1) * (2 * half + 1)) as usize);
+                for o in &own {
+                    prop_assert!(o.p_d >= p_min - 1e-12 && o.p_d <= p_max + 1e-12);
+                    if likelihood_paper {
+                        prop_assert_eq!(o.p_false, p_false);
+                    }
+                }
+                prop_assert!(w.maps.prob.iter().all(|&p| (0.0..=1.0).contains(&p)));
+            }
+            // J of a plan that includes it (in or out of the mission) is finite in both modes.
+            for mode in [EvalMode::Shared, EvalMode::Rollout] {
+                let nk = s.planner.horizon as usize;
+                let j = objective(&w, &[0, 1], &vec![8u8; 2 * nk], mode, None).unwrap();
+                prop_assert!(j.is_finite());
+            }
+        }
+    }
+}
