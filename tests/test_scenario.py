@@ -27,10 +27,14 @@ def test_python_fields_mirror_the_core():
     """The Python models name exactly the fields the core defines (no drift)."""
     core = json.loads(_core.default_scenario_json())
     py = Scenario.paper().model_dump()
-    assert set(core) == set(py)
+    # [comms] is absent by default (None, left out of the core's JSON): compare it set.
+    assert set(core) | {"comms"} == set(py) and py["comms"] is None
+    core["comms"] = json.loads(_core.normalize_scenario('{"comms": {"hops": 3}}'))["comms"]
+    py["comms"] = Scenario.paper().replace(comms={"hops": 3}).model_dump()["comms"]
     for section, values in core.items():
         if isinstance(values, dict):
             assert set(values) == set(py[section]), section
+    assert core["comms"] == py["comms"]
 
 
 def test_round_trip_json_and_toml(tmp_path):

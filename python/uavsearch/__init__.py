@@ -18,6 +18,7 @@ from .montecarlo.sweep import load_results
 from .scenario import (
     AreaParams,
     BaselineParams,
+    CommsParams,
     GeoRef,
     IgafaParams,
     MapParams,
@@ -45,6 +46,7 @@ __all__ = [
     "Scenario",
     "AreaParams",
     "BaselineParams",
+    "CommsParams",
     "MotionParams",
     "NoFlyZone",
     "GeoRef",

@@ -25,6 +25,8 @@ _DEFAULTS: dict[str, Any] = json.loads(_core.default_scenario_json())
 #: The paper's scenario and method (the core's Scenario::paper: lambda_g = 0).
 _PAPER: dict[str, Any] = json.loads(_core.paper_scenario_json())
 PRESET_DIR = Path(__file__).parent / "scenarios"
+#: The defaults of [comms] (the section itself is absent by default).
+_COMMS: dict[str, Any] = json.loads(_core.normalize_scenario('{"comms": {}}'))["comms"]
 
 
 def _default(section: str, key: str) -> Any:
@@ -261,6 +263,28 @@ class BaselineParams(_Frozen):
                                      description="ME-GA/ME-PSO: reject plans that revisit a cell (Phung and Ha)")
 
 
+class CommsParams(_Frozen):
+    """The communication model (``[comms]``, not in the paper; absent: ideal links,
+    convention ii). Each step each message (one UAV to one neighbour) is lost with
+    probability ``p_loss``; messages are relayed over at most ``hops`` links and
+    arrive ``delay`` steps after they were sent. The links are drawn from the run's
+    RNG; no belief reads them yet (issue 21)."""
+
+    range: Num = Field(_COMMS["range"], description="largest distance of a direct link, metres (topology = \"range\")")
+    p_loss: Num = Field(_COMMS["p_loss"], description="probability that one message is lost")
+    delay: Int = Field(_COMMS["delay"], description="steps from sending to receiving a message")
+    topology: Literal["range", "full", "ring"] = Field(
+        _COMMS["topology"], description="who may talk directly: UAVs within range, every pair, or i with i - 1 and i + 1")
+    hops: Optional[Int] = Field(_COMMS.get("hops"), description="the most links a message is relayed over; unset: any number")
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler):
+        data = handler(self)
+        if isinstance(data, dict) and data.get("hops") is None:
+            data.pop("hops", None)
+        return data
+
+
 class NormalPrior(_Frozen):
     """A 2-D normal prior of a target's start, truncated to the area."""
 
@@ -331,6 +355,7 @@ class Scenario(_Frozen):
     planner: PlannerParams = PlannerParams()
     igafa: IgafaParams = IgafaParams()
     baselines: BaselineParams = BaselineParams()
+    comms: Optional[CommsParams] = None
 
     def __init__(self, **data: Any) -> None:
         # Only here, not on the sections: a custom __init__ on a nested model
@@ -393,7 +418,8 @@ class Scenario(_Frozen):
 
     # --- export -------------------------------------------------------------
     def to_json(self) -> str:
-        return self.model_dump_json()
+        # Without [comms] the JSON (and the scenario's hash) is as it was before the section existed.
+        return self.model_dump_json(exclude={"comms"} if self.comms is None else None)
 
     def to_toml(self) -> str:
         """Every value as TOML (a file a user can copy and edit)."""

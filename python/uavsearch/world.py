@@ -152,6 +152,12 @@ class World:
         return self._w.uav_window_pd(int(uav))
 
     @property
+    def links(self) -> list[list[bool]] | None:
+        """With ``[comms]``: the last step's direct links, ``links[i][j]`` = a message from UAV i
+        reached UAV j (drawn from the run's RNG); None without ``[comms]`` or before the first step."""
+        return self._w.links
+
+    @property
     def active(self) -> list[bool]:
         """Which UAVs fly in the coming step: all, unless a ``uavs`` table sets start_step or endurance."""
         return list(self._w.active)

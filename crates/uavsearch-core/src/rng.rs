@@ -14,6 +14,8 @@ pub enum Stream {
     TargetMotion = 2,
     Sensing = 3,
     Planner = 4,
+    /// The links between UAVs (`[comms]`).
+    Comms = 5,
 }
 
 /// A PCG-64 generator for `(seed, stream)`.

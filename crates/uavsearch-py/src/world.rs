@@ -107,6 +107,13 @@ impl PyWorld {
         vecn(py, self.inner.alarm_windows(), &[self.inner.n_uavs(), s, s])
     }
 
+    /// With `[comms]`, the last step's direct links: `links[i][j]`, a message
+    /// from UAV i reached UAV j; None without `[comms]` or before the first step.
+    #[getter]
+    fn links(&self) -> Option<Vec<Vec<bool>>> {
+        self.inner.links.as_ref().map(|l| l.up.chunks(l.n.max(1)).map(|r| r.to_vec()).collect())
+    }
+
     /// Which UAVs fly in the coming step (`uavs` tables: from `start_step` for `endurance` steps).
     #[getter]
     fn active(&self) -> Vec<bool> {

@@ -35,11 +35,16 @@ pub const N_P: IntRange = IntRange { name: "igafa.n_p", lo: 2, hi: 100_000, what
 pub const N_IT: IntRange = IntRange { name: "igafa.n_it", lo: 1, hi: 100_000, what: "iterations" };
 pub const N_L: IntRange = IntRange { name: "igafa.n_l", lo: 1, hi: 100_000, what: "genes" };
 
+/// Steps a message takes (`comms.delay`).
+pub const DELAY: IntRange = IntRange { name: "comms.delay", lo: 0, hi: 1_000, what: "steps" };
+/// Hops a message is relayed over (`comms.hops`).
+pub const HOPS: IntRange = IntRange { name: "comms.hops", lo: 1, hi: 1_000, what: "hops" };
+
 /// Envs stepped together (`VectorSearchEnv(num_envs)`); the memory budget bounds them further.
 pub const NUM_ENVS: IntRange = IntRange { name: "num_envs", lo: 1, hi: 1_000_000, what: "envs" };
 
 /// Every range, for the bindings (`uavsearch._core.int_ranges()`).
-pub const ALL: [IntRange; 12] = [STEPS, SEED, RUNS, WORKERS, REPEATS, NUMPY_REPEATS, PLAN_REPEATS, MAX_RESAMPLE, N_P, N_IT, N_L, NUM_ENVS];
+pub const ALL: [IntRange; 14] = [STEPS, SEED, RUNS, WORKERS, REPEATS, NUMPY_REPEATS, PLAN_REPEATS, MAX_RESAMPLE, N_P, N_IT, N_L, NUM_ENVS, DELAY, HOPS];
 
 /// The range of a name in [`ALL`].
 pub fn by_name(name: &str) -> Option<IntRange> {

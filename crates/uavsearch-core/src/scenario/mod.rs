@@ -1,6 +1,7 @@
 //! A scenario: the area, the UAVs, the targets and every model parameter.
 
 mod baseline_params;
+mod comms_params;
 pub mod limits;
 mod optimizer_params;
 mod params;
@@ -9,6 +10,7 @@ mod uav;
 mod validate;
 
 pub use baseline_params::BaselineParams;
+pub use comms_params::{CommsParams, Topology};
 pub use optimizer_params::IgafaParams;
 pub use planner_params::{EvalMode, PlannerParams};
 pub use uav::{UavParams, UavSpec};
@@ -51,6 +53,11 @@ pub struct Scenario {
     pub igafa: IgafaParams,
     /// The other optimizers' parameters (Section 6.4).
     pub baselines: BaselineParams,
+    /// The communication model (`[comms]`; not in the paper). None, the
+    /// default: ideal links (convention ii), and left out of the JSON, so
+    /// scenarios without it keep their hash.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub comms: Option<CommsParams>,
 }
 
 impl Default for Scenario {
@@ -69,6 +76,7 @@ impl Default for Scenario {
             planner: PlannerParams::default(),
             igafa: IgafaParams::default(),
             baselines: BaselineParams::default(),
+            comms: None,
         }
     }
 }

@@ -205,6 +205,9 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             check_spd(&format!("{field}.cov"), cov)?;
         }
     }
+    if let Some(c) = &s.comms {
+        validate_comms(c)?;
+    }
     validate_planner(&s.planner)?;
     validate_igafa(&s.igafa)?;
     validate_baselines(&s.baselines)
@@ -275,6 +278,16 @@ fn validate_shapes(s: &Scenario, shapes: &crate::grid::mask::Shapes<'_>, nx: usi
         ));
     }
     Ok(n_free)
+}
+
+fn validate_comms(c: &super::CommsParams) -> Result<(), ScenarioError> {
+    positive("comms.range", c.range)?;
+    probability("comms.p_loss", c.p_loss)?;
+    limits::DELAY.check(c.delay as i128)?;
+    if let Some(h) = c.hops {
+        limits::HOPS.check(h as i128)?;
+    }
+    Ok(())
 }
 
 fn validate_baselines(b: &super::BaselineParams) -> Result<(), ScenarioError> {

@@ -5,8 +5,10 @@
 //! 2. the targets move, reacting to the UAVs' new positions and headings;
 //! 3. the probability map is predicted by Eq 10 from the same UAV state;
 //! 4. each UAV senses;
-//! 5. the maps are updated (Eq 11-18).
+//! 5. the maps are updated (Eq 11-18);
+//! 6. with `[comms]`, the step's links are drawn ([`comms`]; not yet read by the maps).
 
+pub mod comms;
 pub mod placement;
 pub mod sensing;
 mod state;
@@ -42,10 +44,13 @@ pub struct World {
     pub observations: Vec<Observation>,
     /// Steps taken.
     pub step: usize,
+    /// With `[comms]`: the links of the last step ([`comms::draw_links`]); None before the first or without it.
+    pub links: Option<comms::Links>,
     /// The exact force tables of Eq 1-3 for this grid (shared between worlds).
     pub field: std::sync::Arc<ForceField>,
     rng_motion: Pcg64,
     rng_sensing: Pcg64,
+    rng_comms: Pcg64,
     scratch: Vec<f64>,
     rows: RowScratch,
 }
@@ -161,6 +166,8 @@ impl World {
             step: 0,
             rng_motion: stream(seed, Stream::TargetMotion),
             rng_sensing: stream(seed, Stream::Sensing),
+            rng_comms: stream(seed, Stream::Comms),
+            links: None,
             scratch: vec![0.0; grid.n_fine()],
             windows,
             sensing,
@@ -330,6 +337,10 @@ impl World {
         self.observations = sensing::sense(&self.grid, &sensors, &self.uav_cells, &target_cells, &mut self.rng_sensing);
         // 5. Eq 11-18.
         self.maps.update(&self.observations, &self.scenario.maps, self.scenario.sensing.likelihood);
+        // 6. The links of the step, from the comms stream (no other stream moves).
+        if let Some(c) = &self.scenario.comms {
+            self.links = Some(comms::draw_links(c, &self.uav_positions(), &active, &mut self.rng_comms));
+        }
         self.step += 1;
     }
 

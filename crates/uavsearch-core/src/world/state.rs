@@ -25,6 +25,11 @@ struct State {
     step: usize,
     rng_motion: Pcg64,
     rng_sensing: Pcg64,
+    /// `[comms]` (absent in states written before it).
+    #[serde(default)]
+    rng_comms: Option<Pcg64>,
+    #[serde(default)]
+    links: Option<Vec<bool>>,
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -59,6 +64,8 @@ impl World {
             step: self.step,
             rng_motion: self.rng_motion.clone(),
             rng_sensing: self.rng_sensing.clone(),
+            rng_comms: Some(self.rng_comms.clone()),
+            links: self.links.as_ref().map(|l| l.up.clone()),
         };
         serde_json::to_string(&s).expect("a world's state serialises")
     }
@@ -79,7 +86,8 @@ impl World {
             && s.response.len() == n_cells
             && s.uav_cells.iter().all(|&c| c < n_cells)
             && s.last_controls.iter().all(|&u| u < crate::grid::N_CONTROLS)
-            && s.observations.iter().all(|o| o.0 < n_u && o.1 < n_cells);
+            && s.observations.iter().all(|o| o.0 < n_u && o.1 < n_cells)
+            && s.links.as_ref().is_none_or(|l| l.len() == n_u * n_u);
         if !fits {
             return Err(bad("a state whose sizes match its scenario".into()).into());
         }
@@ -98,6 +106,10 @@ impl World {
         w.step = s.step;
         w.rng_motion = s.rng_motion;
         w.rng_sensing = s.rng_sensing;
+        if let Some(r) = s.rng_comms {
+            w.rng_comms = r;
+        }
+        w.links = s.links.map(|up| super::comms::Links { n: n_u, up });
         Ok(w)
     }
 }

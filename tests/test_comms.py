@@ -1,0 +1,54 @@
+"""`[comms]` (issue 21, first slice): validated, documented parameters; links
+drawn each step from the run's RNG; absent, nothing changes, and present
+(no belief reads the links yet) the missions are the ones without it."""
+
+import json
+
+import numpy as np
+import pytest
+
+from uavsearch import CommsParams, Scenario, ScenarioError, World, run_mission
+
+FAST = {"planner.horizon": 4, "igafa.n_p": 8, "igafa.n_it": 4}
+
+
+def test_absent_comms_leaves_the_json_and_the_hash_alone():
+    s = Scenario.paper()
+    assert s.comms is None and "comms" not in json.loads(s.to_json())
+    c = s.replace(comms={"range": 800.0, "hops": 2})
+    assert json.loads(c.to_json())["comms"] == {"range": 800.0, "p_loss": 0.0, "delay": 0, "topology": "range", "hops": 2}
+    assert c.comms == CommsParams(range=800.0, hops=2)
+    assert Scenario.from_dict(__import__("tomllib").loads(c.to_toml())) == c
+
+
+@pytest.mark.parametrize("comms,msg", [
+    ({"range": 0.0}, "comms.range = 0 is out of range: must be > 0"),
+    ({"p_loss": 2.0}, "comms.p_loss = 2 is out of range: must be in [0, 1]"),
+    ({"delay": -1}, "comms.delay = -1 is out of range: must be an integer in [0, 1000]"),
+    ({"hops": 0}, "comms.hops = 0 is out of range: must be an integer in [1, 1000]"),
+    ({"topology": "star"}, "comms.topology"),
+    ({"rang": 5.0}, "comms.rang: unknown field"),
+])
+def test_bad_comms_values_are_refused_naming_the_field(comms, msg):
+    with pytest.raises(ScenarioError) as e:
+        Scenario.paper().replace(comms=comms)
+    assert str(e.value).startswith(msg), str(e.value)
+
+
+def test_links_follow_the_range_and_the_missions_do_not_change():
+    s = Scenario.paper().replace(**FAST)
+    c = s.replace(comms={"range": 1500.0, "p_loss": 0.0})
+    w = World(c, seed=1)
+    assert w.links is None
+    w.step([8, 8, 8])
+    pos = np.asarray(w.uav_positions)
+    d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
+    np.testing.assert_array_equal(np.asarray(w.links), (d <= 1500.0) & ~np.eye(3, dtype=bool))
+    lossy = s.replace(comms={"topology": "full", "p_loss": 0.5, "delay": 3})
+    a, b = run_mission(s, "csmtpe", 4, steps=6), run_mission(lossy, "csmtpe", 4, steps=6)
+    np.testing.assert_array_equal(a.trajectories, b.trajectories)
+    np.testing.assert_array_equal(a.target_trajectories, b.target_trajectories)
+    w1, w2 = World(lossy, seed=3), World(lossy, seed=3)
+    for _ in range(4):
+        w1.step([8, 8, 8]), w2.step([8, 8, 8])
+        assert w1.links == w2.links
