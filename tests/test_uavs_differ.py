@@ -110,3 +110,12 @@ def test_a_uav_past_its_endurance_leaves_the_agents():
     r = run_mission(s.replace(**FAST), "random", 0, steps=12)
     t = np.asarray(r.trajectories)
     assert (t[3:, 1] == t[3, 1]).all() and (t[:3, 2] == t[0, 2]).all() and (t[6:, 2] == t[6, 2]).all()
+
+
+def test_a_record_of_mixed_sensors_keeps_each_uavs_window(tmp_path):
+    from uavsearch.replay.record import Record
+
+    r = run_mission(load_scenario("mixed-sensors").replace(**FAST), "greedy", 0, steps=12, record=True)
+    path = Record.from_result(r).save(tmp_path / "m.npz")
+    rec = Record.load(path)  # checked on load: each UAV's alarms lie in its own window
+    assert rec["alarms"].shape[-1] == 49

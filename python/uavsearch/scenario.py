@@ -434,6 +434,17 @@ class Scenario(_Frozen):
         u = self.uavs[i]
         return tuple(u.position) if isinstance(u, UavParams) else tuple(u)  # type: ignore[return-value]
 
+    def uav_gamma_d(self, i: int) -> int:
+        """gamma_D of UAV ``i``'s window: its table's, else ``sensing.gamma_d``."""
+        u = self.uavs[i]
+        own = u.gamma_d if isinstance(u, UavParams) else None
+        return int(self.sensing.gamma_d if own is None else own)
+
+    @property
+    def max_window(self) -> int:
+        """The cells of the largest UAV window, gamma_D^2 (a record's alarms per UAV and step)."""
+        return max(self.uav_gamma_d(i) for i in range(self.n_uavs)) ** 2
+
     @property
     def n_targets(self) -> int:
         return len(self.targets)

@@ -97,7 +97,8 @@ def check_meta(meta: dict[str, Any], bad) -> dict[str, Any]:
         raise bad(f"metadata: found_step must be {scenario.n_targets} steps in [1, steps_run = {meta['steps_run']}] "
                   "or null")
     return {"nx": grid["nx"], "ny": grid["ny"], "mx": grid["mx"], "my": grid["my"], "n_u": scenario.n_uavs,
-            "n_t": scenario.n_targets, "n_k": max(1, int(scenario.planner.horizon)), "window": grid["gamma_d"] ** 2,
+            "n_t": scenario.n_targets, "n_k": max(1, int(scenario.planner.horizon)), "window": scenario.max_window,
+            "halves": np.array([scenario.uav_gamma_d(i) // 2 for i in range(scenario.n_uavs)]),
             "width": grid["width"], "height": grid["height"], "masked": set(grid.get("masked", ())),
             "l_tmax": float(scenario.motion.l_tmax)}
 
@@ -163,7 +164,7 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
             k, j = map(int, np.argwhere(step == step.max())[0])
             raise bad(f"array targets: target {j} moves {step.max():.1f} m between steps {k} and {k + 1} "
                       f"(at most motion.l_tmax = {sizes['l_tmax']} m)")
-    half = int(round(sizes["window"] ** 0.5)) // 2
+    half = sizes["halves"][None, :, None]  # each UAV's own window (UAVs that differ)
     for name in ("alarms", "false_locks"):  # a reading and a lock lie in the UAV's detection window
         a = arrays[name].reshape(frames, sizes["n_u"], -1)
         where = a >= 0
@@ -173,7 +174,7 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
             if far.any():
                 k, u, _ = map(int, np.argwhere(far)[0])
                 raise bad(f"array {name}: a cell of UAV {u} at step {k} outside its detection window "
-                          f"(gamma_D = {2 * half + 1})")
+                          f"(gamma_D = {2 * int(sizes['halves'][u]) + 1})")
     if sizes["masked"]:
         on = sorted(set(np.unique(arrays["uav_cells"]).tolist()) & sizes["masked"])
         if on:

@@ -131,7 +131,7 @@ class RecordWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit)
         self.n_k = max(1, int(scenario.planner.horizon))
-        self.window = int(scenario.sensing.gamma_d) ** 2
+        self.window = scenario.max_window  # UAVs that differ: the largest window
         from ..files import temp_dir
 
         # Named for its writer: one left by a killed process is removed by the next writer of this record.
@@ -269,7 +269,7 @@ class Record:
         if not result.records or result.start_record is None:
             raise ValueError("a record needs a recorded mission (run_mission(..., record=True))")
         s = result.scenario
-        n_k, window = max(1, int(s.planner.horizon)), int(s.sensing.gamma_d) ** 2
+        n_k, window = max(1, int(s.planner.horizon)), s.max_window
         recs = [result.start_record, *result.records]
         frames = [frame_arrays(r, n_k, window, int(result.found_per_step[int(r["step"])])) for r in recs]
         arrays = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
