@@ -119,3 +119,18 @@ def test_a_record_of_mixed_sensors_keeps_each_uavs_window(tmp_path):
     path = Record.from_result(r).save(tmp_path / "m.npz")
     rec = Record.load(path)  # checked on load: each UAV's alarms lie in its own window
     assert rec["alarms"].shape[-1] == 49
+
+
+def test_the_python_side_reads_the_cores_rule_of_who_flies():
+    from uavsearch.montecarlo.worker import window_coverage
+
+    s = load_scenario("mixed-sensors").replace(**{"uavs": [[850.0, 850.0], {"position": [1850.0, 3550.0], "gamma_d": 3},
+                                                            {"position": [1250.0, 2250.0], "start_step": 2, "endurance": 3}]})
+    w = World(s, seed=0)
+    for k in range(8):
+        assert w.active == [s.uav_flies(i, k) for i in range(3)], k
+        w.step([8, 8, 8])
+    # Coverage: UAVs 0 and 1 hold their cells (25 + 9 cells); UAV 2 adds its 25 from step 3 on.
+    t = np.tile(np.asarray(w.uav_cells), (6, 1))
+    cov = window_coverage(t, s) * 1600
+    np.testing.assert_allclose(cov, [0, 34, 34, 59, 59, 59])

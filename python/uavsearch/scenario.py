@@ -440,6 +440,15 @@ class Scenario(_Frozen):
         own = u.gamma_d if isinstance(u, UavParams) else None
         return int(self.sensing.gamma_d if own is None else own)
 
+    def uav_flies(self, i: int, k: int) -> bool:
+        """Whether UAV ``i`` flies in step ``k`` (0-based): start_step <= k < start_step + endurance,
+        the core's rule (scenario/uav.rs, ``World.active``), for pictures and summaries of past runs."""
+        u = self.uavs[i]
+        if not isinstance(u, UavParams):
+            return True
+        start = u.start_step or 0
+        return k >= start and (u.endurance is None or k - start < u.endurance)
+
     @property
     def max_window(self) -> int:
         """The cells of the largest UAV window, gamma_D^2 (a record's alarms per UAV and step)."""

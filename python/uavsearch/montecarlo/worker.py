@@ -14,13 +14,18 @@ def window_coverage(trajectories: np.ndarray, scenario) -> np.ndarray:
     by each step (index 0, the start: none; there is no sensing at k = 0)."""
     a = scenario.area
     nx, ny = int(round(a.width / a.l_u)), int(round(a.height / a.l_u))
-    h = scenario.sensing.gamma_d // 2
+    # Each UAV's own window, while it flies (UAVs that differ: `uavs` tables).
+    halves = [scenario.uav_gamma_d(i) // 2 for i in range(scenario.n_uavs)]
+    h = max(halves)
     seen = np.zeros((ny + 2 * h, nx + 2 * h), dtype=bool)
     out = np.zeros(len(trajectories))
     for k in range(1, len(trajectories)):
-        for cell in np.asarray(trajectories[k]):
+        for i, cell in enumerate(np.asarray(trajectories[k])):
+            if not scenario.uav_flies(i, k - 1):
+                continue
             r, c = divmod(int(cell), nx)
-            seen[r:r + 2 * h + 1, c:c + 2 * h + 1] = True
+            e = halves[i]
+            seen[r + h - e:r + h + e + 1, c + h - e:c + h + e + 1] = True
         out[k] = seen[h:h + ny, h:h + nx].mean()
     return out
 
