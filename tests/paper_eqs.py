@@ -181,14 +181,15 @@ def turn_cost(m, n, stay_cost=0.25, start_cost=0.0):
     return round(ang / math.pi * 4) / 4
 
 
-def window(cell, nx, ny, gamma_d=5, l_u=100.0):
+def window(cell, nx, ny, gamma_d=5, l_u=100.0, **eq6_args):
+    """The window's cells and their p^D (Eq 6 with ``eq6_args``: a UAV's own p_max, p_min, d_min, d_max)."""
     r0, c0 = divmod(cell, nx)
     h = gamma_d // 2
     for dr in range(-h, h + 1):
         for dc in range(-h, h + 1):
             r, c = r0 + dr, c0 + dc
             if 0 <= r < ny and 0 <= c < nx:
-                yield r * nx + c, eq6(l_u * math.hypot(dr, dc))
+                yield r * nx + c, eq6(l_u * math.hypot(dr, dc), **eq6_args)
 
 
 def cell_false_alarm(p_f, n_inside, n_window=25, model="per_uav", edge="inside"):
@@ -213,7 +214,7 @@ def reading(p_d, p_f, n_inside, n_window=25, likelihood="paper", model="per_uav"
 
 def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt=2, l_u=100.0, p_f=0.01,
               eta_h=0.95, eta_r1=0.67, eta_r2=0.9, lam=(1.0, 0.5, 0.8, 0.1), false_alarm="per_uav",
-              likelihood="paper"):
+              likelihood="paper", sensors=None):
     """J of Eq 25 for a plan `controls[s][q]`, with the virtual search of Section 4.2
     (no target found): Eq 12, 14, 17 in the windows, Eq 13, 15, 18 elsewhere.
 
@@ -221,7 +222,12 @@ def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt
     shared: Eq 10 from UAVs holding their cells, with the candidate's no-detection
     evidence applied as odds factors (1 - P(alarm | T)) / (1 - P(alarm | no T)) on the shared map.
     Eq 12 takes the reading's likelihood (p^D -> P(alarm | T), p^F -> P(alarm | no T)).
+    ``sensors[i]`` (UAVs that differ): UAV i's own gamma_d, Eq 6 (p_max, p_min, d_min, d_max) and p_f.
     """
+    own = lambda i: dict((sensors or {}).get(i, {}))  # noqa: E731
+    gamma = lambda i: own(i).get("gamma_d", 5)  # noqa: E731
+    pf = lambda i: own(i).get("p_f", p_f)  # noqa: E731
+    eq6_of = lambda i: {k: v for k, v in own(i).items() if k in ("p_max", "p_min", "d_min", "d_max")}  # noqa: E731
     K = len(controls[0])
     fine = lambda c: [(c // nx * gt + a) * nx * gt + c % nx * gt + b for a in range(gt) for b in range(gt)]  # noqa: E731
     centre = lambda c: np.array([(c % nx + 0.5) * l_u, (c // nx + 0.5) * l_u])  # noqa: E731
@@ -255,7 +261,7 @@ def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt
         w = eq21(q, K)
         for i in searching:
             e = h = r = 1.0
-            for c, pd in window(cells[i], nx, ny, l_u=l_u):
+            for c, pd in window(cells[i], nx, ny, gamma_d=gamma(i), l_u=l_u, **eq6_of(i)):
                 for f in fine(c):
                     e *= 1 - p_minus[f] * pd  # Eq 20
                     h *= 1 - p_minus[f] * (1 - chi[c])  # Eq 22
@@ -263,10 +269,10 @@ def objective(p, chi, psi, cells, last, searching, controls, mode, *, nx, ny, gt
             JE, JH, JR = JE + w * e, JH + w * h, JR + w * r
         seen = np.zeros(nx * ny, dtype=bool)
         for i in searching:
-            win = list(window(cells[i], nx, ny, l_u=l_u))
+            win = list(window(cells[i], nx, ny, gamma_d=gamma(i), l_u=l_u, **eq6_of(i)))
             for c, pd in win:
                 seen[c] = True
-                hit, b = reading(pd, p_f, len(win), likelihood=likelihood, model=false_alarm)
+                hit, b = reading(pd, pf(i), len(win), gamma(i) ** 2, likelihood=likelihood, model=false_alarm)
                 if mode == "rollout":
                     for f in fine(c):
                         p[f] = eq12(p[f], hit, b)

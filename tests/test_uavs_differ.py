@@ -134,3 +134,27 @@ def test_the_python_side_reads_the_cores_rule_of_who_flies():
     t = np.tile(np.asarray(w.uav_cells), (6, 1))
     cov = window_coverage(t, s) * 1600
     np.testing.assert_allclose(cov, [0, 34, 34, 59, 59, 59])
+
+
+@pytest.mark.parametrize("likelihood,false_alarm", [("paper", "per_uav"), ("consistent", "per_uav"),
+                                                    ("consistent", "per_cell")])
+@pytest.mark.parametrize("mode", ["rollout", "shared"])
+def test_the_objective_with_uavs_that_differ_matches_the_transcription(mode, likelihood, false_alarm):
+    import paper_eqs as eq
+
+    own = {0: {"gamma_d": 3, "p_max": 0.8, "d_max": 250.0, "p_f": 0.2}, 1: {"gamma_d": 7, "p_min": 0.4, "d_min": 150.0}}
+    table = lambda i, p: {"position": p, **{("p_false" if k == "p_f" else k): v for k, v in own[i].items()}}  # noqa: E731
+    s = Scenario(area={"width": 1000.0, "height": 800.0}, uavs=[table(0, [150.0, 150.0]), table(1, [750.0, 550.0])],
+                 targets=[{"kind": "normal", "mean": [500.0, 400.0], "cov": [[40000.0, 10000.0], [10000.0, 30000.0]]}],
+                 sensing={"p_false": 0.05, "likelihood": likelihood, "false_alarm": false_alarm},
+                 planner={"horizon": 3, "lambda_g": 0.0})
+    w = World(s, seed=4)
+    for m in ([1, 5], [0, 4], [8, 8]):
+        w.step(m)
+    rng = np.random.default_rng(1)
+    for _ in range(4):
+        plan = w.decode_priority(rng.integers(0, 80, size=6))
+        got = w.objective(plan, mode=mode)
+        ref = eq.objective(w.probability, w.certainty, w.response, w.uav_cells, w.last_controls, [0, 1], plan.tolist(),
+                           mode, nx=10, ny=8, p_f=0.05, false_alarm=false_alarm, likelihood=likelihood, sensors=own)
+        assert got == pytest.approx(ref, rel=1e-6)
