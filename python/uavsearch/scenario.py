@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
 import tomlkit
-from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, StrictBool, ValidationError,
-                      model_serializer, model_validator)
+from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Discriminator, Field, Strict, StrictBool, Tag,
+                      ValidationError, model_serializer, model_validator)
 
 from . import _core
 from ._core import ScenarioError
@@ -25,6 +25,8 @@ _DEFAULTS: dict[str, Any] = json.loads(_core.default_scenario_json())
 #: The paper's scenario and method (the core's Scenario::paper: lambda_g = 0).
 _PAPER: dict[str, Any] = json.loads(_core.paper_scenario_json())
 PRESET_DIR = Path(__file__).parent / "scenarios"
+#: The defaults of [comms] (the section itself is absent by default).
+_COMMS: dict[str, Any] = json.loads(_core.normalize_scenario('{"comms": {}}'))["comms"]
 
 
 def _default(section: str, key: str) -> Any:
@@ -53,7 +55,7 @@ def _where(loc: tuple) -> str:
     for i, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-        elif i > 0 and isinstance(loc[i - 1], int) and part in ("normal", "uniform"):
+        elif i > 0 and isinstance(loc[i - 1], int) and part in ("normal", "uniform", "position", "table"):
             continue  # the discriminator's branch, not a field
         else:
             out += ("." if out else "") + str(part)
@@ -261,6 +263,28 @@ class BaselineParams(_Frozen):
                                      description="ME-GA/ME-PSO: reject plans that revisit a cell (Phung and Ha)")
 
 
+class CommsParams(_Frozen):
+    """The communication model (``[comms]``, not in the paper; absent: ideal links,
+    convention ii). Each step each message (one UAV to one neighbour) is lost with
+    probability ``p_loss``; messages are relayed over at most ``hops`` links and
+    arrive ``delay`` steps after they were sent. The links are drawn from the run's
+    RNG; no belief reads them yet (issue 21)."""
+
+    range: Num = Field(_COMMS["range"], description="largest distance of a direct link, metres (topology = \"range\")")
+    p_loss: Num = Field(_COMMS["p_loss"], description="probability that one message is lost")
+    delay: Int = Field(_COMMS["delay"], description="steps from sending to receiving a message")
+    topology: Literal["range", "full", "ring"] = Field(
+        _COMMS["topology"], description="who may talk directly: UAVs within range, every pair, or i with i - 1 and i + 1")
+    hops: Optional[Int] = Field(_COMMS.get("hops"), description="the most links a message is relayed over; unset: any number")
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler):
+        data = handler(self)
+        if isinstance(data, dict) and data.get("hops") is None:
+            data.pop("hops", None)
+        return data
+
+
 class NormalPrior(_Frozen):
     """A 2-D normal prior of a target's start, truncated to the area."""
 
@@ -276,6 +300,36 @@ class UniformPrior(_Frozen):
 
 
 Prior = Annotated[Union[NormalPrior, UniformPrior], Field(discriminator="kind")]
+
+
+class UavParams(_Frozen):
+    """One UAV of ``uavs`` as a table (not in the paper): its own sensor (Eq 6,
+    p^F) and its time in the mission; every unset field is the scenario's value."""
+
+    position: tuple[Num, Num] = Field(description="start position [x, y], metres")
+    gamma_d: Optional[Int] = Field(None, description="gamma_D of its window (odd); unset: sensing.gamma_d")
+    p_max: Optional[Num] = Field(None, description="p^D_max of Eq 6; unset: sensing.p_max")
+    p_min: Optional[Num] = Field(None, description="p^D_min of Eq 6; unset: sensing.p_min")
+    d_min: Optional[Num] = Field(None, description="delta_Dmin of Eq 6, metres; unset: sensing.d_min")
+    d_max: Optional[Num] = Field(None, description="delta_Dmax of Eq 6, metres; unset: sensing.d_max")
+    p_false: Optional[Num] = Field(None, description="its p^F; unset: sensing.p_false")
+    start_step: Optional[Int] = Field(None, description="the first step it flies in (0-based); unset: 0")
+    endurance: Optional[Int] = Field(None, description="steps it flies from start_step, then it leaves; unset: to the end")
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler):
+        # Unset fields are left out, as the core writes them (TOML has no null).
+        data = handler(self)
+        return {k: v for k, v in data.items() if v is not None} if isinstance(data, dict) else data
+
+
+def _uav_kind(v: Any) -> str:
+    return "table" if isinstance(v, (dict, UavParams)) else "position"
+
+
+#: One entry of ``uavs``: a start position [x, y], metres, or a :class:`UavParams` table.
+Uav = Annotated[Union[Annotated[tuple[Num, Num], Tag("position")], Annotated[UavParams, Tag("table")]],
+                Discriminator(_uav_kind)]
 
 
 def _default_targets() -> tuple:
@@ -294,13 +348,14 @@ class Scenario(_Frozen):
     motion: MotionParams = MotionParams()
     sensing: SensingParams = SensingParams()
     maps: MapParams = MapParams()
-    uavs: tuple[tuple[Num, Num], ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
+    uavs: tuple[Uav, ...] = tuple(tuple(u) for u in _DEFAULTS["uavs"])
     targets: tuple[Prior, ...] = Field(default_factory=_default_targets)
     steps: Int = _DEFAULTS["steps"]
     mission: MissionParams = MissionParams()
     planner: PlannerParams = PlannerParams()
     igafa: IgafaParams = IgafaParams()
     baselines: BaselineParams = BaselineParams()
+    comms: Optional[CommsParams] = None
 
     def __init__(self, **data: Any) -> None:
         # Only here, not on the sections: a custom __init__ on a nested model
@@ -363,7 +418,8 @@ class Scenario(_Frozen):
 
     # --- export -------------------------------------------------------------
     def to_json(self) -> str:
-        return self.model_dump_json()
+        # Without [comms] the JSON (and the scenario's hash) is as it was before the section existed.
+        return self.model_dump_json(exclude={"comms"} if self.comms is None else None)
 
     def to_toml(self) -> str:
         """Every value as TOML (a file a user can copy and edit)."""
@@ -372,6 +428,31 @@ class Scenario(_Frozen):
     @property
     def n_uavs(self) -> int:
         return len(self.uavs)
+
+    def uav_position(self, i: int) -> tuple[float, float]:
+        """The start position of UAV ``i``, metres (a plain entry or a table's ``position``)."""
+        u = self.uavs[i]
+        return tuple(u.position) if isinstance(u, UavParams) else tuple(u)  # type: ignore[return-value]
+
+    def uav_gamma_d(self, i: int) -> int:
+        """gamma_D of UAV ``i``'s window: its table's, else ``sensing.gamma_d``."""
+        u = self.uavs[i]
+        own = u.gamma_d if isinstance(u, UavParams) else None
+        return int(self.sensing.gamma_d if own is None else own)
+
+    def uav_flies(self, i: int, k: int) -> bool:
+        """Whether UAV ``i`` flies in step ``k`` (0-based): start_step <= k < start_step + endurance,
+        the core's rule (scenario/uav.rs, ``World.active``), for pictures and summaries of past runs."""
+        u = self.uavs[i]
+        if not isinstance(u, UavParams):
+            return True
+        start = u.start_step or 0
+        return k >= start and (u.endurance is None or k - start < u.endurance)
+
+    @property
+    def max_window(self) -> int:
+        """The cells of the largest UAV window, gamma_D^2 (a record's alarms per UAV and step)."""
+        return max(self.uav_gamma_d(i) for i in range(self.n_uavs)) ** 2
 
     @property
     def n_targets(self) -> int:
