@@ -89,12 +89,13 @@ def _toml_value(v):
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items() if x is not None) + "}"
     raise TypeError(type(v))
 
 
 def _toml(data):
-    top = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict) and k != "targets"]
+    top = [f"{k} = {_toml_value(v)}" for k, v in data.items()
+           if v is not None and not isinstance(v, dict) and k != "targets"]  # TOML has no null
     body = []
     for k, v in data.items():
         if isinstance(v, dict):

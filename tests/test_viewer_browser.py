@@ -32,6 +32,7 @@ from uavsearch.replay.browser import headless_chrome, open_viewer, set_viewport 
 from uavsearch.replay.html import ABS_ERROR, REL_ERROR  # noqa: E402
 
 SHOTS = Path(__file__).resolve().parents[1] / "build" / "browser"
+SHOTS.mkdir(parents=True, exist_ok=True)  # any test may save a picture first (xdist splits them)
 FAST = {"planner.horizon": 6, "igafa.n_p": 12, "igafa.n_it": 6}
 
 
