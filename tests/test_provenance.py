@@ -32,13 +32,19 @@ def test_the_code_version_is_the_package_version_and_a_source_hash():
     assert provenance.code_hash().startswith(v.split("+")[1])
 
 
-def test_the_code_version_follows_the_run_modules(tmp_path, monkeypatch):
-    """An edit to a module on the run path changes the code version."""
+def _package_copy(tmp_path, monkeypatch):
+    """A copy of the run modules that the code version is taken from (provenance.PACKAGE_DIR points at it)."""
     copy = tmp_path / "pkg"
     for name in provenance.run_modules():
         (copy / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(provenance.PACKAGE_DIR / name, copy / name)
     monkeypatch.setattr(provenance, "PACKAGE_DIR", copy)
+    return copy
+
+
+def test_the_code_version_follows_the_run_modules(tmp_path, monkeypatch):
+    """An edit to a module on the run path changes the code version."""
+    copy = _package_copy(tmp_path, monkeypatch)
     same = provenance.code_hash.__wrapped__()
     assert same == provenance.code_hash()
     with (copy / "montecarlo/worker.py").open("a") as f:
@@ -219,11 +225,7 @@ def test_every_package_module_a_run_executes_is_in_the_code_version():
 
 @pytest.mark.parametrize("module", ["planners.py", "optimize.py", "world.py"])
 def test_an_edit_to_a_run_module_changes_the_code_version(tmp_path, monkeypatch, module):
-    copy = tmp_path / "pkg"
-    for name in provenance.run_modules():
-        (copy / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(provenance.PACKAGE_DIR / name, copy / name)
-    monkeypatch.setattr(provenance, "PACKAGE_DIR", copy)
+    copy = _package_copy(tmp_path, monkeypatch)
     same = provenance.code_hash.__wrapped__()
     with (copy / module).open("a") as f:
         f.write("\n# an edit\n")

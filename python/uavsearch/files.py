@@ -81,15 +81,23 @@ def clean_stale(path: Path) -> list[Path]:
         except OSError:
             continue
         if old or (m.group("host") == host and not _pid_alive(int(m.group("pid")))):
-            if e.is_dir() and not e.is_symlink():
-                shutil.rmtree(e, ignore_errors=True)
-            else:
-                try:
-                    e.unlink()
-                except OSError:
-                    continue
-            gone.append(e)
+            if _remove(e):
+                gone.append(e)
     return gone
+
+
+def _remove(path: Path) -> bool:
+    """Remove a file or a folder (not what a symlink points to); False if it could not be removed."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+        return True
+    try:
+        path.unlink()
+    except FileNotFoundError:
+        return True
+    except OSError:
+        return False
+    return True
 
 
 @contextmanager
@@ -107,13 +115,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             raise FileNotFoundError(f"{path}: nothing was written")
         os.replace(tmp, path)
     finally:
-        if tmp.is_dir() and not tmp.is_symlink():
-            shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            try:
-                tmp.unlink()
-            except FileNotFoundError:
-                pass
+        _remove(tmp)
 
 
 def write_bytes(path: str | Path, data: bytes) -> Path:
