@@ -15,6 +15,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from ..files import write_text
+
 PLACEHOLDER = re.compile(r"^\{\{([a-z0-9-]+)\}\}$")
 
 
@@ -36,8 +38,6 @@ def assemble(out: Path, template: Path, target: Path) -> str:
         m = PLACEHOLDER.match(line.strip())
         lines.append(section(out, m.group(1), pictures, target.stem) if m else line)
     text = "\n".join(lines) + "\n"
-    from ..files import write_text
-
     write_text(target, text)
     return text
 

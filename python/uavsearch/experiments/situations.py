@@ -136,6 +136,7 @@ def _plot(values, evals, n_sit):
                         yerr=100 * _yerr(ivs), marker="o", capsize=3, label=_name(m), color=f"C{i}")
         ax.set_xscale("log")
         ax.set_xticks(xs, [f"{x:,}" for x in xs])
+        ax.set_xticks([], minor=True)  # the log axis' own labels would collide with the budgets'
         ax.set_xlabel("candidates evaluated (the budget)")
         ax.set_ylabel("share of the achievable gain, %")
         ax.grid(alpha=0.3)

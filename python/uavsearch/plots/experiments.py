@@ -99,7 +99,8 @@ def plot_grouped_bars(data: dict[str, dict[str, Interval]], ylabel: str, title: 
     groups = list(data)
     series = list(next(iter(data.values())))
     width = 0.8 / len(series)
-    fig, ax = _axes(ax, (1.6 + 1.5 * len(groups), 4.2))
+    many = len(series) > 4  # then the legend goes right of the bars, where it hides none
+    fig, ax = _axes(ax, (max(1.6 + 1.5 * len(groups), 1.2 + 0.3 * len(groups) * len(series)) + 3.0 * many, 4.2))
     x = np.arange(len(groups))
     shown = False
     for i, s in enumerate(series):
@@ -115,7 +116,10 @@ def plot_grouped_bars(data: dict[str, dict[str, Interval]], ylabel: str, title: 
     ax.set_xlabel("N_U : N_T")
     ax.set_ylabel(ylabel)
     _title(ax, title)
-    ax.legend(fontsize=8)
+    if many:
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    else:
+        ax.legend(fontsize=8)
     ax.grid(axis="y", alpha=0.3)
     return fig
 
