@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
 import tomlkit
 from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Discriminator, Field, Strict, StrictBool, Tag,
@@ -123,8 +123,25 @@ class GeoRef(_Frozen):
     origin: tuple[Num, Num]
 
 
-class AreaParams(_Frozen):
+class _OmitsUnset(_Frozen):
+    """A section whose unset optional fields are left out of its dump, as the
+    core writes them (TOML has no null), so its JSON and hash stay as they were."""
+
+    #: The fields left out when None; None: every field.
+    _omitted: ClassVar[Optional[tuple[str, ...]]] = None
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler):
+        data = handler(self)
+        if not isinstance(data, dict):
+            return data
+        return {k: v for k, v in data.items() if v is not None or (self._omitted is not None and k not in self._omitted)}
+
+
+class AreaParams(_OmitsUnset):
     """The mission area and its two grids (Section 2.1, 3.1), metres."""
+
+    _omitted = ("geo",)
 
     width: Num = _default("area", "width")
     height: Num = _default("area", "height")
@@ -136,13 +153,6 @@ class AreaParams(_Frozen):
     geo: Optional[GeoRef] = Field(None, description="optional geographic reference of the metres (areas from GeoJSON); "
                                                     "the mission never reads it, replays show lon/lat with it")
 
-    @model_serializer(mode="wrap")
-    def _without_unset_geo(self, handler):
-        # A plain area leaves geo out, as the core does: its JSON (and hash) stay as they were.
-        data = handler(self)
-        if isinstance(data, dict) and data.get("geo") is None:
-            data.pop("geo", None)
-        return data
 
 
 class NoFlyZone(_Frozen):
@@ -263,12 +273,14 @@ class BaselineParams(_Frozen):
                                      description="ME-GA/ME-PSO: reject plans that revisit a cell (Phung and Ha)")
 
 
-class CommsParams(_Frozen):
+class CommsParams(_OmitsUnset):
     """The communication model (``[comms]``, not in the paper; absent: ideal links,
     convention ii). Each step each message (one UAV to one neighbour) is lost with
     probability ``p_loss``; messages are relayed over at most ``hops`` links and
     arrive ``delay`` steps after they were sent. The links are drawn from the run's
     RNG; no belief reads them yet (issue 21)."""
+
+    _omitted = ("hops",)
 
     range: Num = Field(_COMMS["range"], description="largest distance of a direct link, metres (topology = \"range\")")
     p_loss: Num = Field(_COMMS["p_loss"], description="probability that one message is lost")
@@ -277,12 +289,6 @@ class CommsParams(_Frozen):
         _COMMS["topology"], description="who may talk directly: UAVs within range, every pair, or i with i - 1 and i + 1")
     hops: Optional[Int] = Field(_COMMS.get("hops"), description="the most links a message is relayed over; unset: any number")
 
-    @model_serializer(mode="wrap")
-    def _without_unset(self, handler):
-        data = handler(self)
-        if isinstance(data, dict) and data.get("hops") is None:
-            data.pop("hops", None)
-        return data
 
 
 class NormalPrior(_Frozen):
@@ -302,7 +308,7 @@ class UniformPrior(_Frozen):
 Prior = Annotated[Union[NormalPrior, UniformPrior], Field(discriminator="kind")]
 
 
-class UavParams(_Frozen):
+class UavParams(_OmitsUnset):
     """One UAV of ``uavs`` as a table (not in the paper): its own sensor (Eq 6,
     p^F) and its time in the mission; every unset field is the scenario's value."""
 
@@ -316,11 +322,6 @@ class UavParams(_Frozen):
     start_step: Optional[Int] = Field(None, description="the first step it flies in (0-based); unset: 0")
     endurance: Optional[Int] = Field(None, description="steps it flies from start_step, then it leaves; unset: to the end")
 
-    @model_serializer(mode="wrap")
-    def _without_unset(self, handler):
-        # Unset fields are left out, as the core writes them (TOML has no null).
-        data = handler(self)
-        return {k: v for k, v in data.items() if v is not None} if isinstance(data, dict) else data
 
 
 def _uav_kind(v: Any) -> str:
