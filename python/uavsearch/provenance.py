@@ -42,7 +42,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 #: hashed into the code version, so a module added to the run path is covered
 #: (tests/test_provenance.py runs a mission in a fresh process and checks that
 #: every module it executes is hashed).
-NOT_RUN = ("__main__.py", "cli.py", "cli_*.py", "bench*.py", "plots/*", "env/*", "examples/*", "reference/*",
+NOT_RUN = ("__main__.py", "cli/*", "bench*.py", "plots/*", "env/*", "examples/*", "reference/*",
            "experiments/*", "replay/animate.py", "replay/html.py", "replay/outputs.py", "replay/browser.py",
            "replay/bench.py")
 

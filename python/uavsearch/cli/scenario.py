@@ -12,13 +12,14 @@ from typing import Optional
 
 import typer
 
-from .cli import _output_file, err, out, scenario_app
+from .app import err, out, scenario_app
+from .inputs import _output_file
 
 
 @scenario_app.command("list")
 def scenario_list():
     """The preset names."""
-    from .scenario import preset_names
+    from ..scenario import preset_names
 
     for n in preset_names():
         out.print(n)
@@ -27,8 +28,8 @@ def scenario_list():
 @scenario_app.command("show")
 def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .toml file.")):
     """Every value of a scenario, as TOML you can copy and edit."""
-    from ._core import check_resources
-    from .scenario import load_scenario
+    from .._core import check_resources
+    from ..scenario import load_scenario
 
     s = load_scenario(name)
     check_resources(s.to_json())  # what a run would refuse (memory, a prior with no mass in the free cells) is refused here
@@ -43,7 +44,7 @@ def scenario_from_geojson(
     out_path: Optional[Path] = typer.Option(None, "--out", help="Write the TOML to FILE.toml (default: print it)."),
 ):
     """A GeoJSON area (lon/lat) as a scenario's area and no-fly TOML tables, in local metres (extra: geo)."""
-    from .geo import area_from_geojson, to_toml
+    from ..geo import area_from_geojson, to_toml
 
     if out_path is not None:
         out_path = _output_file(out_path, "--out", ".toml", {".toml"}, "area.toml")
@@ -51,7 +52,7 @@ def scenario_from_geojson(
     if out_path is None:
         sys.stdout.write(text)
     else:
-        from .files import write_text
+        from ..files import write_text
 
         write_text(out_path, text)
         err.print(f"wrote {out_path}: add uavs and targets, then `uavsearch run {out_path}`")

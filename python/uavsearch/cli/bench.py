@@ -12,7 +12,8 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from .cli import _int, app, err, out
+from .app import app, err, out
+from .inputs import _int
 
 
 @app.command()
@@ -35,7 +36,7 @@ def bench(
     """Time the Rust core against the numpy transcriptions in one run (medians, one core)."""
     from rich.progress import Progress
 
-    from .bench import HORIZONS, PLAN_GRID, bench_plan, bench_predict
+    from ..bench import HORIZONS, PLAN_GRID, bench_plan, bench_predict
 
     if against is not None:
         return _bench_against(against, rounds, as_json)
@@ -86,7 +87,7 @@ def bench(
 
 def _bench_envs(steps: int, peer_python: Optional[Path]) -> Optional[dict]:
     try:
-        from .bench_envs import bench_envs
+        from ..bench_envs import bench_envs
     except ImportError as e:  # the extra uavsearch[env] is not installed
         err.print(f"env benchmark skipped: {e} (pip install uavsearch[env])")
         return None
@@ -121,7 +122,7 @@ def _print_envs(e: dict) -> None:
 def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
     from rich.progress import Progress
 
-    from .bench_against import CASES, bench_against
+    from ..bench_against import CASES, bench_against
 
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"timing this build against {commit}", total=len(CASES) * rounds)

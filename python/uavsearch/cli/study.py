@@ -11,12 +11,13 @@ from typing import Optional
 
 import typer
 
-from .cli import CliError, _int, _output_dir, _parse_sets, app, err, out
+from .app import CliError, app, err, out
+from .inputs import _int, _output_dir, _parse_sets
 
 
 def _need_study_extra() -> None:
     """pandas and pyarrow (the extra uavsearch[study]) before any run starts."""
-    from .errors import MissingExtraError
+    from ..errors import MissingExtraError
 
     for mod in ("pandas", "pyarrow"):
         try:
@@ -26,7 +27,7 @@ def _need_study_extra() -> None:
 
 
 def _methods_help() -> str:
-    from .mission import methods
+    from ..mission import methods
 
     return "Methods, separated by commas: " + ", ".join(methods()) + "; or a Python planner as package.module:Class."
 
@@ -55,8 +56,8 @@ def sweep(
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
                                TimeRemainingColumn)
 
-    from .montecarlo import sweep as sw
-    from .montecarlo.backends import ray_runtime_env
+    from ..montecarlo import sweep as sw
+    from ..montecarlo.backends import ray_runtime_env
 
     if backend not in ("local", "ray"):
         raise CliError(f"--backend {backend!r}: must be local or ray")
@@ -111,7 +112,7 @@ def sweep(
 
 def _expected(method: str) -> str | None:
     """The code version a run of `method` would have now (None: a planner that no longer imports)."""
-    from .provenance import run_version
+    from ..provenance import run_version
 
     try:
         return run_version(method)
@@ -127,9 +128,9 @@ def compare(
     out_dir: Optional[Path] = typer.Option(None, "--out", help="Where to write compare.md, .csv, .png (default: DIR)."),
 ):
     """Paired differences from a baseline (same seeds, 95% intervals), Wilson shares of missions that found every target, and a plot."""
-    from .montecarlo import compare as cp
-    from .montecarlo.sweep import load_results
-    from .provenance import code_version
+    from ..montecarlo import compare as cp
+    from ..montecarlo.sweep import load_results
+    from ..provenance import code_version
 
     steps = [_int("steps", k, "--at") for k in cp.parse_at(at)]
     _need_study_extra()
