@@ -177,8 +177,8 @@ def test_a_python_planner_is_swept_and_an_edit_to_it_makes_its_runs_stale(tmp_pa
     assert main(argv) == 0
     df = us.load_results(tmp_path / "sw")
     v = df.set_index("method")["code_version"].to_dict()
-    assert v["greedy"] == provenance.code_version() and v["my_planner_mod:Stay"].startswith(v["greedy"] + "+p")
-    assert (df[df.method == "my_planner_mod:Stay"]["n_found"] == 0).all()
+    assert v["greedy"] == provenance.code_version() and v["stay"].startswith(v["greedy"] + "+p")  # its name
+    assert (df[df.method == "stay"]["n_found"] == 0).all() and set(df["planner"]) == {None, "my_planner_mod:Stay"}
     capsys.readouterr()
     (tmp_path / "my_planner_mod.py").write_text(PLANNER.replace("VERSION", "two"))
     provenance.run_version.cache_clear()

@@ -48,7 +48,7 @@ def test_a_module_in_the_current_folder_never_shadows_a_library(tmp_path):
             "--workers", "1", *FAST, cwd=tmp_path)
     assert not (tmp_path / "SHADOWED").exists(), (tmp_path / "SHADOWED").read_text()
     assert p.returncode == 0, p.stderr
-    assert us.load_results(tmp_path / "o")["method"].tolist() == ["my_still:Still"]
+    assert us.load_results(tmp_path / "o")["planner"].tolist() == ["my_still:Still"]
 
 
 def test_a_planner_package_in_the_current_folder_still_loads(tmp_path, monkeypatch, capsys):

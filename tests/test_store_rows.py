@@ -181,8 +181,9 @@ def test_a_full_disk_during_a_sweep_is_one_line_and_keeps_the_rows(tmp_path):
     with sqlite3.connect(out / "runs.sqlite") as c:
         kept = c.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
     assert 0 < kept < 400
-    p = subprocess.run(argv[:8] + ["0:3"] + argv[9:], capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0 and "0 computed, 3 from the store" in p.stdout, p.stderr[-300:]
+    # The runs kept (seeds 0 ... kept - 1: one worker) are resumed, not computed again.
+    p = subprocess.run(argv[:8] + [f"0:{kept}"] + argv[9:], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and f"0 computed, {kept} from the store" in p.stdout, p.stderr[-300:]
 
 
 def test_a_claim_of_a_reused_pid_is_taken_over(tmp_path):

@@ -9,7 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _core, planner_ref
+from . import planners as py_planners
+from .provenance import code_version, run_version, with_fingerprint
+from .replay.record import RecordWriter
 from .scenario import Scenario
 
 
@@ -53,6 +56,11 @@ class MissionResult:
     options: dict[str, Any] = field(default_factory=dict)
     #: The record file written with ``record_to``, or None.
     record_path: Path | None = None
+    #: The code version of the run (a Python planner's: with its sources and fingerprint, uavsearch.provenance).
+    code_version: str = ""
+    #: A Python planner's constructor arguments, and what its ``fingerprint()`` said (None: it has none).
+    planner_args: dict[str, Any] = field(default_factory=dict)
+    planner_fingerprint: str | None = None
 
     def record(self):
         """This mission as a :class:`uavsearch.replay.Record` (needs ``record=True``)."""
@@ -78,6 +86,9 @@ class MissionResult:
 
         from .provenance import code_version, scenario_hash
 
+        planner = {"planner_args": self.planner_args} if self.planner_args else {}
+        if self.planner_fingerprint is not None:
+            planner["planner_fingerprint"] = self.planner_fingerprint
         return {
             "method": self.method,
             "seed": self.seed,
@@ -86,7 +97,8 @@ class MissionResult:
             "scenario_hash": scenario_hash(self.scenario.to_json()),
             "options": dict(self.options),
             "step_limit": int(len(self.found_per_step) - 1),
-            "code_version": code_version(),
+            "code_version": self.code_version or code_version(),
+            **planner,
             "found_per_step": self.found_per_step.tolist(),
             "found_step": self.found_step,
             "false_locks": self.false_locks,
@@ -109,6 +121,7 @@ def run_mission(
     options: dict[str, Any] | None = None,
     progress: Callable[[int, int, int], None] | None = None,
     planner: Any = None,
+    planner_args: dict[str, Any] | None = None,
 ) -> MissionResult:
     """Run the complete search process (Table 2).
 
@@ -123,20 +136,28 @@ def run_mission(
 
     ``planner`` is a Python planner (an object with ``plan(view)``, see
     :mod:`uavsearch.planners`) used instead of ``method``; ``method`` may also
-    name one as ``"package.module:Class"``. It runs the same Table 2 process
-    as the built-in methods.
+    name one as ``"package.module:Class"`` or ``"path/to/file.py:Class"``,
+    built with the constructor arguments ``planner_args``. It runs the same
+    Table 2 process as the built-in methods. The result's ``method`` is the
+    planner's label (:mod:`uavsearch.planner_ref`: its ``name`` and arguments),
+    and its ``code_version`` includes the planner's sources and ``fingerprint()``.
     """
-    from . import planners as py_planners
-    from .replay.record import RecordWriter
-
     s = scenario if scenario is not None else Scenario.paper()
     if options:
         s = s.replace(**options)
     keep = record or record_to is not None
-    if planner is None and py_planners.is_planner_spec(method):
-        planner = py_planners.load_planner(method, s)
+    args = planner_ref.check_args(planner_args)
+    target = method if planner is None and py_planners.is_planner_spec(method) else None
+    if target is not None:
+        planner = py_planners.load_planner(target, s, args)
+    elif args:
+        raise ValueError("planner_args: " + ("a planner object is built already (give its arguments to it)"
+                                             if planner is not None else f"the built-in method {method} takes none"))
+    version, fingerprint = code_version(), None
     if planner is not None:
-        method = py_planners.planner_name(planner)
+        fingerprint = py_planners.planner_fingerprint(planner)
+        version = run_version(target, fingerprint) if target else with_fingerprint(version, fingerprint)
+        method = py_planners.planner_label(planner, args)
         m = py_planners.external_mission(s, planner, seed, steps, keep)
         step = lambda: py_planners.plan_step(m, planner, s, seed, method)  # noqa: E731
     else:
@@ -144,7 +165,9 @@ def run_mission(
         step = m.step
     records: list[dict] = []
     start = m.snapshot() if keep else None
-    writer = RecordWriter(record_to, s, method, seed, options, m.limit) if record_to is not None else None
+    made = {"code_version": version, "planner": target, "planner_args": args or None,
+            "planner_fingerprint": fingerprint}
+    writer = RecordWriter(record_to, s, method, seed, options, m.limit, made) if record_to is not None else None
     try:
         if writer is not None:
             writer.add(start, found=0)
@@ -181,4 +204,7 @@ def run_mission(
         start_record=start if record else None,
         options=dict(options or {}),
         record_path=writer.path if writer is not None else None,
+        code_version=version,
+        planner_args=args,
+        planner_fingerprint=fingerprint,
     )

@@ -9,8 +9,12 @@ rule, the bookkeeping and the records are the built-in missions' code, so a
 Python planner's results compare with CSMTPE's.
 
 ``uavsearch.run_mission(scenario, planner=obj)`` runs one; on the command line,
-``uavsearch run --method package.module:Class``. Optional hooks: ``reset(scenario,
-seed)`` is called before the first step, ``name`` names the method in results.
+``uavsearch run --method package.module:Class`` (or ``path/to/file.py:Class``,
+with ``--planner-arg key=value`` for its constructor). Optional hooks:
+``reset(scenario, seed)`` is called before the first step, ``name`` names the
+method in results (:mod:`uavsearch.planner_ref`: with its arguments), and
+``fingerprint()`` says what the planner reads (e.g. the hash of a checkpoint),
+so that its runs are keyed by it.
 """
 
 from __future__ import annotations
@@ -25,13 +29,16 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from importlib.machinery import PathFinder
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
-from . import _core
+from . import _core, planner_ref
 from ._core import PlannerError
 from .errors import UserCodeError
+from .provenance import is_local
 from .scenario import Scenario
 from .world import World
 
@@ -259,10 +266,6 @@ def _import_planner_module(mod_name: str):
     top-level module or package is not found there, that one module or
     package from the current folder (nothing else of the folder: a
     ``pandas.py`` beside it is never imported in place of pandas)."""
-    from importlib.machinery import PathFinder
-
-    from .provenance import is_local
-
     top = mod_name.split(".")[0]
     if is_local(mod_name):
         spec = PathFinder.find_spec(top, [os.getcwd()])
@@ -276,35 +279,84 @@ def _import_planner_module(mod_name: str):
     return importlib.import_module(mod_name)
 
 
-def load_planner(spec: str, scenario: Scenario | None = None) -> Any:
-    """A planner from ``package.module:Class`` (or ``package.module:function``
-    returning one), importable from ``sys.path`` or a module or package in
-    the current folder: called with ``scenario=`` if it takes it, else with
-    nothing. An error in the planner's own code is a :class:`UserCodeError`
-    naming the planner."""
-    if ":" not in spec:
-        raise PlannerError(f"method {spec!r}: a Python planner is given as package.module:Class")
-    mod_name, _, attr = spec.partition(":")
+def _import_planner_file(path: str):
+    """Import a planner's file (``path/to/file.py``, relative to the current
+    folder) as a module of its own, named for its resolved path; its folder is
+    not put on ``sys.path``. The module is loaded again when the file changed."""
+    file = Path(path)
+    if file.suffix != ".py" or not file.is_file():
+        raise ImportError("it is not a .py file" if file.exists() else "it does not exist")
+    resolved = file.resolve()
+    name = f"uavsearch_planner_file_{planner_ref.file_module_name(resolved)}"
+    stamp = (resolved.stat().st_mtime_ns, resolved.stat().st_size)
+    mod = sys.modules.get(name)
+    if mod is not None and getattr(mod, "__uavsearch_stamp__", None) == stamp:
+        return mod
+    spec = importlib.util.spec_from_file_location(name, resolved)
+    module = importlib.util.module_from_spec(spec)
+    module.__uavsearch_stamp__ = stamp
+    sys.modules[name] = module
     try:
-        mod = _import_planner_module(mod_name)
+        spec.loader.exec_module(module)
+    except BaseException:
+        sys.modules.pop(name, None)
+        raise
+    return module
+
+
+def load_planner(spec: str, scenario: Scenario | None = None, args: dict[str, Any] | None = None) -> Any:
+    """A planner from ``package.module:Class`` or ``path/to/file.py:Class``
+    (or a function returning one): a module importable from ``sys.path`` or a
+    module or package in the current folder, or a file. Called with the
+    constructor arguments ``args`` (``--planner-arg``), and ``scenario=`` if it
+    takes it. An error in the planner's own code (its import, its constructor)
+    is a :class:`UserCodeError` naming the planner."""
+    where, attr = planner_ref.split(spec)
+    args = planner_ref.check_args(args)
+    try:
+        mod = _import_planner_file(where) if planner_ref.is_file(spec) else _import_planner_module(where)
     except ImportError as e:
-        raise PlannerError(f"method {spec!r}: cannot import module {mod_name!r}: {e}") from None
+        what = "file" if planner_ref.is_file(spec) else "module"
+        raise PlannerError(f"method {spec!r}: cannot import {what} {where!r}: {e}") from None
     except Exception as e:  # noqa: BLE001 - the user's module raised while it was imported
-        raise UserCodeError(f"planner {spec}: importing {mod_name} raised {_what(e)}") from e
+        raise UserCodeError(f"planner {spec}: importing {where} raised {_what(e)}") from e
     target = getattr(mod, attr, None)
     if target is None:
-        raise PlannerError(f"method {spec!r}: module {mod_name!r} has no attribute {attr!r}")
+        raise PlannerError(f"method {spec!r}: {where!r} has no attribute {attr!r}")
     try:
         params = inspect.signature(target).parameters
     except (TypeError, ValueError):
         params = {}
     try:
-        obj = target(scenario=scenario) if "scenario" in params else target()
+        obj = target(**args, scenario=scenario) if "scenario" in params else target(**args)
     except Exception as e:  # noqa: BLE001
-        raise UserCodeError(f"planner {spec}: {attr}() raised {_what(e)}") from e
+        given = f" with {planner_ref.args_json(args)}" if args else ""
+        raise UserCodeError(f"planner {spec}: {attr}(){given} raised {_what(e)}") from e
     if not callable(getattr(obj, "plan", None)):
         raise PlannerError(f"method {spec!r}: {attr} gives a {type(obj).__name__} without a plan(view) method")
     return obj
+
+
+def planner_label(planner: Any, args: dict[str, Any] | None = None) -> str:
+    """The method label of a planner's runs (:func:`uavsearch.planner_ref.label`)."""
+    return planner_ref.label(planner_name(planner), args)
+
+
+def planner_fingerprint(planner: Any) -> str | None:
+    """What the planner's own ``fingerprint()`` says of the inputs it reads
+    (e.g. the hash of its checkpoint), None when it defines none; part of its
+    runs' key (:func:`uavsearch.provenance.run_version`)."""
+    fp = getattr(planner, "fingerprint", None)
+    if fp is None:
+        return None
+    try:
+        value = fp() if callable(fp) else fp
+    except Exception as e:  # noqa: BLE001 - the user's planner raised
+        raise UserCodeError(f"planner {planner_name(planner)} raised {_what(e)} in fingerprint()") from e
+    if not isinstance(value, str) or not value:
+        raise PlannerError(f"planner {planner_name(planner)}: fingerprint() returned {type(value).__name__} "
+                           f"{value!r:.60}: expected a non-empty string (e.g. the SHA-256 of its checkpoint)")
+    return value
 
 
 def _what(e: BaseException) -> str:
@@ -314,4 +366,4 @@ def _what(e: BaseException) -> str:
 
 
 def is_planner_spec(method: str) -> bool:
-    return ":" in method
+    return planner_ref.is_planner(method)

@@ -9,8 +9,9 @@ first 12 hex digits of a SHA-256 over
 - every Python module of the package a run can execute (all but
   :data:`NOT_RUN`, :func:`run_modules`);
 
-and for a Python planner, the planner's module and the modules it imports
-from outside the standard library and site-packages (:func:`run_version`).
+and for a Python planner, the planner's module (or file) and the modules it
+imports from outside the standard library and site-packages, and what its
+``fingerprint()`` says it reads (:func:`run_version`).
 
 It is the same for a wheel and for a checkout built from the same source, and
 it changes with any edit that could change a run's numbers, committed or not
@@ -26,13 +27,14 @@ import hashlib
 import importlib.util
 import json
 import os
+import re
 import subprocess
 import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from . import _core
+from . import _core, planner_ref
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: The package's modules that never run in a stored run: the command line,
@@ -172,18 +174,23 @@ def _imports(source: bytes, name: str, is_package: bool) -> list[str]:
 MAX_PLANNER_MODULES = 2000
 
 
-def planner_sources(module: str) -> dict[str, Path]:
+def planner_sources(module: str, file: str | Path | None = None) -> dict[str, Path]:
     """The source files of a Python planner's module and of every module it
     imports, directly or not, from outside the standard library and
     site-packages (a package module counts only if the code version does not
     hash it, e.g. an example planner): {module name: file}. Found by reading
-    the sources (``import`` statements anywhere in them), running nothing."""
-    local_top = module.split(".")[0] if is_local(module) else None
+    the sources (``import`` statements anywhere in them), running nothing.
+    With ``file`` (a planner given as ``path/to/file.py:Class``), that file is
+    the module ``module`` (a name for it), and its imports are walked."""
+    local_top = module.split(".")[0] if file is None and is_local(module) else None
     libraries = _library_dirs()
     hashed = {(PACKAGE_DIR / n).resolve() for n in run_modules()}
     found: dict[str, Path] = {}
     parts = module.split(".")
     todo, seen = [module, *(".".join(parts[:i]) for i in range(1, len(parts)))], set()  # its packages run too
+    if file is not None:
+        found[module] = Path(file).resolve()
+        todo, seen = _imports(found[module].read_bytes(), "", False), {module}
     while todo and len(found) < MAX_PLANNER_MODULES:
         name = todo.pop()
         if name in seen:
@@ -205,28 +212,70 @@ def planner_sources(module: str) -> dict[str, Path]:
 
 
 @lru_cache(maxsize=64)
-def run_version(method: str) -> str:
-    """The code version of a run of ``method``: :func:`code_version`, and for
-    a Python planner (``package.module:Class``) 8 hex digits of SHA-256 over
-    its module's source and the sources of the modules it imports from
-    outside the standard library and site-packages (:func:`planner_sources`;
-    ``+p`` then the digits), so that an edit to any of them makes its stored
-    runs stale."""
-    if ":" not in method:
-        return code_version()
+def _planner_hash(method: str, stamp: tuple) -> str:
     from ._core import PlannerError
 
-    mod = method.partition(":")[0]
-    try:
-        spec = find_module(mod)
-    except (ImportError, ValueError) as e:
-        raise PlannerError(f"method {method!r}: cannot import module {mod!r}: {e}") from None
-    if spec is None or not spec.origin or not Path(spec.origin).is_file():
-        raise PlannerError(f"method {method!r}: cannot find the source of module {mod!r}")
+    where, _, _ = method.rpartition(":")
+    if planner_ref.is_file(method):
+        if not Path(where).is_file():
+            raise PlannerError(f"method {method!r}: cannot import file {where!r}: it does not exist")
+        sources = planner_sources(where, file=where)
+    else:
+        try:
+            spec = find_module(where)
+        except (ImportError, ValueError) as e:
+            raise PlannerError(f"method {method!r}: cannot import module {where!r}: {e}") from None
+        if spec is None or not spec.origin or not Path(spec.origin).is_file():
+            raise PlannerError(f"method {method!r}: cannot find the source of module {where!r}")
+        sources = planner_sources(where)
     h = hashlib.sha256()
-    for name, path in sorted(planner_sources(mod).items()):
+    for name, path in sorted(sources.items()):
         _update(h, name, path.read_bytes())
-    return f"{code_version()}+p{h.hexdigest()[:8]}"
+    return h.hexdigest()[:8]
+
+
+def _stamp(method: str) -> tuple:
+    """What invalidates the cached hash of a planner's file: its size and time (a module: nothing)."""
+    where = method.rpartition(":")[0]
+    if planner_ref.is_file(method):
+        try:
+            st = Path(where).stat()
+            return (str(Path(where).resolve()), st.st_mtime_ns, st.st_size)
+        except OSError:
+            return (where,)
+    return ()
+
+
+def run_version(method: str, fingerprint: str | None = None) -> str:
+    """The code version of a run of ``method``: :func:`code_version`, and for
+    a Python planner (``package.module:Class`` or ``path/to/file.py:Class``)
+    ``+p`` and 8 hex digits of SHA-256 over its module's source and the
+    sources of the modules it imports from outside the standard library and
+    site-packages (:func:`planner_sources`), so that an edit to any of them
+    makes its stored runs stale; then, for a planner whose ``fingerprint()``
+    says what else it reads (a checkpoint), ``+f`` and 8 hex digits of SHA-256
+    over that fingerprint (:func:`with_fingerprint`)."""
+    if not planner_ref.is_planner(method):
+        return code_version()
+    version = f"{code_version()}+p{_planner_hash(method, _stamp(method))}"
+    return with_fingerprint(version, fingerprint)
+
+
+run_version.cache_clear = _planner_hash.cache_clear  # type: ignore[attr-defined]  (as when it was cached itself)
+
+
+def with_fingerprint(version: str, fingerprint: str | None) -> str:
+    """A run's code version with a planner's fingerprint: ``+f`` and 8 hex
+    digits of its SHA-256 (unchanged without one)."""
+    if fingerprint is None:
+        return version
+    return f"{version}+f{hashlib.sha256(fingerprint.encode()).hexdigest()[:8]}"
+
+
+def package_version(version: str) -> str:
+    """The package's part of a run's code version (without a planner's ``+p``
+    and ``+f`` parts): runs of one package code share it."""
+    return re.sub(r"(\+[pf][0-9a-f]{8})+$", "", str(version))
 
 
 @lru_cache(maxsize=1)

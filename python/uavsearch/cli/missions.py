@@ -12,6 +12,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
+from .. import planner_ref
 from ..files import safe_name
 from .app import CliError, app, err, out
 from .inputs import PICTURES, _int, _output_dir, _output_file, _parse_sets
@@ -53,7 +54,9 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Where to 
 def run(
     scenario: str = typer.Argument("paper", help="A preset name or a .toml file."),
     method: str = typer.Option("csmtpe", "--method", help="The search method: " + ", ".join(_core_methods())
-                                + "; or a Python planner as package.module:Class."),
+                                + "; or a Python planner as package.module:Class or path/to/file.py:Class."),
+    planner_arg: list[str] = typer.Option([], "--planner-arg", help="A constructor argument of the Python planner: "
+                                          "KEY=VALUE, the value read as JSON when it parses, else as text (repeatable)."),
     seed: int = typer.Option(0, "--seed", help="The run's seed."),
     steps: Optional[int] = typer.Option(None, "--steps", help="Step limit (default: the scenario's)."),
     mode: Optional[str] = typer.Option(None, "--mode", help="Objective evaluation: shared or rollout."),
@@ -74,9 +77,12 @@ def run(
 
     from .._core import check_resources
 
-    if method not in methods() and ":" not in method:
+    if method not in methods() and not planner_ref.is_planner(method):
         raise CliError(f"--method {method!r} is not known: choose one of {', '.join(methods())}, "
-                       "or a Python planner as package.module:Class")
+                       f"or a Python planner as {planner_ref.FORMS}")
+    planner_args = planner_ref.parse_args(planner_arg)
+    if planner_args and not planner_ref.is_planner(method):
+        raise CliError(f"--planner-arg: the built-in method {method} takes no arguments")
     options = _parse_sets(sets)
     if mode is not None:
         if mode not in ("shared", "rollout"):
@@ -123,7 +129,8 @@ def run(
         def tick(k, limit, found):
             bar.update(task, completed=k, total=limit, found=found)
 
-        result = run_mission(s, method, seed, steps=steps, record_to=record_to, options=options, progress=tick)
+        result = run_mission(s, method, seed, steps=steps, record_to=record_to, options=options, progress=tick,
+                             planner_args=planner_args)
     written = []
     if record_to is not None and any(x is not None for x in (plot, gif, mp4, html)):
         from ..replay import Record
@@ -139,7 +146,7 @@ def run(
     if as_json:
         print(json.dumps(result.to_json_dict()))
         return
-    t = Table(title=f"{method} on {result.scenario.name}, seed {seed}")
+    t = Table(title=f"{result.method} on {result.scenario.name}, seed {seed}")
     t.add_column("targets found")
     t.add_column("found at step")
     t.add_column("false locks")

@@ -11,6 +11,8 @@ from typing import Optional
 
 import typer
 
+from .. import planner_ref
+from ..provenance import code_version, run_version
 from .app import CliError, app, err, out
 from .inputs import _int, _output_dir, _parse_sets
 
@@ -29,13 +31,17 @@ def _need_study_extra() -> None:
 def _methods_help() -> str:
     from ..mission import methods
 
-    return "Methods, separated by commas: " + ", ".join(methods()) + "; or a Python planner as package.module:Class."
+    return ("Methods, separated by commas: " + ", ".join(methods())
+            + "; or a Python planner as package.module:Class or path/to/file.py:Class.")
 
 
 @app.command()
 def sweep(
     scenarios: list[str] = typer.Argument(..., metavar="SCENARIO...", help="Preset names or .toml files."),
     methods: str = typer.Option(..., "--methods", help=_methods_help()),
+    planner_arg: list[str] = typer.Option([], "--planner-arg", help="A constructor argument of every Python planner "
+                                          "of --methods: KEY=VALUE, the value read as JSON when it parses, else as "
+                                          "text (repeatable; part of the runs' key and of the method's label)."),
     seeds: str = typer.Option(..., "--seeds", help="A:B runs seeds A, A+1, ..., B-1 (e.g. 0:40)."),
     out_dir: Path = typer.Option(..., "--out", help="The sweep's folder: its run store, results.parquet, results.csv."),
     steps: Optional[int] = typer.Option(None, "--steps", help="Step limit of every mission (default: each scenario's)."),
@@ -68,7 +74,8 @@ def sweep(
     if steps is not None:
         steps = _int("steps", steps, "--steps")
     plan = sw.Sweep(scenarios=list(scenarios), methods=[m.strip() for m in methods.split(",") if m.strip()],
-                    seeds=sw.parse_seeds(seeds), steps=steps, sets=_parse_sets(sets), grid=sw.parse_grid(grid))
+                    seeds=sw.parse_seeds(seeds), steps=steps, sets=_parse_sets(sets), grid=sw.parse_grid(grid),
+                    planner_args=planner_ref.parse_args(planner_arg))
     runtime_env = ray_runtime_env(ray_package) if backend == "ray" else None
     _need_study_extra()
     _output_dir(out_dir, "--out")
@@ -106,18 +113,32 @@ def sweep(
     by_others = f", {others} by another sweep on this store" if others else ""
     out.print(f"{len(df)} runs ({new} computed{by_others}, {counts.get('stored', 0)} from the store) in {secs:.0f} s"
               f"{rate}", markup=False, highlight=False)
-    out.print(f"table: {out_dir / sw.TABLE}, {out_dir / sw.CSV} (uavsearch.load_results({str(out_dir)!r}))",
-              markup=False, highlight=False)
+    whole = sw.load_results(out_dir)
+    sweeps = whole.attrs.get("sweep", {}).get("sweeps", 1)
+    out.print(f"table: {out_dir / sw.TABLE}, {out_dir / sw.CSV} ({len(whole)} runs"
+              + (f" of the {sweeps} sweeps into this folder" if sweeps > 1 else "")
+              + f"; uavsearch.load_results({str(out_dir)!r}))", markup=False, highlight=False)
 
 
 def _expected(method: str) -> str | None:
-    """The code version a run of `method` would have now (None: a planner that no longer imports)."""
-    from ..provenance import run_version
-
+    """The code version a run of `method` (a built-in name or a planner's
+    module:Class) would have now, without a planner's fingerprint (None: a
+    planner that no longer imports)."""
     try:
         return run_version(method)
     except Exception:  # noqa: BLE001 - a planner module that is gone: its rows cannot be current
         return None
+
+
+def _stale(df) -> list[str]:
+    """The code versions of the table that this code would not give its runs."""
+    planners = df["planner"] if "planner" in df.columns else [None] * len(df)
+    out = set()
+    for method, planner, version in zip(df["method"], planners, df["code_version"]):
+        target = planner if isinstance(planner, str) and planner else str(method)
+        if str(version).split("+f")[0] != _expected(target):
+            out.add(str(version))
+    return sorted(out)
 
 
 @app.command()
@@ -126,21 +147,22 @@ def compare(
     baseline: str = typer.Option("csmtpe", "--baseline", help="The method the others are compared with."),
     at: str = typer.Option("25,50,100", "--at", help="Steps to compare at, separated by commas."),
     out_dir: Optional[Path] = typer.Option(None, "--out", help="Where to write compare.md, .csv, .png (default: DIR)."),
+    mixed_versions: bool = typer.Option(False, "--mixed-versions", help="Pair runs of different code versions "
+                                        "(the package's, or a planner's sources or fingerprint); refused otherwise."),
 ):
     """Paired differences from a baseline (same seeds, 95% intervals), Wilson shares of missions that found every target, and a plot."""
     from ..montecarlo import compare as cp
     from ..montecarlo.sweep import load_results
-    from ..provenance import code_version
 
     steps = [_int("steps", k, "--at") for k in cp.parse_at(at)]
     _need_study_extra()
     df = load_results(directory)
     target = out_dir if out_dir is not None else directory
     _output_dir(target, "--out" if out_dir is not None else "DIR")
-    result = cp.compare(df, baseline=baseline, at=steps)
+    result = cp.compare(df, baseline=baseline, at=steps, mixed_versions=mixed_versions)
     files = cp.write(result, target)
     notes = list(result.notes)
-    stale = sorted({v for m, v in zip(df["method"], df["code_version"]) if v != _expected(str(m))})
+    stale = _stale(df)
     if stale:
         notes.append(f"some results were computed by uavsearch {', '.join(stale)}; this is {code_version()} "
                      "(run the sweep again to bring them up to date)")

@@ -10,11 +10,12 @@ from typing import Any
 
 from .. import _core
 from ..errors import BackendError, StoreError
+from ..provenance import package_version
 from .backends import get_backend
-from .spec import RunSpec, make_spec
+from .spec import Method, RunSpec, make_spec
 from .store import Store
 
-__all__ = ["RunSpec", "make_spec", "Store", "StoreError", "run_sweep"]
+__all__ = ["Method", "RunSpec", "make_spec", "Store", "StoreError", "run_sweep"]
 
 #: How often a writer looks for runs that another writer has claimed.
 POLL_S = 0.5
@@ -33,6 +34,19 @@ def preflight(specs: list[RunSpec]) -> None:
             _core.check_resources(s.scenario_json)
 
 
+def _mismatch(got: str, spec: RunSpec) -> str:
+    """Why a worker's result is refused: it ran another code version than the sweep's key."""
+    if package_version(got) != package_version(spec.code_version):
+        return (f"a worker ran uavsearch {got}, this sweep is keyed by {spec.code_version}: install the same build "
+                "on every node (or give the workers the wheel, see docs/user-guide.md, Ray)")
+    if got.split("+f")[0] != spec.code_version.split("+f")[0]:
+        return (f"planner {spec.label_text}: its sources in a worker ({got}) are not the sweep's "
+                f"({spec.code_version}): were they edited during the sweep?")
+    return (f"planner {spec.label_text}: its fingerprint() in a worker ({got}) is not the sweep's "
+            f"({spec.code_version}): it must depend only on what the planner reads (its arguments, its files), "
+            "not on the scenario, the seed or the process")
+
+
 def run_sweep(
     specs: list[RunSpec],
     store_path: str | Path,
@@ -47,6 +61,7 @@ def run_sweep(
     warn: Callable[[str], None] | None = None,
     note: Callable[[str], None] | None = None,
     tally: dict[str, int] | None = None,
+    definition: dict[str, Any] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run every spec not yet in the store; return {key: result} for all specs.
 
@@ -58,15 +73,19 @@ def run_sweep(
     it, and waited for. ``tally`` (a dict) receives how many runs were read
     from the store at the start (``stored``), computed here (``computed``) and
     computed by another writer meanwhile (``others``). ``runtime_env`` is Ray's (how workers get the package:
-    ``backends.ray_runtime_env``).
+    ``backends.ray_runtime_env``). ``definition`` (a sweep's) records the runs
+    stored or found as that sweep's (``Store.begin_sweep``).
     """
     unique: dict[str, RunSpec] = {}
     for s in specs:
         unique.setdefault(s.key, s)
     with Store(store_path, rebuild=rebuild) as store:
+        if definition is not None:
+            store.begin_sweep(definition, unique)
         if warn and store.salvaged:
             warn(f"{store.path}: rebuilt; {store.salvaged} readable run(s) kept, the damaged file set aside")
         results = store.results(unique)
+        store.register(unique[k] for k in results)
         if warn and store.damaged:
             n = len(store.damaged)
             what = "recomputed" if not store.readonly else "missing"
@@ -109,16 +128,14 @@ def run_sweep(
             for spec_dict, result in run(claimed(), **kwargs):
                 spec = RunSpec.from_dict(spec_dict)
                 if result.get("code_version") != spec.code_version:
-                    raise BackendError(
-                        f"a worker ran uavsearch {result.get('code_version')}, this sweep is keyed by "
-                        f"{spec.code_version}: install the same build on every node (or give the workers the "
-                        "wheel, see docs/user-guide.md, Ray)")
+                    raise BackendError(_mismatch(str(result.get("code_version")), spec))
                 store.put(unique[spec.key], result)
                 results[spec.key] = result
                 counts["computed"] += 1
                 if progress:
                     progress(len(results), total)
             got = store.results([k for k in missing if k not in results])
+            store.register(unique[k] for k in got)
             results.update(got)
             counts["others"] += len(got)
             if got and progress:

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from ..experiments.common import markdown_table
+from ..provenance import package_version
 from ..experiments.report import detail_table
 from ..stats import SMALL_N, Interval, mean_interval, paired_difference, wilson
 
@@ -94,12 +95,29 @@ def _common_seeds(s: Setting) -> int:
     return dropped
 
 
-def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100)) -> Comparison:
+def _mixed(s: Setting) -> str:
+    """The code versions a setting's runs mix ("" if none): a method's runs of
+    more than one version (its planner's sources or fingerprint changed), or
+    methods whose runs come from different versions of the package."""
+    versions = {m: sorted({str(r.get("code_version")) for r in runs}) for m, runs in s.runs.items()}
+    packages = {package_version(v) for vs in versions.values() for v in vs}
+    if len(packages) < 2 and all(len(vs) < 2 for vs in versions.values()):
+        return ""
+    return "; ".join(f"{m}: {', '.join(vs)}" for m, vs in versions.items())
+
+
+def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100), *,
+            mixed_versions: bool = False) -> Comparison:
     """Every method against ``baseline`` in every setting of a sweep's table
     (``load_results``): targets found by each step of ``at`` (mean, 95% t
     interval), the paired difference from the baseline on the same seeds, the
     share of missions that found every target by then (Wilson), and the
-    detail table of ``reproduce`` at the step limit."""
+    detail table of ``reproduce`` at the step limit.
+
+    Runs of different code versions (``code_version``: the package's, a
+    planner's sources and fingerprint) are not paired: a setting that mixes
+    them is a ValueError saying which, unless ``mixed_versions`` (then a note
+    says which)."""
     if df.empty:
         raise ValueError("the sweep's table has no runs")
     notes: list[str] = []
@@ -127,6 +145,12 @@ def compare(df, baseline: str = "csmtpe", at: Sequence[int] = (25, 50, 100)) -> 
             raise ValueError(f"{label}: no seed has runs of every method ({', '.join(s.runs)}): nothing to pair")
         if dropped:
             notes.append(f"{label}: {dropped} run(s) on seeds that not every method has are left out (seeds paired)")
+        mixed = _mixed(s) if "code_version" in df.columns else ""
+        if mixed and not mixed_versions:
+            raise ValueError(f"{label}: the runs mix code versions ({mixed}): runs of different code versions are "
+                             "not paired; run the sweep again to bring them to one, or pass --mixed-versions")
+        if mixed:
+            notes.append(f"{label}: mixes code versions ({mixed})")
         has_base = baseline in s.runs
         if not has_base:
             notes.append(f"{label}: no {baseline} runs: no paired differences")

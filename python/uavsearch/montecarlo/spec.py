@@ -1,5 +1,7 @@
 """A run of a Monte Carlo sweep: (scenario, method, parameters, seed), and the
-code version it is computed with."""
+code version it is computed with; a method resolved for runs (:class:`Method`:
+its label, its constructor arguments, its code version with what its
+``fingerprint()`` says)."""
 
 from __future__ import annotations
 
@@ -8,8 +10,10 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+from .. import planner_ref
+from ..planners import load_planner, planner_fingerprint, planner_label
 from ..provenance import code_version as _code_version
-from ..provenance import scenario_hash
+from ..provenance import run_version, scenario_hash
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,17 @@ class RunSpec:
     #: this scenario and seed is run to step k, and `method` then plans once
     #: from that state with `plan_options` (World.plan_once). None: a mission.
     situation: dict[str, Any] | None = field(default=None, hash=False)
+    #: A Python planner's constructor arguments (part of the run's identity when given).
+    planner_args: dict[str, Any] = field(default_factory=dict, hash=False)
+    #: The method's label in results (:mod:`uavsearch.planner_ref`; None: ``method``). Not part of the key.
+    method_label: str | None = field(default=None, compare=False, hash=False)
+    #: What the planner's ``fingerprint()`` said (its hash is in ``code_version``), for the results.
+    fingerprint: str | None = field(default=None, compare=False, hash=False)
+
+    @property
+    def label_text(self) -> str:
+        """The method label of this run's results."""
+        return self.method_label or self.method
 
     @property
     def run_id(self) -> str:
@@ -44,6 +59,8 @@ class RunSpec:
                  "steps": self.steps, "convergence": self.keep_convergence}
         if self.situation is not None:  # missions keep the keys they had
             ident["situation"] = self.situation
+        if self.planner_args:  # so do planners without arguments
+            ident["planner_args"] = self.planner_args
         body = json.dumps(ident, sort_keys=True)
         return hashlib.sha256(body.encode()).hexdigest()[:32]
 
@@ -64,12 +81,15 @@ class RunSpec:
         """The spec as workers receive it."""
         return {"scenario_json": self.scenario_json, "method": self.method, "seed": self.seed, "steps": self.steps,
                 "keep_convergence": self.keep_convergence, "situation": self.situation, "label": self.label,
-                "code_version": self.code_version}
+                "code_version": self.code_version, "planner_args": self.planner_args,
+                "method_label": self.method_label, "fingerprint": self.fingerprint}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "RunSpec":
         return cls(d["scenario_json"], d["method"], d["seed"], d.get("steps"), d.get("keep_convergence", False),
-                   d.get("label", {}), d.get("code_version") or _code_version(), situation=d.get("situation"))
+                   d.get("label", {}), d.get("code_version") or _code_version(), situation=d.get("situation"),
+                   planner_args=dict(d.get("planner_args") or {}), method_label=d.get("method_label"),
+                   fingerprint=d.get("fingerprint"))
 
     def to_stored(self) -> dict[str, Any]:
         """The spec as the store keeps it: one JSON object (the scenario is an object in it, not a string)."""
@@ -78,6 +98,9 @@ class RunSpec:
                "code_version": self.code_version}
         if self.situation is not None:
             out["situation"] = self.situation
+        for k in ("planner_args", "method_label", "fingerprint"):
+            if getattr(self, k):
+                out[k] = getattr(self, k)
         return out
 
     @classmethod
@@ -89,14 +112,59 @@ class RunSpec:
             scenario = d["scenario_json"]
         version = d.get("code_version") or code_version or "unknown"
         return cls(scenario, d["method"], int(d["seed"]), d.get("steps"), bool(d.get("keep_convergence", False)),
-                   dict(d.get("label") or {}), version, situation=d.get("situation"))
+                   dict(d.get("label") or {}), version, situation=d.get("situation"),
+                   planner_args=dict(d.get("planner_args") or {}), method_label=d.get("method_label"),
+                   fingerprint=d.get("fingerprint"))
 
 
-def make_spec(scenario, method: str, seed: int, *, steps: int | None = None, options: dict | None = None,
-              keep_convergence: bool = False, label: dict | None = None, situation: dict | None = None) -> RunSpec:
-    """A spec from a Scenario and dotted-name overrides."""
-    from ..provenance import run_version
+@dataclass(frozen=True)
+class Method:
+    """A method resolved for runs: a built-in name, or a Python planner
+    (``package.module:Class`` or ``path/to/file.py:Class``) with its
+    constructor arguments, built once to read its label and fingerprint."""
 
+    method: str
+    args_json: str = "{}"
+    label: str = ""
+    version: str = ""
+    fingerprint: str | None = None
+
+    @property
+    def args(self) -> dict[str, Any]:
+        return json.loads(self.args_json)
+
+    @classmethod
+    def resolve(cls, method: "str | Method | tuple", planner_args: dict | None = None, scenario=None) -> "Method":
+        """``method`` as text (with ``planner_args``), a (text, args) pair, or
+        a Method already resolved. A planner is built here (with ``scenario``,
+        if its constructor takes it), so that an error in it shows now."""
+        if isinstance(method, Method):
+            return method
+        if isinstance(method, (tuple, list)):
+            if len(method) != 2 or planner_args:
+                raise ValueError(f"method {method!r}: give a planner with arguments as (\"module:Class\", {{...}})")
+            method, planner_args = method
+        if not isinstance(method, str):
+            raise ValueError(f"method {method!r}: expected a method name or module:Class")
+        args = planner_ref.check_args(planner_args)
+        if not planner_ref.is_planner(method):
+            if args:
+                raise ValueError(f"planner_args: the built-in method {method} takes no arguments")
+            return cls(method, "{}", method, run_version(method))
+        planner = load_planner(method, scenario, args)
+        fp = planner_fingerprint(planner)
+        return cls(method, planner_ref.args_json(args), planner_label(planner, args), run_version(method, fp), fp)
+
+
+def make_spec(scenario, method: "str | Method | tuple", seed: int, *, steps: int | None = None,
+              options: dict | None = None, keep_convergence: bool = False, label: dict | None = None,
+              situation: dict | None = None, planner_args: dict | None = None) -> RunSpec:
+    """A spec from a Scenario and dotted-name overrides. ``method`` is a name,
+    ``module:Class`` or ``path/to/file.py:Class`` with ``planner_args``, or a
+    :class:`Method` (resolve it once for many specs: a planner is built on each
+    resolution)."""
     s = scenario.replace(**options) if options else scenario
-    return RunSpec(s.to_json(), method, int(seed), steps, keep_convergence, dict(label or {}), run_version(method),
-                   situation=situation)
+    m = Method.resolve(method, planner_args, s)
+    return RunSpec(s.to_json(), m.method, int(seed), steps, keep_convergence, dict(label or {}), m.version,
+                   situation=situation, planner_args=m.args,
+                   method_label=m.label if m.label != m.method else None, fingerprint=m.fingerprint)

@@ -31,6 +31,7 @@ import sqlite3
 import time
 import uuid
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -55,6 +56,9 @@ CREATE TABLE IF NOT EXISTS runs (
 CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT NOT NULL, host TEXT, pid INTEGER, at REAL,
                                    started TEXT);
 CREATE TABLE IF NOT EXISTS damaged_runs (key TEXT, raw BLOB, reason TEXT, at REAL);
+CREATE TABLE IF NOT EXISTS sweep_runs (key TEXT NOT NULL, label TEXT NOT NULL, at REAL NOT NULL, pos INTEGER NOT NULL,
+                                       PRIMARY KEY (key, label)) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS sweeps (at REAL NOT NULL, definition TEXT NOT NULL);
 """
 RUN_COLUMNS = {"key", "scenario", "method", "seed", "steps", "spec", "result", "wall_s", "finished_at"}
 #: Added with provenance; a store without them gets them when opened writable.
@@ -242,6 +246,8 @@ class Store:
         self._started = process_start(os.getpid())
         self._db: sqlite3.Connection | None = None
         self._provenance = False
+        self._sweep_at: float | None = None  # the sweep whose runs are recorded (begin_sweep), and their order
+        self._sweep_pos: dict[str, int] = {}
         parent = self.path.parent
         if parent.exists() and not parent.is_dir():
             raise StoreError(f"{parent} is a file, not a folder: the run store {self.path} cannot live there")
@@ -480,6 +486,8 @@ class Store:
                  spec.scenario_hash),
             )
             self._db.execute("DELETE FROM claims WHERE key = ?", (spec.key,))
+            if self._sweep_at is not None:
+                self._note_runs([spec])
 
     def claim(self, key: str) -> bool:
         """Claim a run that is not stored: True if this store's owner may compute it.
@@ -499,6 +507,74 @@ class Store:
             self._db.execute("INSERT OR REPLACE INTO claims (key, owner, host, pid, at, started) VALUES (?, ?, ?, ?, ?, ?)",
                              (key, self.owner, host, os.getpid(), time.time(), self._started))
             return True
+
+    # --- the sweeps run on this store --------------------------------------------------------------
+    def begin_sweep(self, definition: dict[str, Any], keys: Iterable[str] = ()) -> None:
+        """Record a sweep (its ``definition``, without the scenarios' values)
+        as run on this store: from now on, every run it stores (:meth:`put`)
+        or finds stored (:meth:`register`) is recorded as its run, with its
+        label (its scenario source and overrides), so that the folder's table
+        is made from every sweep ever run on it (:meth:`registered`). A store
+        older than this record gets its sweeps' runs (their labels say so)
+        recorded first. ``keys``: the sweep's runs in its order (the table's)."""
+        if self.readonly:
+            return
+        self._sweep_at = time.time()
+        self._sweep_pos = {k: i for i, k in enumerate(keys)}
+        brief = {k: v for k, v in definition.items() if k != "scenarios"}
+        brief["scenarios"] = [{k: v for k, v in sc.items() if k != "values"} for sc in definition.get("scenarios", [])]
+        with self._tx():
+            if self._db.execute("SELECT COUNT(*) FROM sweeps").fetchone()[0] == 0:
+                self._adopt()
+            self._db.execute("INSERT INTO sweeps VALUES (?, ?)", (self._sweep_at, json.dumps(brief)))
+
+    def register(self, specs: Iterable[RunSpec]) -> None:
+        """Record stored runs as runs of the sweep begun (:meth:`begin_sweep`; none: nothing)."""
+        specs = list(specs)
+        if self._sweep_at is None or self.readonly or not specs:
+            return
+        with self._tx():
+            self._note_runs(specs)
+
+    def _note_runs(self, specs: Iterable[RunSpec]) -> None:
+        self._db.executemany("INSERT OR REPLACE INTO sweep_runs VALUES (?, ?, ?, ?)",
+                             [(s.key, json.dumps(s.label, sort_keys=True), self._sweep_at,
+                               self._sweep_pos.get(s.key, len(self._sweep_pos))) for s in specs])
+
+    def _adopt(self) -> None:
+        """The runs a sweep stored before sweeps were recorded: labelled with a source and overrides only."""
+        for pos, (key, spec) in enumerate(self._db.execute("SELECT key, spec FROM runs ORDER BY rowid").fetchall()):
+            try:
+                label = json.loads(spec).get("label") or {}
+            except (ValueError, AttributeError):
+                continue
+            if isinstance(label, dict) and set(label) == {"source", "overrides"}:
+                k = key.decode() if isinstance(key, bytes) else key
+                self._db.execute("INSERT OR IGNORE INTO sweep_runs VALUES (?, ?, 0, ?)",
+                                 (k, json.dumps(label, sort_keys=True), pos))
+
+    def registered(self) -> tuple[list[tuple[RunSpec, dict[str, Any]]], list[dict[str, Any]]]:
+        """Every run of every sweep recorded on this store, stored and valid,
+        each with the label of the sweep that ran it last (oldest first), and
+        the sweeps' definitions (oldest first)."""
+        version = "code_version" if self._provenance else "NULL"
+        try:
+            rows = self._db.execute(
+                f"SELECT r.key, r.spec, r.{version}, r.result, s.label FROM sweep_runs s JOIN runs r ON r.key = s.key "
+                "ORDER BY s.at, s.pos").fetchall()
+            sweeps = self._db.execute("SELECT definition FROM sweeps ORDER BY at").fetchall()
+        except sqlite3.OperationalError:  # a read-only store made before sweeps were recorded
+            return [], []
+        out: dict[str, tuple[RunSpec, dict[str, Any]]] = {}
+        for k, spec_raw, v, raw, label in rows:
+            key = k.decode("utf-8", "replace") if isinstance(k, bytes) else str(k)
+            r, _ = check_row(key, spec_raw, v, raw)
+            if r is None:
+                continue
+            spec = RunSpec.from_stored(json.loads(spec_raw), v.decode() if isinstance(v, bytes) else v)
+            out.pop(key, None)  # the latest label last
+            out[key] = (replace(spec, label=json.loads(label)), r)
+        return list(out.values()), [json.loads(d) for (d,) in sweeps]
 
     def release(self, key: str) -> None:
         self._db.execute("DELETE FROM claims WHERE key = ? AND owner = ?", (key, self.owner))

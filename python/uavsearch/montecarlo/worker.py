@@ -73,7 +73,7 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
         out = plan_situation(spec, s)
         out.update(wall_s=time.perf_counter() - t0, code_version=run_version(spec.method))
         return out
-    r = run_mission(s, spec.method, spec.seed, steps=spec.steps)
+    r = run_mission(s, spec.method, spec.seed, steps=spec.steps, planner_args=spec.planner_args or None)
     out = {
         "found_per_step": r.found_per_step.tolist(),
         "found_step": r.found_step,
@@ -85,8 +85,9 @@ def execute(spec_dict: dict[str, Any]) -> dict[str, Any]:
         "covered_per_step": [round(float(v), 6) for v in window_coverage(r.trajectories, s)],
         "final_targets": np.round(r.target_trajectories[-1], 3).tolist(),
         "wall_s": time.perf_counter() - t0,
-        # The version of the code that computed this run (a cluster's node may have another installed).
-        "code_version": run_version(spec.method),
+        # The version of the code that computed this run (a cluster's node may have another installed;
+        # a planner's fingerprint may differ in a worker): the sweep refuses a result of another version.
+        "code_version": r.code_version,
     }
     if spec.keep_convergence and r.convergence:
         out["convergence"] = [float(v) for v in r.convergence[0]]

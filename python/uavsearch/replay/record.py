@@ -104,16 +104,20 @@ def frame_arrays(rec: dict, n_k: int, window: int, found: int) -> dict[str, np.n
     }
 
 
-def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int) -> dict[str, Any]:
+def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int,
+              made: dict | None = None) -> dict[str, Any]:
+    """A record's metadata; ``made`` adds what made the run beyond the package
+    (a Python planner's code version, its method text, arguments and fingerprint)."""
     from .. import __version__
     from ..provenance import code_version, scenario_hash
 
+    extra = {k: v for k, v in (made or {}).items() if v is not None}
     return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
             "code_version": code_version(), "scenario_hash": scenario_hash(scenario.to_json()),
             "method": method, "seed": int(seed), "options": dict(options or {}),
             "scenario_name": scenario.name, "scenario_toml": scenario.to_toml(), "step_limit": int(limit),
             "grid": _grid(scenario), "n_uavs": scenario.n_uavs, "n_targets": scenario.n_targets,
-            "created": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+            "created": datetime.now(timezone.utc).isoformat(timespec="seconds"), **extra}
 
 
 class RecordWriter:
@@ -126,10 +130,10 @@ class RecordWriter:
     """
 
     def __init__(self, path: str | Path, scenario, method: str, seed: int, options: dict | None = None,
-                 limit: int | None = None):
+                 limit: int | None = None, made: dict | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit)
+        self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit, made)
         self.n_k = max(1, int(scenario.planner.horizon))
         self.window = scenario.max_window  # UAVs that differ: the largest window
         from ..files import temp_dir

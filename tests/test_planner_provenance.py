@@ -1,0 +1,182 @@
+"""Issue 19: what a Python planner reads is part of its runs' key, its method
+label is one everywhere, and a second sweep into a folder adds to its results."""
+
+import json
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("pandas")
+pytest.importorskip("pyarrow")
+
+import uavsearch as us  # noqa: E402
+from uavsearch import provenance  # noqa: E402
+from uavsearch.cli import main  # noqa: E402
+
+FAST = ["--steps", "3", "--workers", "1"]
+
+ROOT = Path(__file__).resolve().parents[1]
+GUIDE = (ROOT / "docs" / "user-guide.md").read_text()
+_SECTION = GUIDE[GUIDE.index("**What a planner reads is part of its runs' key.**"):]
+#: The user guide's planner that reads a "checkpoint" (the control every UAV repeats) and says so in fingerprint().
+CHECKPOINT_PLANNER = re.search(r"```python\n(.*?)```", _SECTION, flags=re.S).group(1)
+#: The guide's command that sweeps it.
+CHECKPOINT_SWEEP = re.search(r"```bash\n(uavsearch sweep .*?)\n```", _SECTION, flags=re.S).group(1)
+
+#: A planner whose constructor arguments are seen in what it does and in its name.
+ARG_PLANNER = '''
+class Mover:
+    def __init__(self, control=8, tag="x"):
+        self.control, self.tag = control, tag
+        self.name = "mover"
+
+    def plan(self, view):
+        return [self.control if self.control in view.legal_controls(u) else 8 for u in view.searching]
+'''
+
+
+def _counts(text: str) -> str:
+    return text[text.index(" runs ("):].split(")")[0] + ")"
+
+
+@pytest.mark.parametrize("form", ["guide", "module"])
+def test_a_rerun_with_another_checkpoint_is_computed_again(form, tmp_path, monkeypatch, capsys):
+    """The silent-reuse case: the planner reads the same path, whose content changed: the guide's
+    command (a file, with --planner-arg), and the module form without arguments (as the issue found it)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ckpt_planner.py").write_text(CHECKPOINT_PLANNER)
+    (tmp_path / "model.json").write_text(json.dumps({"control": 8}))
+    argv = shlex.split(CHECKPOINT_SWEEP)[1:] + FAST
+    assert "--planner-arg" in argv and "0:10" in argv and "--out" in argv
+    if form == "module":
+        argv = ["sweep", "paper", "--methods", "ckpt_planner:FromCheckpoint", "--seeds", "0:10", "--out", "out/ckpt",
+                *FAST]
+    assert main(argv) == 0
+    assert "10 computed, 0 from the store" in capsys.readouterr().out
+    first = us.load_results(tmp_path / "out" / "ckpt")
+    (tmp_path / "model.json").write_text(json.dumps({"control": 0}))
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    assert "10 computed, 0 from the store" in cap.out, _counts(cap.out)
+    assert "stale" in cap.err  # the runs of the first checkpoint are kept, and said to be so
+    second = us.load_results(tmp_path / "out" / "ckpt")
+    assert len(second) == 10 and set(second["run_key"]).isdisjoint(first["run_key"])
+    assert second["planner_fingerprint"].nunique() == 1
+    assert second["planner_fingerprint"].iloc[0] != first["planner_fingerprint"].iloc[0]
+    assert main(argv) == 0  # the same checkpoint again: nothing to compute
+    assert "0 computed, 10 from the store" in capsys.readouterr().out
+
+
+def test_a_second_sweep_into_the_same_folder_adds_to_its_results(tmp_path, capsys):
+    """The overwrite case: results.parquet is rebuilt from the whole store."""
+    out = str(tmp_path / "sw")
+    assert main(["sweep", "paper", "--methods", "greedy", "--seeds", "0:3", "--out", out, *FAST]) == 0
+    assert main(["sweep", "paper", "--methods", "random", "--seeds", "0:3", "--out", out, *FAST]) == 0
+    capsys.readouterr()
+    for table in ("results.parquet", "results.csv"):
+        df = us.load_results(tmp_path / "sw" / table)
+        assert sorted(df["method"].unique()) == ["greedy", "random"] and len(df) == 6, table
+    assert main(["compare", out, "--baseline", "greedy", "--at", "3"]) == 0, capsys.readouterr().err
+    assert "difference from greedy" in capsys.readouterr().out
+
+
+def test_the_path_form_of_method(tmp_path, monkeypatch, capsys):
+    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / "mover.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "paper", "--method", "study/mover.py:Mover", "--steps", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["method"] == "mover"
+    out = str(tmp_path / "sw")
+    assert main(["sweep", "paper", "--methods", "greedy,study/mover.py:Mover", "--seeds", "0:2", "--out", out,
+                 *FAST]) == 0
+    df = us.load_results(out)
+    assert sorted(df["method"].unique()) == ["greedy", "mover"]
+    assert set(df[df.method == "mover"]["code_version"]) == {provenance.run_version("study/mover.py:Mover")}
+    (tmp_path / "study" / "mover.py").write_text(ARG_PLANNER + "\n# an edit, and a size of its own\n")
+    assert provenance.run_version("study/mover.py:Mover") not in set(df["code_version"])  # no cache to clear
+    capsys.readouterr()
+    assert main(["run", "paper", "--method", "study/nope.py:Mover", "--steps", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "study/nope.py" in err[0]
+
+
+def test_planner_args_reach_the_constructor_and_the_key(tmp_path, monkeypatch, capsys):
+    (tmp_path / "mover_args.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    capsys.readouterr()
+    assert main(["run", "paper", "--method", "mover_args:Mover", "--planner-arg", "control=0", "--planner-arg",
+                 "tag=east", "--steps", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["method"] == "mover(control=0,tag=east)"
+    east = r["trajectories"]
+    assert main(["run", "paper", "--method", "mover_args:Mover", "--steps", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["trajectories"] != east  # the arguments reached the planner
+    out = str(tmp_path / "sw")
+    base = ["sweep", "paper", "--methods", "mover_args:Mover", "--seeds", "0:2", "--out", out, *FAST]
+    assert main(base + ["--planner-arg", "control=0"]) == 0
+    assert main(base + ["--planner-arg", "control=2"]) == 0
+    assert "2 computed, 0 from the store" in capsys.readouterr().out  # other arguments: other runs
+    df = us.load_results(out)
+    assert sorted(df["method"].unique()) == ["mover(control=0)", "mover(control=2)"]
+    assert df["run_key"].nunique() == 4
+    assert sorted(set(df["planner_args"])) == ['{"control":0}', '{"control":2}']
+    assert main(base + ["--planner-arg", "control=2"]) == 0
+    assert "0 computed, 2 from the store" in capsys.readouterr().out
+    assert main(base + ["--planner-arg", "nope"]) == 2
+    assert "--planner-arg" in capsys.readouterr().err
+    assert main(base + ["--planner-arg", "speed=3"]) == 1  # the constructor refuses it: the planner's error
+    assert "speed" in capsys.readouterr().err
+
+
+def test_planner_args_in_the_python_api(tmp_path, monkeypatch):
+    from uavsearch.montecarlo import sweep as sw
+
+    (tmp_path / "mover_api.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    r = us.run_mission(us.Scenario.paper(), "mover_api:Mover", 0, steps=2, planner_args={"control": 0})
+    assert r.method == "mover(control=0)"
+    plan = sw.Sweep(scenarios=["paper"], methods=["greedy", ("mover_api:Mover", {"control": 0}),
+                                                   ("mover_api:Mover", {"control": 2, "tag": "two words"})],
+                    seeds=range(2), steps=2)
+    df = sw.run(plan, tmp_path / "api", workers=1)
+    assert sorted(df["method"].unique()) == ['greedy', 'mover(control=0)', 'mover(control=2,tag="two words")']
+    with pytest.raises(ValueError, match="twice"):
+        sw.Sweep(scenarios=["paper"], methods=[("mover_api:Mover", {"control": 0})] * 2, seeds=range(2))
+
+
+def test_one_method_label_in_records_sweeps_comparisons_and_tables(tmp_path, monkeypatch, capsys):
+    from uavsearch.replay import Record
+
+    (tmp_path / "mover_label.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    label = "mover(control=0)"
+    args = ["--method", "mover_label:Mover", "--planner-arg", "control=0"]
+    assert main(["run", "paper", *args, "--steps", "2", "--record", "m.npz"]) == 0
+    assert Record.load(tmp_path / "m.npz").method == label
+    assert label in capsys.readouterr().out  # the summary's title
+    out = str(tmp_path / "sw")
+    assert main(["sweep", "paper", "--methods", "greedy,mover_label:Mover", "--planner-arg", "control=0",
+                 "--seeds", "0:2", "--out", out, *FAST]) == 0
+    assert set(us.load_results(out)["method"]) == {"greedy", label}
+    assert main(["compare", out, "--baseline", label, "--at", "3"]) == 0, capsys.readouterr().err
+    rows = (tmp_path / "sw" / "compare.csv").read_text()
+    assert label in rows and "mover_label:Mover" not in rows
+
+
+def test_compare_refuses_to_pair_runs_of_different_code_versions(tmp_path, monkeypatch, capsys):
+    (tmp_path / "mover_mixed.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    out = str(tmp_path / "sw")
+    argv = ["sweep", "paper", "--methods", "greedy,mover_mixed:Mover", "--seeds", "0:4", "--out", out, *FAST]
+    assert main(argv) == 0
+    (tmp_path / "mover_mixed.py").write_text(ARG_PLANNER + "\n# edited\n")
+    provenance.run_version.cache_clear()
+    assert main(argv[:5] + ["0:2"] + argv[6:]) == 0  # seeds 0, 1 again with the edited planner
+    capsys.readouterr()
+    assert main(["compare", out, "--baseline", "greedy", "--at", "3"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--mixed-versions" in err[0] and "mover" in err[0]
+    assert main(["compare", out, "--baseline", "greedy", "--at", "3", "--mixed-versions"]) == 0
+    assert "mixes code versions" in capsys.readouterr().err
