@@ -180,3 +180,67 @@ def test_compare_refuses_to_pair_runs_of_different_code_versions(tmp_path, monke
     assert len(err) == 1 and "--mixed-versions" in err[0] and "mover" in err[0]
     assert main(["compare", out, "--baseline", "greedy", "--at", "3", "--mixed-versions"]) == 0
     assert "mixes code versions" in capsys.readouterr().err
+
+
+def test_compare_refuses_methods_of_different_package_versions(tmp_path, capsys):
+    from uavsearch.montecarlo import compare as cp
+
+    out = str(tmp_path / "sw")
+    assert main(["sweep", "paper", "--methods", "greedy,random", "--seeds", "0:3", "--out", out, *FAST]) == 0
+    df = us.load_results(out)
+    df.loc[df.method == "random", "code_version"] = "0.0.9+000000000000"  # as if run by another build
+    with pytest.raises(ValueError, match=r"random: 0\.0\.9\+000000000000.*--mixed-versions"):
+        cp.compare(df, "greedy", [3])
+    c = cp.compare(df, "greedy", [3], mixed_versions=True)
+    assert any("mixes code versions" in n and "0.0.9+000000000000" in n for n in c.notes)
+    # One version of the package, a planner's own parts beside it: paired without a word.
+    df.loc[df.method == "random", "code_version"] = provenance.code_version() + "+p12345678+fabcdef01"
+    assert not any("mixes" in n for n in cp.compare(df, "greedy", [3]).notes)
+
+
+def test_two_planners_with_one_label_are_refused(tmp_path, monkeypatch):
+    from uavsearch.montecarlo import sweep as sw
+
+    for mod in ("same_a", "same_b"):
+        (tmp_path / f"{mod}.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="same_a:Mover and same_b:Mover have one label, 'mover'"):
+        sw.Sweep(scenarios=["paper"], methods=["same_a:Mover", "same_b:Mover"], seeds=range(1))
+    with pytest.raises(ValueError, match="--planner-arg: no Python planner"):
+        sw.Sweep(scenarios=["paper"], methods=["greedy"], seeds=range(1), planner_args={"control": 1})
+    with pytest.raises(ValueError, match="takes no arguments"):
+        us.run_mission(us.Scenario.paper(), "greedy", 0, steps=1, planner_args={"control": 1})
+
+
+def test_planner_labels_never_collide():
+    from uavsearch import planner_ref as ref
+
+    sets = [{"a": "x,b=y"}, {"a": "x", "b": "y"}, {"a": 1}, {"a": "1"}, {"a": "true"}, {"a": True}, {"a": [1, 2]},
+            {"a": "[1, 2]"}, {"a": "two words"}, {"a": None}, {"a": "null"}, {"a": ""}, {}, {"a": "a)"}]
+    labels = [ref.label("p", s) for s in sets]
+    assert len(set(labels)) == len(sets), labels
+    # A label's arguments read back through --planner-arg give the arguments.
+    for s in sets:
+        inside = ref.label("p", s)[2:-1]
+        items = [f"{k}={v}" for k, v in (x.split("=", 1) for x in _split_top(inside))] if inside else []
+        assert ref.parse_args(items) == s, (s, items)
+    with pytest.raises(ValueError, match="identifier"):
+        ref.check_args({"not a name": 1})
+
+
+def _split_top(text: str) -> list[str]:
+    """Split a label's arguments at the commas outside JSON strings and brackets."""
+    out, depth, quoted, cur = [], 0, False, ""
+    for i, ch in enumerate(text):
+        if ch == '"' and (i == 0 or text[i - 1] != "\\"):
+            quoted = not quoted
+        elif not quoted and ch in "[{":
+            depth += 1
+        elif not quoted and ch in "]}":
+            depth -= 1
+        if ch == "," and not quoted and depth == 0:
+            out.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    return out + [cur]

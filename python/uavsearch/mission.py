@@ -150,9 +150,10 @@ def run_mission(
     target = method if planner is None and py_planners.is_planner_spec(method) else None
     if target is not None:
         planner = py_planners.load_planner(target, s, args)
+    elif args and planner is not None:
+        raise ValueError("planner_args: a planner object is built already (give its arguments to it)")
     elif args:
-        raise ValueError("planner_args: " + ("a planner object is built already (give its arguments to it)"
-                                             if planner is not None else f"the built-in method {method} takes none"))
+        raise ValueError(f"planner_args: the built-in method {method} takes no arguments")
     version, fingerprint = code_version(), None
     if planner is not None:
         fingerprint = py_planners.planner_fingerprint(planner)
