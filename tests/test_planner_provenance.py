@@ -244,3 +244,46 @@ def _split_top(text: str) -> list[str]:
         else:
             cur += ch
     return out + [cur]
+
+
+def test_a_fingerprint_that_differs_in_a_worker_is_refused(tmp_path, monkeypatch, capsys):
+    (tmp_path / "drifting.py").write_text(ARG_PLANNER + '''
+
+class Drifting(Mover):
+    built = 0
+
+    def __init__(self):
+        super().__init__()
+        Drifting.built += 1
+        self.n = Drifting.built
+
+    def fingerprint(self):
+        return f"instance {self.n}"  # not a function of what it reads: each instance says another thing
+''')
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "paper", "--methods", "drifting.py:Drifting", "--seeds", "0:1", "--out", "sw", *FAST]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "fingerprint() in a worker" in err[-1] and "must depend only on what the planner reads" in err[-1]
+
+
+def test_a_folder_from_before_sweeps_were_recorded_keeps_its_runs(tmp_path, monkeypatch, capsys):
+    """A store made before this: no record of its sweeps, planner runs labelled module:Class."""
+    import sqlite3
+
+    (tmp_path / "mover_legacy.py").write_text(ARG_PLANNER)
+    monkeypatch.chdir(tmp_path)
+    argv = ["sweep", "paper", "--methods", "greedy,mover_legacy:Mover", "--seeds", "0:2", "--out", "sw", *FAST]
+    assert main(argv) == 0
+    with sqlite3.connect(tmp_path / "sw" / "runs.sqlite") as c:
+        for key, spec in c.execute("SELECT key, spec FROM runs").fetchall():
+            old = {k: v for k, v in json.loads(spec).items() if k != "method_label"}
+            c.execute("UPDATE runs SET spec = ? WHERE key = ?", (json.dumps(old), key))
+        c.execute("DROP TABLE sweep_runs")
+        c.execute("DROP TABLE sweeps")
+    assert main(["sweep", "paper", "--methods", "random", "--seeds", "0:2", "--out", "sw", *FAST]) == 0
+    df = us.load_results(tmp_path / "sw")  # the earlier sweep's runs are adopted: its labels as they were
+    assert sorted(df["method"].unique()) == ["greedy", "mover_legacy:Mover", "random"] and len(df) == 6
+    capsys.readouterr()
+    assert main(argv) == 0  # the same planner swept today: its stored runs, under today's label
+    assert "0 computed, 4 from the store" in capsys.readouterr().out
+    assert sorted(us.load_results(tmp_path / "sw")["method"].unique()) == ["greedy", "mover", "random"]

@@ -220,6 +220,11 @@ def _sql_int(v: int) -> int | str:
     return v if -(2**63) <= v < 2**63 else str(v)
 
 
+def _as_run(spec: RunSpec) -> dict[str, Any]:
+    """How a sweep labelled a run (``sweep_runs.label``): its setting and its method."""
+    return {"label": spec.label, "method_label": spec.method_label, "fingerprint": spec.fingerprint}
+
+
 def _dir_writable(d: Path) -> bool:
     try:
         fd = os.open(d / f".uavsearch-write-test-{os.getpid()}", os.O_CREAT | os.O_WRONLY | os.O_EXCL, 0o600)
@@ -538,7 +543,7 @@ class Store:
 
     def _note_runs(self, specs: Iterable[RunSpec]) -> None:
         self._db.executemany("INSERT OR REPLACE INTO sweep_runs VALUES (?, ?, ?, ?)",
-                             [(s.key, json.dumps(s.label, sort_keys=True), self._sweep_at,
+                             [(s.key, json.dumps(_as_run(s), sort_keys=True), self._sweep_at,
                                self._sweep_pos.get(s.key, len(self._sweep_pos))) for s in specs])
 
     def _adopt(self) -> None:
@@ -555,7 +560,9 @@ class Store:
 
     def registered(self) -> tuple[list[tuple[RunSpec, dict[str, Any]]], list[dict[str, Any]]]:
         """Every run of every sweep recorded on this store, stored and valid,
-        each with the label of the sweep that ran it last (oldest first), and
+        each as the sweep that ran it last labelled it (its setting's label and
+        its method label: a run stored before labels came from the planner
+        gets the planner's label of today's sweep that found it; oldest first), and
         the sweeps' definitions (oldest first)."""
         version = "code_version" if self._provenance else "NULL"
         try:
@@ -572,8 +579,12 @@ class Store:
             if r is None:
                 continue
             spec = RunSpec.from_stored(json.loads(spec_raw), v.decode() if isinstance(v, bytes) else v)
+            seen = json.loads(label)
+            if "label" not in seen:  # a run adopted from before sweeps were recorded: its sweep label only
+                seen = {"label": seen}
             out.pop(key, None)  # the latest label last
-            out[key] = (replace(spec, label=json.loads(label)), r)
+            out[key] = (replace(spec, label=seen["label"], method_label=seen.get("method_label", spec.method_label),
+                                fingerprint=seen.get("fingerprint", spec.fingerprint)), r)
         return list(out.values()), [json.loads(d) for (d,) in sweeps]
 
     def release(self, key: str) -> None:
