@@ -150,6 +150,39 @@ fn a_batch_steps_as_its_envs_do_alone_and_resets_itself() {
     assert_eq!(batch.envs[0].mission().result.steps_run, 0);
 }
 
+#[test]
+fn a_same_step_batch_resets_in_the_step_that_ends_an_episode_and_keeps_its_last_observation() {
+    use uavsearch_core::env::{Autoreset, Layout};
+    let s = fast();
+    let opts = EnvOptions { steps: Some(5), ..EnvOptions::default() };
+    let mut next = EnvBatch::new(&s, opts.clone(), &[3, 4]).unwrap();
+    let mut same = EnvBatch::new(&s, opts.clone(), &[3, 4]).unwrap().with_autoreset(Autoreset::SameStep);
+    let per = next.envs[0].obs_len(Layout::Central);
+    let actions = [0i64, 2, 4, 6, 8, 1];
+    for t in 0..5 {
+        let (mut a, mut b) = (vec![0f32; 2 * per], vec![0f32; 2 * per]);
+        let on = next.step_observe(&actions, Some((Layout::Central, &mut a))).unwrap();
+        let os = same.step_observe(&actions, Some((Layout::Central, &mut b))).unwrap();
+        assert_eq!(on.iter().map(|o| o.0).collect::<Vec<_>>(), os.iter().map(|o| o.0).collect::<Vec<_>>());
+        if t < 4 {
+            assert_eq!(a, b);
+            assert!(os.iter().all(|o| !o.1) && same.final_observations().iter().all(Option::is_none));
+        } else {
+            // The step limit: same-step has reset already, next-step keeps the last observation.
+            assert!(os.iter().all(|o| o.1 && o.0.truncated));
+            let finals: Vec<f32> = same.final_observations().iter().flat_map(|f| f.clone().unwrap()).collect();
+            assert_eq!(finals, a);
+            assert_eq!(same.envs[0].seed, uavsearch_core::env::batch::next_seed(3));
+            assert_eq!(same.envs[0].mission().result.steps_run, 0);
+        }
+    }
+    // Next-step resets now, to the same episodes same-step began.
+    let (mut a, mut b) = (vec![0f32; 2 * per], vec![0f32; 2 * per]);
+    next.step_observe(&actions, Some((Layout::Central, &mut a))).unwrap();
+    same.observe(Layout::Central, &mut b);
+    assert_eq!(a, b);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     /// Whatever is requested, the resolved controls can be applied.

@@ -7,11 +7,29 @@ use crate::world::CreateError;
 use crate::Scenario;
 use rayon::prelude::*;
 
+/// When an env of a batch whose episode ended starts its next one
+/// (Gymnasium 1.x's autoreset modes `NEXT_STEP` and `SAME_STEP`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Autoreset {
+    /// At the next step, which resets it instead of stepping it (its actions
+    /// ignored, reward 0): Gymnasium's default.
+    #[default]
+    NextStep,
+    /// At once, in the step that ended it: the step's observation is the new
+    /// episode's first, the last one of the old is kept aside
+    /// ([`EnvBatch::final_observations`]); Stable-Baselines3's convention.
+    SameStep,
+}
+
 /// N envs of one scenario and options, each with its own seed.
 pub struct EnvBatch {
     pub envs: Vec<SearchEnv>,
-    /// Envs whose episode ended at the last step: the next step resets them.
-    pending: Vec<bool>,
+    /// Envs whose episode ended at the last step: the next step resets them ([`Autoreset::NextStep`]).
+    pub(super) pending: Vec<bool>,
+    pub(super) autoreset: Autoreset,
+    /// With [`Autoreset::SameStep`], the last observation of each episode that
+    /// ended at the last step (observed steps only); None for the others.
+    finals: Vec<Option<Vec<f32>>>,
 }
 
 /// The seed of an env's next episode after an automatic reset: SplitMix64 of
@@ -56,7 +74,27 @@ impl EnvBatch {
             .par_iter()
             .map(|&s| SearchEnv::new(scenario, options.clone(), s))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(EnvBatch { pending: vec![false; envs.len()], envs })
+        Ok(Self::of(envs, Autoreset::NextStep))
+    }
+
+    pub(super) fn of(envs: Vec<SearchEnv>, autoreset: Autoreset) -> Self {
+        EnvBatch { pending: vec![false; envs.len()], finals: vec![None; envs.len()], autoreset, envs }
+    }
+
+    /// The batch with autoreset mode `mode` (before its first step).
+    pub fn with_autoreset(mut self, mode: Autoreset) -> Self {
+        self.autoreset = mode;
+        self
+    }
+
+    pub fn autoreset(&self) -> Autoreset {
+        self.autoreset
+    }
+
+    /// With [`Autoreset::SameStep`], the last observation of each env whose
+    /// episode ended at the last observed step (None for the others).
+    pub fn final_observations(&self) -> &[Option<Vec<f32>>] {
+        &self.finals
     }
 
     pub fn len(&self) -> usize {
@@ -71,13 +109,17 @@ impl EnvBatch {
     pub fn reset(&mut self, seeds: &[u64]) -> Result<(), CreateError> {
         self.envs.par_iter_mut().zip(seeds).try_for_each(|(e, &s)| e.reset(s))?;
         self.pending.fill(false);
+        self.finals.fill(None);
         Ok(())
     }
 
     /// Step every env, env i with `actions[i * N_U..(i + 1) * N_U]`. An env
-    /// whose episode ended at the previous step is reset instead (its
-    /// actions ignored, the seed [`next_seed`] of its last), Gymnasium's
-    /// next-step autoreset; its entry of the result is `(default, true)`.
+    /// whose episode ends is reset on the seed [`next_seed`] of its last, as
+    /// the batch's [`Autoreset`] mode says. With [`Autoreset::NextStep`], an
+    /// env whose episode ended at the previous step is reset instead of
+    /// stepped (its actions ignored); its entry of the result is `(default,
+    /// true)`. With [`Autoreset::SameStep`] an env whose episode ends is
+    /// stepped and reset at once: its entry is `(the step's outcome, true)`.
     /// Every env's actions are checked before any env steps: on an error
     /// (the env's index and the error) nothing has changed.
     pub fn step(&mut self, actions: &[i64]) -> Result<Vec<(StepOutcome, bool)>, (usize, PlannerError)> {
@@ -86,7 +128,9 @@ impl EnvBatch {
 
     /// [`Self::step`], and with `observe = Some((layout, out))` each env's
     /// observation written into its part of `out` (all zeros on entry) by the
-    /// thread that stepped it, while its maps are in that core's cache.
+    /// thread that stepped it, while its maps are in that core's cache (and
+    /// with [`Autoreset::SameStep`] the last observation of each episode that
+    /// ended kept for [`Self::final_observations`]).
     pub fn step_observe(&mut self, actions: &[i64], observe: Option<(Layout, &mut [f32])>) -> Result<Vec<(StepOutcome, bool)>, (usize, PlannerError)> {
         let n_u = self.envs.first().map_or(0, SearchEnv::n_uavs);
         if actions.len() != n_u * self.envs.len() {
@@ -99,31 +143,45 @@ impl EnvBatch {
                 e.check(&actions[i * n_u..(i + 1) * n_u]).map_err(|err| (i, err))?;
             }
         }
-        let one = |e: &mut SearchEnv, pending: bool, a: &[i64]| {
-            if pending {
-                let s = next_seed(e.seed);
-                e.reset(s).expect("a scenario that made an env makes another");
+        let mode = self.autoreset;
+        let layout = observe.as_ref().map(|(l, _)| *l);
+        let restart = |e: &mut SearchEnv| {
+            let s = next_seed(e.seed);
+            e.reset(s).expect("a scenario that made an env makes another");
+        };
+        let one = |e: &mut SearchEnv, pending: bool, a: &[i64], obs: Option<&mut [f32]>| {
+            let mut last = None;
+            let r = if pending {
+                restart(e);
                 (StepOutcome::default(), true)
             } else {
-                (e.step(a).expect("checked actions"), false)
+                let o = e.step(a).expect("checked actions");
+                let ended = o.terminated || o.truncated;
+                if ended && mode == Autoreset::SameStep {
+                    if let Some(l) = layout {
+                        let mut f = vec![0f32; e.obs_len(l)];
+                        e.observe(l, &mut f);
+                        last = Some(f);
+                    }
+                    restart(e);
+                }
+                (o, ended && mode == Autoreset::SameStep)
+            };
+            if let (Some(l), Some(o)) = (layout, obs) {
+                e.observe(l, o);
             }
+            (r, last)
         };
-        let per = self.envs.first().map_or(1, |e| observe.as_ref().map_or(1, |(l, _)| e.obs_len(*l))).max(1);
+        let per = self.envs.first().map_or(1, |e| layout.map_or(1, |l| e.obs_len(l))).max(1);
         let work = self.envs.par_iter_mut().zip(self.pending.par_iter()).zip(actions.par_chunks(n_u.max(1)));
-        let out: Vec<(StepOutcome, bool)> = match observe {
-            None => work.map(|((e, &p), a)| one(e, p, a)).collect(),
-            Some((layout, obs)) => {
-                work.zip(obs.par_chunks_mut(per))
-                    .map(|(((e, &p), a), o)| {
-                        let r = one(e, p, a);
-                        e.observe(layout, o);
-                        r
-                    })
-                    .collect()
-            }
+        let out: Vec<((StepOutcome, bool), Option<Vec<f32>>)> = match observe {
+            None => work.map(|((e, &p), a)| one(e, p, a, None)).collect(),
+            Some((_, obs)) => work.zip(obs.par_chunks_mut(per)).map(|(((e, &p), a), o)| one(e, p, a, Some(o))).collect(),
         };
+        let (out, finals): (Vec<_>, Vec<_>) = out.into_iter().unzip();
+        self.finals = finals;
         for (p, (o, reset)) in self.pending.iter_mut().zip(&out) {
-            *p = !reset && (o.terminated || o.truncated);
+            *p = mode == Autoreset::NextStep && !reset && (o.terminated || o.truncated);
         }
         Ok(out)
     }

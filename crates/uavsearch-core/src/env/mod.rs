@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod observe;
+mod state;
 
 use crate::error::PlannerError;
 use crate::grid::{N_CONTROLS, STAY};
@@ -14,7 +15,7 @@ use crate::planner::PlanOutput;
 use crate::world::CreateError;
 use crate::Scenario;
 
-pub use batch::EnvBatch;
+pub use batch::{Autoreset, EnvBatch};
 pub use observe::Layout;
 
 /// What to do with a requested control that its mask forbids.
@@ -28,6 +29,17 @@ pub enum InvalidAction {
     Raise,
 }
 
+/// What an env's reward counts, besides the penalties.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Reward {
+    /// `reward_found` per target found in the step.
+    #[default]
+    Found,
+    /// The drop over the step of the uncertainty of the existence map, the
+    /// summed binary entropy of P(T_rc) ([`crate::maps::existence_entropy`]), in nats.
+    Information,
+}
+
 /// The options of an env (rewards, episode length, observation layout).
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvOptions {
@@ -36,7 +48,9 @@ pub struct EnvOptions {
     /// Half-width r of a local observation window ((2r + 1)^2 cells centred
     /// on each UAV); None: the whole mission grid.
     pub window: Option<usize>,
-    /// Reward per newly found target (shared by the team).
+    /// What the reward counts.
+    pub reward: Reward,
+    /// Reward per newly found target (shared by the team), with [`Reward::Found`].
     pub reward_found: f64,
     /// Penalty per false lock (a lock on a cell with no target).
     pub false_lock_penalty: f64,
@@ -47,7 +61,7 @@ pub struct EnvOptions {
 
 impl Default for EnvOptions {
     fn default() -> Self {
-        EnvOptions { steps: None, window: None, reward_found: 1.0, false_lock_penalty: 0.0, step_penalty: 0.0, invalid: InvalidAction::Stay }
+        EnvOptions { steps: None, window: None, reward: Reward::Found, reward_found: 1.0, false_lock_penalty: 0.0, step_penalty: 0.0, invalid: InvalidAction::Stay }
     }
 }
 
@@ -75,12 +89,24 @@ pub struct SearchEnv {
     mission: Mission,
     /// The seed of the current episode.
     pub seed: u64,
+    /// With [`Reward::Information`], the existence map's entropy now (0 otherwise).
+    entropy: f64,
 }
 
 impl SearchEnv {
     pub fn new(scenario: &Scenario, options: EnvOptions, seed: u64) -> Result<Self, CreateError> {
         let mission = Self::new_mission(scenario, &options, seed)?;
-        Ok(SearchEnv { scenario: scenario.clone(), options, mission, seed })
+        let mut env = SearchEnv { scenario: scenario.clone(), options, mission, seed, entropy: 0.0 };
+        env.entropy = env.map_entropy();
+        Ok(env)
+    }
+
+    /// With [`Reward::Information`], the entropy of the existence map now; 0 otherwise.
+    fn map_entropy(&self) -> f64 {
+        match self.options.reward {
+            Reward::Found => 0.0,
+            Reward::Information => crate::maps::existence_entropy(&self.mission.world.maps.existence()),
+        }
     }
 
     fn new_mission(scenario: &Scenario, options: &EnvOptions, seed: u64) -> Result<Mission, CreateError> {
@@ -91,6 +117,7 @@ impl SearchEnv {
     pub fn reset(&mut self, seed: u64) -> Result<(), CreateError> {
         self.mission = Self::new_mission(&self.scenario, &self.options, seed)?;
         self.seed = seed;
+        self.entropy = self.map_entropy();
         Ok(())
     }
 
@@ -177,11 +204,19 @@ impl SearchEnv {
         let (found0, false0) = (self.found(), self.mission.result.false_locks);
         self.mission.step_with(&controls, PlanOutput::default(), 0.0)?;
         let (found, false_locks) = (self.found(), self.mission.result.false_locks);
-        let o = &self.options;
         let (new_found, new_false_locks) = (found - found0, false_locks - false0);
+        let gain = match self.options.reward {
+            Reward::Found => self.options.reward_found * new_found as f64,
+            Reward::Information => {
+                let before = self.entropy;
+                self.entropy = self.map_entropy();
+                before - self.entropy
+            }
+        };
+        let o = &self.options;
         let terminated = self.mission.result.found_step.iter().all(Option::is_some);
         Ok(StepOutcome {
-            reward: o.reward_found * new_found as f64 - o.false_lock_penalty * new_false_locks as f64 - o.step_penalty,
+            reward: gain - o.false_lock_penalty * new_false_locks as f64 - o.step_penalty,
             new_found,
             found,
             new_false_locks,

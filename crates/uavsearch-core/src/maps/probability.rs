@@ -27,6 +27,16 @@ pub fn cell_existence(p: &[f64], fine_rows: usize, fine_cols: usize, gamma_t: us
     out
 }
 
+/// The uncertainty of a map of existence probabilities P(T_rc) (Eq 7): the
+/// sum over its cells of the binary entropy
+/// `h(p) = -p ln p - (1 - p) ln(1 - p)`, in nats (0 for a cell known empty
+/// or known to hold a target). The envs' `reward = "information"` is its drop
+/// over a step (docs/assumptions.md).
+pub fn existence_entropy(existence: &[f64]) -> f64 {
+    let plogp = |p: f64| if p > 0.0 { p * p.ln() } else { 0.0 };
+    existence.iter().map(|&p| -plogp(p) - plogp(1.0 - p)).sum()
+}
+
 /// P(T_rc) of one mission cell (row, col) (Eq 7).
 #[inline]
 pub fn existence_of(p: &[f64], fine_cols: usize, gamma_t: usize, row: usize, col: usize) -> f64 {

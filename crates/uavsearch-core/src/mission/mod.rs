@@ -4,6 +4,7 @@
 
 mod external;
 mod lock;
+mod state;
 
 pub use external::resolve_controls;
 

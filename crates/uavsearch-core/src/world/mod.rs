@@ -11,7 +11,7 @@
 pub mod comms;
 pub mod placement;
 pub mod sensing;
-mod state;
+pub(crate) mod state;
 pub mod targets;
 
 use crate::error::{ScenarioError, WorldError};

@@ -32,19 +32,19 @@ struct State {
     links: Option<Vec<bool>>,
 }
 
-fn bits(v: &[f64]) -> Vec<u64> {
+pub(crate) fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-fn floats(v: &[u64]) -> Vec<f64> {
+pub(crate) fn floats(v: &[u64]) -> Vec<f64> {
     v.iter().map(|&b| f64::from_bits(b)).collect()
 }
 
-fn pairs(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
+pub(crate) fn pairs(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
     v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
 }
 
-fn unpairs(v: &[[u64; 2]]) -> Vec<[f64; 2]> {
+pub(crate) fn unpairs(v: &[[u64; 2]]) -> Vec<[f64; 2]> {
     v.iter().map(|p| [f64::from_bits(p[0]), f64::from_bits(p[1])]).collect()
 }
 
