@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::intern;
 use pyo3::types::{PyDict, PyInt, PyString};
 use uavsearch_core::env::observe::channel_names;
-use uavsearch_core::env::{EnvBatch, EnvOptions, InvalidAction, Layout, SearchEnv, StepOutcome};
+use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Reward, SearchEnv, StepOutcome};
 use uavsearch_core::grid::N_CONTROLS;
 use uavsearch_core::Scenario;
 
@@ -20,8 +20,28 @@ fn parse_layout(layout: &str) -> PyResult<Layout> {
     }
 }
 
+fn layout_name(layout: Layout) -> &'static str {
+    match layout {
+        Layout::Agents => "agents",
+        Layout::Central => "central",
+    }
+}
+
+fn parse_autoreset(mode: &str) -> PyResult<Autoreset> {
+    match mode {
+        "next_step" => Ok(Autoreset::NextStep),
+        "same_step" => Ok(Autoreset::SameStep),
+        other => Err(crate::error::PlannerError::new_err(format!("autoreset = {other:?} is not known: must be \"next_step\" or \"same_step\""))),
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
-fn options(steps: Option<usize>, window: Option<usize>, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str) -> PyResult<EnvOptions> {
+fn options(steps: Option<usize>, window: Option<usize>, reward: &str, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str) -> PyResult<EnvOptions> {
+    let reward = match reward {
+        "found" => Reward::Found,
+        "information" => Reward::Information,
+        other => return Err(crate::error::PlannerError::new_err(format!("reward = {other:?} is not known: must be \"found\" or \"information\""))),
+    };
     let invalid = match invalid {
         "stay" => InvalidAction::Stay,
         "raise" => InvalidAction::Raise,
@@ -32,7 +52,7 @@ fn options(steps: Option<usize>, window: Option<usize>, reward_found: f64, false
             return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));
         }
     }
-    Ok(EnvOptions { steps, window, reward_found, false_lock_penalty, step_penalty, invalid })
+    Ok(EnvOptions { steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid })
 }
 
 fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
@@ -93,7 +113,7 @@ impl PyEnvCore {
 #[pymethods]
 impl PyEnvCore {
     #[new]
-    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
+    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -102,6 +122,7 @@ impl PyEnvCore {
         layout: &str,
         steps: Option<usize>,
         window: Option<usize>,
+        reward: &str,
         reward_found: f64,
         false_lock_penalty: f64,
         step_penalty: f64,
@@ -109,9 +130,31 @@ impl PyEnvCore {
     ) -> PyResult<Self> {
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout = parse_layout(layout)?;
-        let o = options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
         let inner = py.detach(|| SearchEnv::new(&s, o, seed)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvCore { inner, layout })
+    }
+
+    /// The whole state as text (options, episode seed, maps, random streams);
+    /// `SearchEnvCore.from_state` restores an env that steps exactly as this one.
+    fn to_state(&self, py: Python<'_>) -> String {
+        let e = &self.inner;
+        py.detach(|| e.to_state())
+    }
+
+    #[classmethod]
+    #[pyo3(signature = (state, layout="agents"))]
+    fn from_state(_cls: &Bound<'_, pyo3::types::PyType>, py: Python<'_>, state: &str, layout: &str) -> PyResult<Self> {
+        let layout = parse_layout(layout)?;
+        let inner = py.detach(|| SearchEnv::from_state(state)).map_err(PyUavSearchErr::from)?;
+        Ok(PyEnvCore { inner, layout })
+    }
+
+    /// Pickling and deep copies go through the state.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
+        let this = slf.borrow();
+        let state = this.to_state(slf.py());
+        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, layout_name(this.layout))))
     }
 
     fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
@@ -168,12 +211,15 @@ impl PyEnvCore {
     /// hands them out, or None, with nothing changed, when an agent is unknown
     /// or missing, a value is not a plain int in [0, 8], or (with
     /// invalid_action="raise") a request is masked: the Python side then names
-    /// the problem (one source of messages).
+    /// the problem (one source of messages). With `masks_in_info` each agent's
+    /// observation is its array and its mask is in its info ("action_mask").
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (actions, masks_in_info=false))]
     fn step_agents<'py>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyDict>,
+        masks_in_info: bool,
     ) -> PyResult<Option<(Bound<'py, PyDict>, Bound<'py, PyArrayDyn<i8>>, f64, bool, bool, Bound<'py, PyDict>)>> {
         let n = self.inner.n_uavs();
         let Some(a) = agent_actions(actions, n) else { return Ok(None) };
@@ -192,11 +238,16 @@ impl PyEnvCore {
         let step = e.mission().result.steps_run;
         for (i, t) in tracking.iter().enumerate() {
             let name = format!("uav_{i}");
-            let entry = PyDict::new(py);
-            entry.set_item(intern!(py, "observation"), obs.get_item(i)?)?;
-            entry.set_item(intern!(py, "action_mask"), masks.get_item(i)?)?;
-            observations.set_item(&name, entry)?;
             let info = PyDict::new(py);
+            if masks_in_info {
+                observations.set_item(&name, obs.get_item(i)?)?;
+                info.set_item(intern!(py, "action_mask"), masks.get_item(i)?)?;
+            } else {
+                let entry = PyDict::new(py);
+                entry.set_item(intern!(py, "observation"), obs.get_item(i)?)?;
+                entry.set_item(intern!(py, "action_mask"), masks.get_item(i)?)?;
+                observations.set_item(&name, entry)?;
+            }
             info.set_item(intern!(py, "found"), o.found)?;
             info.set_item(intern!(py, "false_locks"), o.false_locks)?;
             info.set_item(intern!(py, "tracking"), t.map_or(-1, |t| t as i64))?;
@@ -326,7 +377,7 @@ pub struct PyEnvBatch {
 #[pymethods]
 impl PyEnvBatch {
     #[new]
-    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
+    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", autoreset="next_step"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -335,19 +386,51 @@ impl PyEnvBatch {
         layout: &str,
         steps: Option<usize>,
         window: Option<usize>,
+        reward: &str,
         reward_found: f64,
         false_lock_penalty: f64,
         step_penalty: f64,
         invalid_action: &str,
+        autoreset: &str,
     ) -> PyResult<Self> {
         if seeds.is_empty() {
             return Err(crate::error::PlannerError::new_err("seeds: expected at least one env (one seed per env), got none"));
         }
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout = parse_layout(layout)?;
-        let o = options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
-        let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?;
+        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let mode = parse_autoreset(autoreset)?;
+        let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?.with_autoreset(mode);
         Ok(PyEnvBatch { inner, layout })
+    }
+
+    /// The whole state as text (every env's, and which reset at the next step).
+    fn to_state(&self, py: Python<'_>) -> String {
+        let b = &self.inner;
+        py.detach(|| b.to_state())
+    }
+
+    #[classmethod]
+    #[pyo3(signature = (state, layout="central"))]
+    fn from_state(_cls: &Bound<'_, pyo3::types::PyType>, py: Python<'_>, state: &str, layout: &str) -> PyResult<Self> {
+        let layout = parse_layout(layout)?;
+        let inner = py.detach(|| EnvBatch::from_state(state)).map_err(PyUavSearchErr::from)?;
+        Ok(PyEnvBatch { inner, layout })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
+        let this = slf.borrow();
+        let state = this.to_state(slf.py());
+        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, layout_name(this.layout))))
+    }
+
+    /// "next_step" or "same_step".
+    #[getter]
+    fn autoreset(&self) -> &'static str {
+        match self.inner.autoreset() {
+            Autoreset::NextStep => "next_step",
+            Autoreset::SameStep => "same_step",
+        }
     }
 
     fn reset(&mut self, py: Python<'_>, seeds: Vec<u64>) -> PyResult<()> {
@@ -375,13 +458,16 @@ impl PyEnvBatch {
     }
 
     /// `step`, and every env's observation (as `observe`) made by the thread
-    /// that stepped it: (observations, rewards, terminated, truncated, reset, found, false_locks).
+    /// that stepped it: (observations, (rewards, terminated, truncated, reset,
+    /// found, false_locks), final observations). With autoreset "same_step"
+    /// the last are the last observations of the episodes that ended (zeros
+    /// for the other envs; `reset` marks them), else None.
     #[allow(clippy::type_complexity)]
     fn step_observe<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArrayDyn<'py, i64>,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>))> {
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>), Option<Bound<'py, PyArrayDyn<f32>>>)> {
         let a = actions_vec(&actions);
         let layout = self.layout;
         let b = &mut self.inner;
@@ -392,7 +478,17 @@ impl PyEnvBatch {
         let out = py
             .detach(|| b.step_observe(&a, Some((layout, &mut obs))))
             .map_err(|(i, e)| crate::error::PlannerError::new_err(format!("env {i}: {e}")))?;
-        Ok((vecn(py, obs, &shape), batch_outcomes(py, &out)))
+        let finals = (b.autoreset() == Autoreset::SameStep).then(|| {
+            let per = obs.len() / b.len();
+            let mut all = vec![0f32; obs.len()];
+            for (o, f) in all.chunks_exact_mut(per).zip(b.final_observations()) {
+                if let Some(f) = f {
+                    o.copy_from_slice(f);
+                }
+            }
+            vecn(py, all, &shape)
+        });
+        Ok((vecn(py, obs, &shape), batch_outcomes(py, &out), finals))
     }
 
     /// Every env's observation, float32 of shape (N, ...).

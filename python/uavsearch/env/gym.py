@@ -12,8 +12,8 @@ from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
 from .render import free_cells, render_world
-from .spaces import (RENDER_MODES, EnvError, check_options, check_reset_options, check_seed, core_kwargs, no_bools,
-                     scenario_of)
+from .spaces import (RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
+                     core_kwargs, no_bools, observation_box, scenario_of, to_image)
 
 
 def central_observation(core) -> np.ndarray:
@@ -23,25 +23,35 @@ def central_observation(core) -> np.ndarray:
 class SearchEnv(gym.Env):
     """The search of a scenario as a ``gymnasium.Env`` with
     ``MultiDiscrete([9] * N_U)`` actions and a (3 + N_U, N_y, N_x) float32
-    observation. Options as :class:`uavsearch.env.SearchParallelEnv`.
+    observation, the masks in ``info["action_mask"]`` and :meth:`action_masks`.
+    ``observation="dict"`` makes it a Dict of ``observation`` and
+    ``action_mask`` (N_U, 9) (for SB3's ``MultiInputPolicy``), ``"image"``
+    uint8 in [0, 255] (for SB3's ``CnnPolicy`` as it is). Other options as
+    :class:`uavsearch.env.SearchParallelEnv`.
     ``gymnasium.make("uavsearch/Search-v0", scenario="3v2")`` makes one."""
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 5}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
-                 reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
-                 invalid_action: str = "stay", render_mode: str | None = None):
+                 observation: str = "box", reward: str = "found", reward_found: float = 1.0,
+                 false_lock_penalty: float = 0.0, step_penalty: float = 0.0, invalid_action: str = "stay",
+                 render_mode: str | None = None):
         check_options(steps, None, render_mode, invalid_action)
+        check_observation(observation)
+        #: The form of an observation: "box", "dict" or "image".
+        self.observation = observation
         self.scenario = scenario_of(scenario, options)
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
-        kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action)
+        kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action, reward)
         self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "central", **kw)
         n = self._core.n_uavs
         self.n_uavs = n
         self.channels = tuple(self._core.channels)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=self._core.obs_shape, dtype=np.float32)
+        box = observation_box(self._core.obs_shape, observation)
+        self.observation_space = box if observation != "dict" else spaces.Dict({
+            "observation": box, "action_mask": spaces.Box(0, 1, shape=(n, 9), dtype=np.int8)})
         self.action_space = spaces.MultiDiscrete([9] * n)
         self._masks = np.zeros((n, 9), dtype=np.int8)
         self._reset = False  # Gymnasium's rule: reset() before the first step
@@ -63,9 +73,15 @@ class SearchEnv(gym.Env):
         self._reset = True
         return self._observe(), self._info()
 
-    def _observe(self) -> np.ndarray:
+    def _observe(self):
         self._masks = self._core.masks_i8()
-        return self._core.observe()
+        return self._form(self._core.observe())
+
+    def _form(self, obs: np.ndarray):
+        """The observation in this env's form (``observation=``)."""
+        if self.observation == "dict":
+            return {"observation": obs, "action_mask": self._masks}
+        return to_image(obs) if self.observation == "image" else obs
 
     def _info(self, found: int | None = None, false_locks: int | None = None) -> dict[str, Any]:
         c = self._core
@@ -103,7 +119,7 @@ class SearchEnv(gym.Env):
         if self._core.done:
             raise EnvError("step: the episode has ended; call reset() first")
         obs, self._masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(self._actions(action).tolist())
-        return obs, reward, terminated, truncated, self._info(found, false_locks)
+        return self._form(obs), reward, terminated, truncated, self._info(found, false_locks)
 
     def render(self):
         if self.render_mode is None:

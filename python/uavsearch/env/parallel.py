@@ -13,8 +13,8 @@ from pettingzoo import ParallelEnv
 from .. import _core
 from ..scenario import Scenario
 from .render import free_cells, render_world
-from .spaces import (RENDER_MODES, EnvError, check_options, check_reset_options, check_seed, check_window, core_kwargs,
-                     scenario_of)
+from .spaces import (RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
+                     check_window, core_kwargs, observation_box, scenario_of, to_image)
 
 _SEED_BOUND = 2**63
 
@@ -37,22 +37,30 @@ class SearchParallelEnv(ParallelEnv):
     ``scenario`` is a preset name, a .toml file or a :class:`~uavsearch.Scenario`;
     ``options`` override scenario fields by dotted name. ``steps`` is the
     step limit (truncation), ``window`` the half-width of a local view (None:
-    the whole grid). Rewards, penalties, masks and the observation layout are
-    described in :mod:`uavsearch.env.spaces`.
+    the whole grid). ``observation`` is ``"dict"`` (the array and the action
+    mask), ``"box"`` (the float32 array alone, the mask in ``info["action_mask"]``:
+    for SuperSuit's wrappers and other tools that take a Box) or ``"image"``
+    (as ``"box"``, uint8 in [0, 255]). ``reward`` is ``"found"`` or
+    ``"information"``. Rewards, penalties, masks and the observation layout
+    are described in :mod:`uavsearch.env.spaces`.
     """
 
     metadata = {"name": "uavsearch_v0", "render_modes": list(RENDER_MODES), "render_fps": 5, "is_parallelizable": True}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
-                 window: int | None = None, reward_found: float = 1.0, false_lock_penalty: float = 0.0,
-                 step_penalty: float = 0.0, invalid_action: str = "stay", render_mode: str | None = None):
+                 window: int | None = None, observation: str = "dict", reward: str = "found",
+                 reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
+                 invalid_action: str = "stay", render_mode: str | None = None):
         check_options(steps, window, render_mode, invalid_action)
+        check_observation(observation)
+        #: The form of an observation: "dict", "box" or "image".
+        self.observation = observation
         self.scenario = scenario_of(scenario, options)
         check_window(self.scenario, window, self.scenario.n_uavs)
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
-        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action)
+        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward)
         self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "agents", **kw)
         n = self._core.n_uavs
         self.possible_agents = [f"uav_{i}" for i in range(n)]
@@ -60,10 +68,9 @@ class SearchParallelEnv(ParallelEnv):
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         #: The channel names of an observation, in order.
         self.channels = tuple(self._core.channels)
-        obs = spaces.Dict({
-            "observation": spaces.Box(0.0, 1.0, shape=self._core.obs_shape, dtype=np.float32),
-            "action_mask": spaces.Box(0, 1, shape=(9,), dtype=np.int8),
-        })
+        box = observation_box(self._core.obs_shape, observation)
+        obs = box if observation != "dict" else spaces.Dict({
+            "observation": box, "action_mask": spaces.Box(0, 1, shape=(9,), dtype=np.int8)})
         self.observation_spaces = {a: obs if i == 0 else _copy_space(obs) for i, a in enumerate(self.possible_agents)}
         self.action_spaces = {a: spaces.Discrete(9) for a in self.possible_agents}
         #: The space of :meth:`state`, the whole team's view.
@@ -101,6 +108,9 @@ class SearchParallelEnv(ParallelEnv):
         if obs is None:
             obs, masks = self._core.observe(), self._core.masks_i8()
         self._masks = masks
+        if self.observation != "dict":
+            obs = to_image(obs) if self.observation == "image" else obs
+            return {a: obs[i] for i, a in enumerate(self.possible_agents)}
         return {a: {"observation": obs[i], "action_mask": masks[i]} for i, a in enumerate(self.possible_agents)}
 
     def _infos_of(self, found: int, false_locks: int) -> dict:
@@ -110,9 +120,13 @@ class SearchParallelEnv(ParallelEnv):
 
         def state(i: int, t: int | None) -> str:
             return "left" if left[i] else "waiting" if not active[i] else "searching" if t is None else "tracking"
-        return {a: {"found": found, "false_locks": false_locks, "tracking": -1 if t is None else t, "state": state(i, t),
-                    "step": step}
-                for i, (a, t) in enumerate(zip(self.possible_agents, c.tracking))}
+        infos = {a: {"found": found, "false_locks": false_locks, "tracking": -1 if t is None else t,
+                     "state": state(i, t), "step": step}
+                 for i, (a, t) in enumerate(zip(self.possible_agents, c.tracking))}
+        if self.observation != "dict":
+            for i, a in enumerate(self.possible_agents):
+                infos[a]["action_mask"] = self._masks[i]
+        return infos
 
     def _infos(self) -> dict:
         return self._infos_of(self._core.found, self._core.false_locks)
@@ -139,9 +153,12 @@ class SearchParallelEnv(ParallelEnv):
     def step(self, actions: dict):
         if not self.agents:
             raise EnvError("step: the episode has ended; call reset() first")
-        fast = self._core.step_agents(actions) if type(actions) is dict else None
+        boxed = self.observation != "dict"
+        fast = self._core.step_agents(actions, boxed) if type(actions) is dict else None
         if fast is not None:  # plain ints for every agent: dicts made in the core
             obs, self._masks, reward, terminated, truncated, infos = fast
+            if self.observation == "image":
+                obs = {a: to_image(o) for a, o in obs.items()}
         else:  # anything else is checked here, and refused naming the agent
             a = self._actions(actions)
             obs, masks, reward, found, false_locks, terminated, truncated = self._core.step_observe(a)
@@ -178,8 +195,10 @@ class SearchParallelEnv(ParallelEnv):
         return central_observation(self._core)
 
 
-def _copy_space(s: spaces.Dict) -> spaces.Dict:
-    return spaces.Dict({k: spaces.Box(v.low, v.high, shape=v.shape, dtype=v.dtype) for k, v in s.spaces.items()})
+def _copy_space(s: spaces.Space) -> spaces.Space:
+    if isinstance(s, spaces.Dict):
+        return spaces.Dict({k: _copy_space(v) for k, v in s.spaces.items()})
+    return spaces.Box(s.low, s.high, shape=s.shape, dtype=s.dtype)
 
 
 def parallel_env(scenario: str | Scenario | None = "paper", **kwargs) -> SearchParallelEnv:

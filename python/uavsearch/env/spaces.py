@@ -52,6 +52,8 @@ from typing import Any
 
 import numpy as np
 
+from gymnasium import spaces
+
 from ..scenario import Scenario, load_scenario
 
 AGENT_CHANNELS = ("existence", "certainty", "response", "self", "others")
@@ -78,10 +80,45 @@ def _number(name: str, v: Any) -> float:
     return float(v)
 
 
-def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action) -> dict:
-    return dict(steps=steps, window=window, reward_found=_number("reward_found", reward_found),
+#: What the reward counts (``reward=``): targets found, or the information gained.
+REWARDS = ("found", "information")
+
+
+def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward="found") -> dict:
+    if not isinstance(reward, str) or reward not in REWARDS:
+        raise EnvError(f"reward = {reward!r} is not known: must be \"found\" or \"information\"")
+    reward_found = _number("reward_found", reward_found)
+    if reward != "found" and reward_found != 1.0:
+        raise EnvError(f"reward_found = {reward_found} applies to reward=\"found\" only; with reward={reward!r} "
+                       "the reward is the drop of the existence map's entropy, in nats")
+    return dict(steps=steps, window=window, reward=reward, reward_found=reward_found,
                 false_lock_penalty=_number("false_lock_penalty", false_lock_penalty),
                 step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action)
+
+
+#: The forms of an observation (``observation=``): a Dict of the array and the
+#: action mask; the float32 array alone (the mask in ``info["action_mask"]``);
+#: the array as an 8-bit image, uint8 in [0, 255] (the mask in ``info``).
+OBSERVATIONS = ("dict", "box", "image")
+
+
+def check_observation(observation, allowed: tuple[str, ...] = OBSERVATIONS) -> None:
+    if not isinstance(observation, str) or observation not in allowed:
+        raise EnvError(f"observation = {observation!r} is not known: must be one of "
+                       f"{', '.join(map(repr, allowed))}")
+
+
+def observation_box(shape: tuple[int, ...], observation: str) -> spaces.Box:
+    """The Box of one observation: float32 in [0, 1], or uint8 in [0, 255] for ``"image"``."""
+    if observation == "image":
+        return spaces.Box(0, 255, shape=tuple(shape), dtype=np.uint8)
+    return spaces.Box(0.0, 1.0, shape=tuple(shape), dtype=np.float32)
+
+
+def to_image(obs: np.ndarray) -> np.ndarray:
+    """An observation in [0, 1] as uint8 in [0, 255]: ``round(255 v)`` (values
+    below 1/510 read 0; the one place this rule lives)."""
+    return np.rint(obs * np.float32(255.0)).astype(np.uint8)
 
 
 #: The options ``reset(options=...)`` takes: none (scenario fields go to the constructor's ``options``).
