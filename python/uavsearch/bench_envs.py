@@ -1,5 +1,6 @@
 """Env throughput for `uavsearch bench`: one PettingZoo env (observations,
-masks, rewards and infos included), 16 envs batched in Rust, World.step alone
+masks, rewards and infos included), 16 envs batched in Rust, the same 16 as
+Gymnasium's SyncVectorEnv of plain envs, World.step alone
 on the same moves, and the peer drone-swarm-search (PyPI ``dsse`` 1.1.9, 3
 drones on 40 x 40, random actions) when it is installed, all in one run.
 
@@ -108,7 +109,9 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     """Env steps per second (medians over `rounds`), and their ratios. The
     single-threaded loops are also timed in CPU time (steps per CPU second),
     which a busy machine disturbs less than the wall clock."""
-    from .env import VectorSearchEnv, parallel_env
+    from gymnasium.vector import SyncVectorEnv
+
+    from .env import SearchEnv, VectorSearchEnv, parallel_env
 
     s = Scenario.paper()
     rng = np.random.default_rng(0)
@@ -119,15 +122,19 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     env = parallel_env(s)
     agents = env.possible_agents
     vec = VectorSearchEnv(batch, s)
+    # The same N envs as a loop of plain ones: Gymnasium's SyncVectorEnv of SearchEnv.
+    sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
-    cpu: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "dsse": []}
+    wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "sync": [], "dsse": []}
+    cpu: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "sync": [], "dsse": []}
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
     vec.reset(seed=0)
     _time_vector(vec, vec_actions[:3])
+    sync.reset(seed=0)
+    _time_vector(sync, vec_actions[:3])
     for r in range(rounds):
         env.reset(seed=r)
         w, c = _time_parallel(env, agents, listed)
@@ -140,6 +147,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_vector(vec, vec_actions)
         wall["batched"].append(vec_actions.shape[0] * batch / w)
         cpu["batched"].append(vec_actions.shape[0] * batch / c)
+        sync.reset(seed=r)
+        w, c = _time_vector(sync, vec_actions)
+        wall["sync"].append(vec_actions.shape[0] * batch / w)
+        cpu["sync"].append(vec_actions.shape[0] * batch / c)
         if python is not None:
             t = _time_peer(python, steps)
             if t:
@@ -154,6 +165,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "case": f"paper scenario ({s.n_uavs} UAVs, 40 x 40 cells, 80 x 80 probability cells), random actions",
         "env_steps_per_s": one,
         "env_steps_per_s_batched": m["batched"],
+        # The same batch as Gymnasium's SyncVectorEnv of plain SearchEnvs (one thread).
+        "env_steps_per_s_sync": m["sync"],
+        "env_steps_per_cpu_s_sync": mc["sync"],
+        "ratio_batched_to_sync": m["batched"] / m["sync"],
         "world_steps_per_s": m["world"],
         "dsse_steps_per_s": m["dsse"],
         "env_steps_per_cpu_s": mc["env"],

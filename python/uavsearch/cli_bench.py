@@ -110,6 +110,9 @@ def _print_envs(e: dict) -> None:
     t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
     t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
               f"{e['ratio_batched']:.2f}x", f"{e['env_steps_per_cpu_s_batched']:.0f}", f"{e['batch_cpu_efficiency']:.2f}x")
+    t.add_row(f"{e['batch']} plain envs (SyncVectorEnv)", f"{e['env_steps_per_s_sync']:.0f}",
+              f"{e['env_steps_per_s_sync'] / one:.2f}x", f"{e['env_steps_per_cpu_s_sync']:.0f}",
+              f"{e['env_steps_per_cpu_s_sync'] / one_cpu:.2f}x")
     if e["dsse_steps_per_s"]:
         t.add_row("dsse 1.1.9, 3 drones, 40 x 40", f"{e['dsse_steps_per_s']:.0f}",
                   f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
