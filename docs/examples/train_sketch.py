@@ -1,7 +1,8 @@
 """A sketch of training with a standard RL library (not run in CI: it needs
-torch and takes hours). Stable-Baselines3's PPO on the centralised env, with
-sb3-contrib's MaskablePPO reading the action masks; the 16 envs are stepped
-together in Rust. Install: pip install "uavsearch[env]" stable-baselines3 sb3-contrib.
+torch and takes hours). sb3-contrib's MaskablePPO with a CNN policy on the
+centralised env, reading the action masks; the 16 envs are stepped together
+in Rust (uavsearch.env.sb3.SB3VectorEnv). Install: pip install "uavsearch[env]"
+stable-baselines3 sb3-contrib.
 
     python docs/examples/train_sketch.py
 """
@@ -13,21 +14,17 @@ import uavsearch.env  # noqa: F401  (registers "uavsearch/Search-v0")
 
 def main(total_steps: int = 2_000_000):
     from sb3_contrib import MaskablePPO
-    from sb3_contrib.common.wrappers import ActionMasker
-    from stable_baselines3.common.env_util import make_vec_env
 
-    def make():
-        env = gym.make("uavsearch/Search-v0", scenario="paper", false_lock_penalty=0.1, step_penalty=0.001)
-        return ActionMasker(env, lambda e: e.unwrapped.action_masks())
+    from uavsearch.env.sb3 import SB3VectorEnv
 
-    envs = make_vec_env(make, n_envs=8)
-    # Observations are (3 + N_U, 40, 40) float32 in [0, 1], channels first: a CNN policy fits.
-    model = MaskablePPO("CnnPolicy", envs, policy_kwargs={"normalize_images": False}, n_steps=256, verbose=1)
+    # Observations are (3 + N_U, 40, 40) uint8 images, channels first: SB3's CnnPolicy takes them as they are.
+    envs = SB3VectorEnv(16, "paper", observation="image", false_lock_penalty=0.1, step_penalty=0.001)
+    model = MaskablePPO("CnnPolicy", envs, n_steps=256, verbose=1)
     model.learn(total_timesteps=total_steps)
     model.save("ppo_uavsearch")
 
     # Evaluate under the same rules as CSMTPE: the env's found counts are the missions'.
-    env = make()
+    env = gym.make("uavsearch/Search-v0", scenario="paper", observation="image")
     found = []
     for seed in range(40):
         obs, info = env.reset(seed=seed)

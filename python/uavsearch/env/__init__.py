@@ -5,7 +5,11 @@
   0-7 = E, NE, N, NW, W, SW, S, SE, 8 = stay) and an action mask.
 - :class:`SearchEnv` is a centralised ``gymnasium.Env`` with
   ``MultiDiscrete([9] * N_U)`` actions, registered as ``"uavsearch/Search-v0"``.
-- :class:`VectorSearchEnv` steps N of them in Rust across threads.
+- :class:`VectorSearchEnv` steps N of them in Rust across threads (a
+  ``gymnasium.vector.VectorEnv``); :mod:`uavsearch.env.sb3` has the same as a
+  Stable-Baselines3 ``VecEnv`` (imports stable-baselines3).
+
+Every env pickles and deep-copies, and a copy continues bit for bit as the original.
 
 Finding, locking, false locks and tracking (Table 2) are the core's, the same
 code the built-in missions run: an env driven with a built-in planner's

@@ -25,6 +25,12 @@ Centralised (:class:`uavsearch.env.SearchEnv`): C = 3 + N_U channels, the
 three maps and then one per UAV with 1 at its cell; the masks are in
 ``info["action_mask"]`` (N_U, 9) and ``env.action_masks()``.
 
+**Forms** (``observation=``): ``"dict"`` (the array and ``action_mask``; the
+ParallelEnv's default), ``"box"`` (the float32 array alone, the mask in
+``info["action_mask"]``; the Gymnasium env's default) and ``"image"`` (as
+``"box"``, uint8 ``round(255 v)``, :func:`to_image`), for tools that take a
+Box (SuperSuit) or an 8-bit image (SB3's ``CnnPolicy``).
+
 **Actions**: the nine controls of :mod:`uavsearch.world`. The mask marks the
 legal ones: inside the grid and off the cells other UAVs hold now (the
 core's ``Grid::legal_controls``). Requests are resolved UAV after UAV: a
@@ -34,9 +40,13 @@ the UAV stays (``invalid_action="stay"``, the default); with
 tracking UAV (one that has found a target) follows its target as Table 2
 says: its mask is stay alone and its action is ignored.
 
-**Rewards** (the team's, every agent gets it): ``reward_found`` (1) per
-target found in the step, minus ``false_lock_penalty`` (0) per false lock,
-minus ``step_penalty`` (0) per step. **Termination**: every target found.
+**Rewards** (the team's, every agent gets it): with ``reward="found"`` (the
+default) ``reward_found`` (1) per target found in the step; with
+``reward="information"`` the drop over the step of the existence map's
+uncertainty, the sum over the mission cells of the binary entropy of
+P(T_rc), ``-p ln p - (1 - p) ln(1 - p)``, in nats (docs/assumptions.md);
+either minus ``false_lock_penalty`` (0) per false lock, minus
+``step_penalty`` (0) per step. **Termination**: every target found.
 **Truncation**: the step limit (``steps``, default the scenario's 100).
 
 **info**: ``found`` and ``false_locks`` (totals), ``tracking`` (the target a UAV
