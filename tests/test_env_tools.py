@@ -264,3 +264,22 @@ def test_reward_options_are_checked():
         E.SearchEnv("paper", reward="information", reward_found=2.0)
     with pytest.raises(EnvError, match="observation = 'dict'"):
         E.VectorSearchEnv(2, "paper", observation="dict")
+
+
+@pytest.mark.parametrize("mode", [gymnasium.vector.AutoresetMode.NEXT_STEP, gymnasium.vector.AutoresetMode.SAME_STEP])
+def test_gymnasiums_vector_wrappers_read_the_autoreset_mode(mode):
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    vec = RecordEpisodeStatistics(E.VectorSearchEnv(2, "paper", steps=4, step_penalty=0.25, autoreset_mode=mode))
+    assert vec.metadata["autoreset_mode"] == mode
+    obs, _ = vec.reset(seed=0)
+    for t in range(4):
+        obs, rew, term, trunc, infos = vec.step(np.full((2, 3), 8))
+    assert trunc.all() and list(infos["episode"]["l"]) == [4, 4]
+    np.testing.assert_allclose(infos["episode"]["r"], [-1.0, -1.0])
+    if mode == gymnasium.vector.AutoresetMode.SAME_STEP:  # reset already: the new episode's first observation
+        fresh, _ = E.VectorSearchEnv(2, "paper").reset(seed=vec.unwrapped.seeds)
+        np.testing.assert_array_equal(obs, fresh)
+        assert infos["_final_obs"].all() and infos["final_obs"][0].shape == obs[0].shape
+    obs, rew, term, trunc, infos = vec.step(np.full((2, 3), 8))
+    assert "episode" not in infos and not trunc.any()
