@@ -135,6 +135,26 @@ class MissionView:
         return list(self._m.legal_controls(whole(uav, "uav"),
                                            None if cells is None else [whole(c, "cells[i]") for c in cells]))
 
+    def env_observation(self, layout: str = "central", window: int | None = None) -> np.ndarray:
+        """What the learning envs observe now (:mod:`uavsearch.env.spaces`), by
+        their own code: float32 (3 + N_U, N_y, N_x) for ``"central"``
+        (:class:`~uavsearch.env.SearchEnv`), (N_U, C, H, W) for ``"agents"``."""
+        return _readonly(self._m.observe(layout, window))
+
+    def env_masks(self) -> np.ndarray:
+        """The envs' action masks now, int8 (N_U, 9) (a non-searching UAV's: stay alone)."""
+        return _readonly(self._m.masks_i8())
+
+    def requested_controls(self, requested: Sequence[int], invalid_action: str = "stay") -> list[int]:
+        """The controls of ``searching`` from one requested control per UAV,
+        resolved UAV after UAV exactly as an env step resolves them."""
+        return list(self._m.requested_controls([int(u) for u in requested], invalid_action))
+
+    @property
+    def left(self) -> tuple[bool, ...]:
+        """Which UAVs have left the mission (their endurance spent)."""
+        return tuple(self._m.left)
+
     def objective(self, plan, *, mode: str | None = None, driving=None) -> float:
         """J (Eq 25) of a plan for the searching UAVs, shape (N_S, N_K)."""
         return self.world.objective(plan, searching=self.searching, mode=mode, driving=driving)

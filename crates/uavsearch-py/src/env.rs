@@ -12,7 +12,7 @@ use uavsearch_core::env::{EnvBatch, EnvOptions, InvalidAction, Layout, SearchEnv
 use uavsearch_core::grid::N_CONTROLS;
 use uavsearch_core::Scenario;
 
-fn parse_layout(layout: &str) -> PyResult<Layout> {
+pub(crate) fn parse_layout(layout: &str) -> PyResult<Layout> {
     match layout {
         "agents" => Ok(Layout::Agents),
         "central" => Ok(Layout::Central),
@@ -20,13 +20,17 @@ fn parse_layout(layout: &str) -> PyResult<Layout> {
     }
 }
 
+pub(crate) fn parse_invalid(invalid: &str) -> PyResult<InvalidAction> {
+    match invalid {
+        "stay" => Ok(InvalidAction::Stay),
+        "raise" => Ok(InvalidAction::Raise),
+        other => Err(crate::error::PlannerError::new_err(format!("invalid_action = {other:?} is not known: must be \"stay\" or \"raise\""))),
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn options(steps: Option<usize>, window: Option<usize>, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str) -> PyResult<EnvOptions> {
-    let invalid = match invalid {
-        "stay" => InvalidAction::Stay,
-        "raise" => InvalidAction::Raise,
-        other => return Err(crate::error::PlannerError::new_err(format!("invalid_action = {other:?} is not known: must be \"stay\" or \"raise\""))),
-    };
+    let invalid = parse_invalid(invalid)?;
     for (field, v) in [("reward_found", reward_found), ("false_lock_penalty", false_lock_penalty), ("step_penalty", step_penalty)] {
         if !v.is_finite() {
             return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));

@@ -186,6 +186,43 @@ impl PyMission {
         Ok((0..legal.len()).filter(|&u| legal[u]).collect())
     }
 
+    /// Which UAVs have left the mission (their endurance spent, `uavs` tables).
+    #[getter]
+    fn left(&self) -> Vec<bool> {
+        let w = &self.inner.world;
+        (0..w.n_uavs()).map(|i| w.has_left(i)).collect()
+    }
+
+    /// The envs' observation of the mission as it stands (`uavsearch.env.spaces`):
+    /// float32 (C, H, W) ("central") or (N_U, C, H, W) ("agents", `window` its half-width).
+    #[pyo3(signature = (layout="central", window=None))]
+    fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
+        use uavsearch_core::env::observe;
+        let layout = crate::env::parse_layout(layout)?;
+        let m = &self.inner;
+        let (c, h, w) = observe::obs_shape(m, layout, window);
+        let mut out = vec![0f32; observe::obs_len(m, layout, window)];
+        py.detach(|| observe::observe(m, layout, window, &mut out));
+        let shape: Vec<usize> = if layout == observe::Layout::Agents { vec![m.world.n_uavs(), c, h, w] } else { vec![c, h, w] };
+        Ok(vecn(py, out, &shape))
+    }
+
+    /// The envs' action masks, int8 (N_U, 9).
+    fn masks_i8<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArrayDyn<i8>> {
+        let n = self.inner.world.n_uavs();
+        let mut m = vec![0u8; n * uavsearch_core::grid::N_CONTROLS];
+        uavsearch_core::env::masks(&self.inner, &mut m);
+        vecn(py, m.into_iter().map(|v| v as i8).collect(), &[n, uavsearch_core::grid::N_CONTROLS])
+    }
+
+    /// The searching UAVs' controls (in `searching` order) from one requested
+    /// control per UAV, checked and resolved in UAV order as an env step does.
+    #[pyo3(signature = (requested, invalid_action="stay"))]
+    fn requested_controls(&self, requested: Vec<i64>, invalid_action: &str) -> PyResult<Vec<i64>> {
+        let invalid = crate::env::parse_invalid(invalid_action)?;
+        Ok(uavsearch_core::env::requested_controls(&self.inner, invalid, &requested).map_err(PyUavSearchErr::from)?)
+    }
+
     /// The built-in MPC's problem of this step for an outside optimizer
     /// (objective, decoder, shared mode's driving plan from `previous`:
     /// {uav: that UAV's best plan of the last step}).

@@ -6,6 +6,8 @@
 - :class:`SearchEnv` is a centralised ``gymnasium.Env`` with
   ``MultiDiscrete([9] * N_U)`` actions, registered as ``"uavsearch/Search-v0"``.
 - :class:`VectorSearchEnv` steps N of them in Rust across threads.
+- :class:`PolicyPlanner` runs a policy of these envs (a trained agent) as a
+  planner: in ``run_mission``, sweeps and comparisons beside the built-in methods.
 
 Finding, locking, false locks and tracking (Table 2) are the core's, the same
 code the built-in missions run: an env driven with a built-in planner's
@@ -17,6 +19,7 @@ from gymnasium.envs.registration import register, registry
 
 from .gym import SearchEnv
 from .parallel import SearchParallelEnv, parallel_env
+from .policy import PolicyPlanner, checkpoint_fingerprint
 from .vector import VectorSearchEnv
 
 ENV_ID = "uavsearch/Search-v0"
@@ -24,4 +27,4 @@ ENV_ID = "uavsearch/Search-v0"
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="uavsearch.env.gym:SearchEnv")
 
-__all__ = ["parallel_env", "SearchParallelEnv", "SearchEnv", "VectorSearchEnv", "ENV_ID"]
+__all__ = ["parallel_env", "SearchParallelEnv", "SearchEnv", "VectorSearchEnv", "ENV_ID", "PolicyPlanner", "checkpoint_fingerprint"]

@@ -68,6 +68,70 @@ pub struct StepOutcome {
     pub truncated: bool,
 }
 
+/// The action masks of `mission`, `out[uav * 9 + u]`: the legal controls of
+/// each searching UAV given the others' cells ([`crate::grid::Grid::legal_controls`]);
+/// a tracking or detached UAV's only entry is stay (the core moves it, its action is ignored).
+pub fn masks(mission: &Mission, out: &mut [u8]) {
+    let w = &mission.world;
+    for (uav, m) in out.chunks_exact_mut(N_CONTROLS).enumerate().take(w.n_uavs()) {
+        if !mission.is_searching(uav) {
+            m.fill(0);
+            m[STAY] = 1;
+        } else {
+            let legal = w.grid.legal_controls(&w.uav_cells, uav);
+            for (o, &l) in m.iter_mut().zip(&legal) {
+                *o = l as u8;
+            }
+        }
+    }
+}
+
+/// Check one requested control per UAV (`actions[uav]`) for `mission`: one
+/// per UAV, each in [0, 8] (a tracker's too), and, with
+/// [`InvalidAction::Raise`], allowed by the searching UAV's mask.
+pub fn check_requests(mission: &Mission, invalid: InvalidAction, actions: &[i64]) -> Result<(), PlannerError> {
+    let k = mission.result.steps_run;
+    let w = &mission.world;
+    let n = w.n_uavs();
+    if actions.len() != n {
+        return Err(PlannerError::ControlCount { step: k, expected: n, got: actions.len(), searching: format!("all {n} UAVs") });
+    }
+    for (uav, &u) in actions.iter().enumerate() {
+        let inside = (0..N_CONTROLS as i64).contains(&u);
+        let masked = || mission.is_searching(uav) && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
+        if !inside || (invalid == InvalidAction::Raise && masked()) {
+            let reason = if inside { "is masked: it leaves the grid, enters a masked cell or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
+            return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });
+        }
+    }
+    if invalid == InvalidAction::Raise {
+        // Resolved in UAV order, as the step will resolve them: a request that the
+        // earlier UAVs' moves make illegal (two UAVs into one cell) is refused too.
+        let searching = mission.searching();
+        let resolved = resolve_controls(&w.grid, &w.uav_cells, &searching, actions);
+        for (&uav, &got) in searching.iter().zip(&resolved) {
+            if got != actions[uav] {
+                return Err(PlannerError::IllegalControl {
+                    step: k,
+                    uav,
+                    control: actions[uav],
+                    reason: "enters a cell that an earlier UAV moves into this step (requests are resolved in UAV order)".into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The controls of `mission`'s searching UAVs (in `searching` order) from one
+/// requested control per UAV, checked ([`check_requests`]) and resolved in UAV
+/// order ([`resolve_controls`]): what an env step applies.
+pub fn requested_controls(mission: &Mission, invalid: InvalidAction, actions: &[i64]) -> Result<Vec<i64>, PlannerError> {
+    check_requests(mission, invalid, actions)?;
+    let w = &mission.world;
+    Ok(resolve_controls(&w.grid, &w.uav_cells, &mission.searching(), actions))
+}
+
 /// One env: a mission with outside controls and the env's options.
 pub struct SearchEnv {
     scenario: Scenario,
@@ -111,69 +175,21 @@ impl SearchEnv {
         self.mission.finished()
     }
 
-    /// The action masks, `out[uav * 9 + u]`: the legal controls of each
-    /// searching UAV given the others' cells ([`crate::grid::Grid::legal_controls`]);
-    /// a tracking or detached UAV's only entry is stay (the core moves it, its action is ignored).
+    /// The action masks, `out[uav * 9 + u]` ([`masks`]).
     pub fn masks(&self, out: &mut [u8]) {
-        let w = &self.mission.world;
-        for (uav, m) in out.chunks_exact_mut(N_CONTROLS).enumerate().take(w.n_uavs()) {
-            if !self.mission.is_searching(uav) {
-                m.fill(0);
-                m[STAY] = 1;
-            } else {
-                let legal = w.grid.legal_controls(&w.uav_cells, uav);
-                for (o, &l) in m.iter_mut().zip(&legal) {
-                    *o = l as u8;
-                }
-            }
-        }
+        masks(&self.mission, out)
     }
 
-    /// Check one requested control per UAV (`actions[uav]`): one per UAV,
-    /// each in [0, 8] (a tracker's too), and, with [`InvalidAction::Raise`],
-    /// allowed by the searching UAV's mask.
+    /// Check one requested control per UAV ([`check_requests`] with the env's option).
     pub fn check(&self, actions: &[i64]) -> Result<(), PlannerError> {
-        let k = self.mission.result.steps_run;
-        let n = self.n_uavs();
-        if actions.len() != n {
-            return Err(PlannerError::ControlCount { step: k, expected: n, got: actions.len(), searching: format!("all {n} UAVs") });
-        }
-        let w = &self.mission.world;
-        for (uav, &u) in actions.iter().enumerate() {
-            let inside = (0..N_CONTROLS as i64).contains(&u);
-            let masked = || self.mission.is_searching(uav) && !w.grid.legal_controls(&w.uav_cells, uav)[u as usize];
-            if !inside || (self.options.invalid == InvalidAction::Raise && masked()) {
-                let reason = if inside { "is masked: it leaves the grid, enters a masked cell or enters another UAV's cell" } else { "is out of range: must be an integer in [0, 8]" };
-                return Err(PlannerError::IllegalControl { step: k, uav, control: u, reason: reason.into() });
-            }
-        }
-        if self.options.invalid == InvalidAction::Raise {
-            // Resolved in UAV order, as the step will resolve them: a request that the
-            // earlier UAVs' moves make illegal (two UAVs into one cell) is refused too.
-            let searching = self.mission.searching();
-            let resolved = resolve_controls(&w.grid, &w.uav_cells, &searching, actions);
-            for (&uav, &got) in searching.iter().zip(&resolved) {
-                if got != actions[uav] {
-                    return Err(PlannerError::IllegalControl {
-                        step: k,
-                        uav,
-                        control: actions[uav],
-                        reason: "enters a cell that an earlier UAV moves into this step (requests are resolved in UAV order)".into(),
-                    });
-                }
-            }
-        }
-        Ok(())
+        check_requests(&self.mission, self.options.invalid, actions)
     }
 
     /// One step with one requested control per UAV (`actions[uav]`; the
     /// trackers' are ignored), resolved by [`resolve_controls`]. On an error
     /// nothing has changed. After the episode's end it changes nothing.
     pub fn step(&mut self, actions: &[i64]) -> Result<StepOutcome, PlannerError> {
-        self.check(actions)?;
-        let w = &self.mission.world;
-        let searching = self.mission.searching();
-        let controls = resolve_controls(&w.grid, &w.uav_cells, &searching, actions);
+        let controls = requested_controls(&self.mission, self.options.invalid, actions)?;
         let (found0, false0) = (self.found(), self.mission.result.false_locks);
         self.mission.step_with(&controls, PlanOutput::default(), 0.0)?;
         let (found, false_locks) = (self.found(), self.mission.result.false_locks);

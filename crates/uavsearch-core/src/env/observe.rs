@@ -13,8 +13,13 @@
 //!
 //! Centralised (the Gymnasium env), `C = 3 + N_U`: the three maps, then one
 //! channel per UAV with 1 at its cell.
+//!
+//! The functions take a [`Mission`], so that a planner handed a mission's
+//! view (a policy as a planner, `uavsearch.env.PolicyPlanner`) sees exactly
+//! what the env shows; [`SearchEnv`]'s methods call them.
 
 use super::SearchEnv;
+use crate::mission::Mission;
 
 /// Which observation to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,99 +46,115 @@ pub fn channel_names(layout: Layout, n_uavs: usize, window: Option<usize>) -> Ve
     names
 }
 
+/// The shape of one observation of `mission`, (C, H, W).
+pub fn obs_shape(mission: &Mission, layout: Layout, window: Option<usize>) -> (usize, usize, usize) {
+    let w = &mission.world;
+    let g = &w.grid;
+    let c = channel_names(layout, w.n_uavs(), window).len();
+    match (layout, window) {
+        (Layout::Agents, Some(r)) => (c, 2 * r + 1, 2 * r + 1),
+        _ => (c, g.ny, g.nx),
+    }
+}
+
+/// The number of f32 values [`observe`] writes.
+pub fn obs_len(mission: &Mission, layout: Layout, window: Option<usize>) -> usize {
+    let (c, h, w) = obs_shape(mission, layout, window);
+    let per = c * h * w;
+    if layout == Layout::Agents {
+        per * mission.world.n_uavs()
+    } else {
+        per
+    }
+}
+
+/// Write the observation of `mission` into `out` (length [`obs_len`]), which
+/// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
+pub fn observe(mission: &Mission, layout: Layout, window: Option<usize>, out: &mut [f32]) {
+    let w = &mission.world;
+    let g = &w.grid;
+    let existence = w.maps.existence();
+    let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
+    let (c, h, wd) = obs_shape(mission, layout, window);
+    let plane = h * wd;
+    match (layout, window) {
+        (Layout::Central, _) => {
+            for (ch, m) in maps.iter().enumerate() {
+                for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                    *o = v as f32;
+                }
+            }
+            for (i, &cell) in w.uav_cells.iter().enumerate() {
+                out[(3 + i) * plane + cell] = 1.0;
+            }
+        }
+        (Layout::Agents, None) => {
+            let per = c * plane;
+            let mut chunks = out.chunks_exact_mut(per);
+            let first = chunks.next().expect("at least one UAV");
+            for (ch, m) in maps.iter().enumerate() {
+                for (o, &v) in first[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                    *o = v as f32;
+                }
+            }
+            for obs in chunks {
+                obs[..3 * plane].copy_from_slice(&first[..3 * plane]);
+            }
+            for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                for (j, &cell) in w.uav_cells.iter().enumerate() {
+                    obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
+                }
+            }
+        }
+        (Layout::Agents, Some(r)) => {
+            let per = c * plane;
+            let side = 2 * r + 1;
+            for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                let (ur, uc) = g.row_col(w.uav_cells[i]);
+                for wr in 0..side {
+                    let row = ur as i64 + wr as i64 - r as i64;
+                    if row < 0 || row >= g.ny as i64 {
+                        continue;
+                    }
+                    for wc in 0..side {
+                        let col = uc as i64 + wc as i64 - r as i64;
+                        if col < 0 || col >= g.nx as i64 {
+                            continue;
+                        }
+                        let cell = g.index(row as usize, col as usize);
+                        if !g.is_free(cell) {
+                            continue; // masked: the maps are 0 there and no UAV stands there
+                        }
+                        let k = wr * side + wc;
+                        for (ch, m) in maps.iter().enumerate() {
+                            obs[ch * plane + k] = m[cell] as f32;
+                        }
+                        obs[5 * plane + k] = 1.0;
+                        for (j, &other) in w.uav_cells.iter().enumerate() {
+                            if other == cell {
+                                obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl SearchEnv {
     /// The shape of one observation, (C, H, W).
     pub fn obs_shape(&self, layout: Layout) -> (usize, usize, usize) {
-        let g = &self.mission().world.grid;
-        let c = channel_names(layout, self.n_uavs(), self.options.window).len();
-        match (layout, self.options.window) {
-            (Layout::Agents, Some(r)) => (c, 2 * r + 1, 2 * r + 1),
-            _ => (c, g.ny, g.nx),
-        }
+        obs_shape(self.mission(), layout, self.options.window)
     }
 
     /// The number of f32 values `observe` writes.
     pub fn obs_len(&self, layout: Layout) -> usize {
-        let (c, h, w) = self.obs_shape(layout);
-        let per = c * h * w;
-        if layout == Layout::Agents {
-            per * self.n_uavs()
-        } else {
-            per
-        }
+        obs_len(self.mission(), layout, self.options.window)
     }
 
-    /// Write the observation into `out` (length [`Self::obs_len`]), which
-    /// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
+    /// Write the observation into `out` (length [`Self::obs_len`]), zeros on entry ([`observe`]).
     pub fn observe(&self, layout: Layout, out: &mut [f32]) {
-        let w = &self.mission().world;
-        let g = &w.grid;
-        let existence = w.maps.existence();
-        let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
-        let (c, h, wd) = self.obs_shape(layout);
-        let plane = h * wd;
-        match (layout, self.options.window) {
-            (Layout::Central, _) => {
-                for (ch, m) in maps.iter().enumerate() {
-                    for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
-                        *o = v as f32;
-                    }
-                }
-                for (i, &cell) in w.uav_cells.iter().enumerate() {
-                    out[(3 + i) * plane + cell] = 1.0;
-                }
-            }
-            (Layout::Agents, None) => {
-                let per = c * plane;
-                let mut chunks = out.chunks_exact_mut(per);
-                let first = chunks.next().expect("at least one UAV");
-                for (ch, m) in maps.iter().enumerate() {
-                    for (o, &v) in first[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
-                        *o = v as f32;
-                    }
-                }
-                for obs in chunks {
-                    obs[..3 * plane].copy_from_slice(&first[..3 * plane]);
-                }
-                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                    for (j, &cell) in w.uav_cells.iter().enumerate() {
-                        obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
-                    }
-                }
-            }
-            (Layout::Agents, Some(r)) => {
-                let per = c * plane;
-                let side = 2 * r + 1;
-                for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                    let (ur, uc) = g.row_col(w.uav_cells[i]);
-                    for wr in 0..side {
-                        let row = ur as i64 + wr as i64 - r as i64;
-                        if row < 0 || row >= g.ny as i64 {
-                            continue;
-                        }
-                        for wc in 0..side {
-                            let col = uc as i64 + wc as i64 - r as i64;
-                            if col < 0 || col >= g.nx as i64 {
-                                continue;
-                            }
-                            let cell = g.index(row as usize, col as usize);
-                            if !g.is_free(cell) {
-                                continue; // masked: the maps are 0 there and no UAV stands there
-                            }
-                            let k = wr * side + wc;
-                            for (ch, m) in maps.iter().enumerate() {
-                                obs[ch * plane + k] = m[cell] as f32;
-                            }
-                            obs[5 * plane + k] = 1.0;
-                            for (j, &other) in w.uav_cells.iter().enumerate() {
-                                if other == cell {
-                                    obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        observe(self.mission(), layout, self.options.window, out)
     }
 }
