@@ -12,7 +12,7 @@ export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
 
-.PHONY: demo test build test-deps bench peer rust-test py-test system-deps clean
+.PHONY: demo test build test-deps rl-deps bench peer rust-test py-test system-deps clean
 
 # Debian packages for the viewer's browser tests (headless chromium and its
 # driver) and for MP4 replays (ffmpeg), installed with apt when missing. If
@@ -44,6 +44,25 @@ $(BUILD)/.test-deps-$(EXTRAS): $(BUILD)/.built pyproject.toml
 
 test-deps: $(BUILD)/.test-deps-$(EXTRAS)
 
+# The `rl` extra (Stable-Baselines3, sb3-contrib, SuperSuit, and torch under
+# them), installed with uv: PyPI's torch is the CUDA build (its CPU index is
+# not reachable here), and uv keeps one unpacked copy in its cache that every
+# venv hard-links. triton (1 GB, torch.compile's GPU compiler, which nothing
+# here uses) is left out. Measured on this machine (2 cores, shared; Dec 2026,
+# torch 2.15.0): pip, cold cache: 16 min 26 s and 5.4 GB; uv without triton,
+# cold cache: 56 s and 4.3 GB (in uv's cache, linked into .venv); uv again in
+# a fresh clone (warm cache): 3.7 s and 26 MB more on disk.
+RL_OVERRIDES := $(BUILD)/rl-overrides.txt
+$(BUILD)/.rl-deps: $(BUILD)/.test-deps-$(EXTRAS) pyproject.toml
+	$(PY) -m pip install -q "uv>=0.5"
+	$(PY) -c "import tomllib; x = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']; \
+	print('\n'.join(r for r in x['rl'] if not r.startswith('uavsearch[')))" > $(BUILD)/rl-requirements.txt
+	printf 'triton; sys_platform == "never"\n' > $(RL_OVERRIDES)
+	$(VENV)/bin/uv pip install -q --python $(PY) --override $(RL_OVERRIDES) -r $(BUILD)/rl-requirements.txt
+	@touch $@
+
+rl-deps: $(BUILD)/.rl-deps
+
 demo: build
 	$(VENV)/bin/uavsearch demo --out $(CURDIR)/out/demo
 
@@ -62,10 +81,10 @@ system-deps:
 
 # The tests run on every core (pytest-xdist); PYTEST_WORKERS=0 runs them in one process.
 PYTEST_WORKERS ?= auto
-py-test: build test-deps system-deps
+py-test: build test-deps rl-deps system-deps
 	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest -n $(PYTEST_WORKERS) --durations=15
 
-test: build test-deps rust-test py-test
+test: build test-deps rl-deps rust-test py-test
 
 # The peer env that `uavsearch bench` times beside ours: drone-swarm-search
 # (dsse 1.1.9 pins its own matplotlib, so it gets a venv of its own).
