@@ -30,9 +30,3 @@ def test_bridge_vs_igafa(capsys):
     _load("bridge_vs_igafa").main(seeds=2, steps=3, workers=1)
     out = capsys.readouterr().out
     assert "candidates per planning step: [1240] (equal budgets)" in out and "best J" in out
-
-
-def test_the_training_sketch_at_least_parses():
-    src = (EXAMPLES / "train_sketch.py").read_text()
-    compile(src, "train_sketch.py", "exec")
-    pytest.importorskip("gymnasium")

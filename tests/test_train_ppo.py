@@ -1,0 +1,77 @@
+"""The PPO example (docs/examples/train_ppo.py) at small size: a MaskablePPO
+training of a few thousand steps, its checkpoint as a planner that scores as
+in the env, and the paired evaluation (needs the extra uavsearch[rl])."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("sb3_contrib")
+
+from uavsearch import run_mission  # noqa: E402
+from uavsearch.env import SearchEnv, checkpoint_fingerprint  # noqa: E402
+from uavsearch.scenario import load_scenario  # noqa: E402
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "examples" / "train_ppo.py"
+
+
+@pytest.fixture(scope="module")
+def example():
+    spec = importlib.util.spec_from_file_location("train_ppo_example", EXAMPLE)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def trained(example, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo")
+    meta = example.train("paper", steps=2048, envs=2, out=out, ppo={"n_steps": 256, "batch_size": 128},
+                         report_every=1024)
+    return out, meta
+
+
+def test_a_small_training_writes_a_checkpoint_and_its_curve(trained, capsys):
+    out, meta = trained
+    assert meta["steps"] >= 2048 and meta["checkpoint_sha256"] == checkpoint_fingerprint(out / "model.zip")
+    assert json.loads((out / "training.json").read_text()) == meta
+    rows = np.loadtxt(out / "curve.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(rows) >= 10 and np.all(np.diff(rows[:, 0]) >= 0)  # ~20 episodes of 100 steps, in order
+
+
+def test_the_checkpoint_scores_the_same_in_the_env_and_as_a_planner(example, trained):
+    from sb3_contrib import MaskablePPO
+
+    out, _ = trained
+    model = MaskablePPO.load(out / "model.zip", device="cpu")
+    planner = example.PPOPlanner(out / "model.zip")
+    for seed in (0, 1):
+        env = SearchEnv("paper", steps=40)
+        obs, _ = env.reset(seed=seed)
+        cells, done = [np.argmax(obs[3:].reshape(env.n_uavs, -1), axis=1)], False
+        while not done:
+            action, _ = model.predict(obs, action_masks=env.action_masks(), deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            cells.append(np.argmax(obs[3:].reshape(env.n_uavs, -1), axis=1))
+            done = terminated or truncated
+        r = run_mission(load_scenario("paper"), planner=planner, seed=seed, steps=40)
+        assert r.found_step == env._core.found_step
+        assert np.array_equal(r.trajectories[:len(cells)], np.array(cells))
+    assert checkpoint_fingerprint(out / "model.zip") in planner.fingerprint()
+
+
+def test_the_evaluation_pairs_seeds_and_never_overwrites(example, trained):
+    out, meta = trained
+    res = example.evaluate(out, "paper", range(3), ("random",), workers=1, steps=15)
+    assert res["checkpoint_sha256"] == meta["checkpoint_sha256"] and set(res["methods"]) == {"ppo", "random"}
+    assert len(res["found_step"]["ppo"]) == len(res["found_step"]["random"]) == 3
+    lo, hi = res["methods"]["random"]["ppo_minus_found"][1:]
+    assert -2 <= lo <= hi <= 2  # a difference of counts in [0, N_T], cut to its range
+    assert (out / "curve.png").stat().st_size > 0 and "| random |" in example.markdown(res)
+    with pytest.raises(SystemExit, match="exists"):
+        example.evaluate(out, "paper", range(3), ("random",), workers=1, steps=15)
+    with pytest.raises(SystemExit, match="exists"):
+        example.train("paper", steps=256, envs=1, out=out)
