@@ -8,6 +8,8 @@
 - :class:`VectorSearchEnv` steps N of them in Rust across threads (a
   ``gymnasium.vector.VectorEnv``); :mod:`uavsearch.env.sb3` has the same as a
   Stable-Baselines3 ``VecEnv`` (imports stable-baselines3).
+- :class:`PolicyPlanner` runs a policy of these envs (a trained agent) as a
+  planner: in ``run_mission``, sweeps and comparisons beside the built-in methods.
 
 Every env pickles and deep-copies, and a copy continues bit for bit as the original.
 
@@ -21,6 +23,7 @@ from gymnasium.envs.registration import register, registry
 
 from .gym import SearchEnv
 from .parallel import SearchParallelEnv, parallel_env
+from .policy import PolicyPlanner, checkpoint_fingerprint
 from .vector import VectorSearchEnv
 
 ENV_ID = "uavsearch/Search-v0"
@@ -28,4 +31,4 @@ ENV_ID = "uavsearch/Search-v0"
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="uavsearch.env.gym:SearchEnv")
 
-__all__ = ["parallel_env", "SearchParallelEnv", "SearchEnv", "VectorSearchEnv", "ENV_ID"]
+__all__ = ["parallel_env", "SearchParallelEnv", "SearchEnv", "VectorSearchEnv", "ENV_ID", "PolicyPlanner", "checkpoint_fingerprint"]
