@@ -61,6 +61,10 @@ def test_the_checkpoint_scores_the_same_in_the_env_and_as_a_planner(example, tra
         assert r.found_step == env._core.found_step
         assert np.array_equal(r.trajectories[:len(cells)], np.array(cells))
     assert checkpoint_fingerprint(out / "model.zip") in planner.fingerprint()
+    # Sampled actions are seeded by the run's seed: a run repeats.
+    runs = [run_mission(load_scenario("paper"), planner=example.PPOPlanner(out / "model.zip", deterministic=False),
+                        seed=5, steps=30).trajectories for _ in range(2)]
+    assert np.array_equal(*runs)
 
 
 def test_the_evaluation_pairs_seeds_and_never_overwrites(example, trained):

@@ -160,17 +160,18 @@ def _seeds(text: str) -> range:
 
 def evaluate(out: str | Path = "out/ppo", scenario: str = "paper", seeds: range = range(1000, 1100),
              methods: tuple[str, ...] = ("csmtpe", "greedy", "random"), workers: int = 2,
-             steps: int | None = None) -> dict:
-    """PPO against ``methods`` on ``seeds``, paired; writes evaluation.json and curve.png."""
+             steps: int | None = None, deterministic: bool = True) -> dict:
+    """PPO against ``methods`` on ``seeds``, paired; writes evaluation.json
+    (evaluation-stochastic.json with sampled actions) and curve.png."""
     import torch
 
     out = Path(out)
-    result_path = _new(out / "evaluation.json")
+    result_path = _new(out / ("evaluation.json" if deterministic else "evaluation-stochastic.json"))
     torch.set_num_threads(1)
     s = load_scenario(scenario)
     limit = steps if steps is not None else s.steps
     n_t = len(s.targets)
-    planner = PPOPlanner(out / "model.zip")
+    planner = PPOPlanner(out / "model.zip", deterministic=deterministic)
     found: dict[str, list] = {"ppo": []}
     t0 = time.time()
     for i, seed in enumerate(seeds):
@@ -192,12 +193,13 @@ def evaluate(out: str | Path = "out/ppo", scenario: str = "paper", seeds: range 
                  "ppo_minus_found": None if m == "ppo" else iv(stats.paired_difference(count["ppo"], count[m], 0, n_t)),
                  "ppo_minus_time": None if m == "ppo" else iv(stats.paired_difference(rmt["ppo"], rmt[m], 0, limit))}
              for m in found}
-    res = {"scenario": scenario, "seeds": [seeds.start, seeds.stop], "n": len(seeds), "limit": limit,
+    res = {"scenario": scenario, "deterministic": deterministic, "seeds": [seeds.start, seeds.stop], "n": len(seeds), "limit": limit,
            "checkpoint_sha256": checkpoint_fingerprint(out / "model.zip"), "planner": planner.fingerprint(),
            "code_version": run_version("csmtpe"), "methods": table, "found_step": found}
     write_text(result_path, json.dumps(res, indent=1) + "\n")
     print(markdown(res))
-    plot_curve(out, res)
+    if deterministic:
+        plot_curve(out, res)
     return res
 
 
@@ -218,18 +220,19 @@ def plot_curve(out: Path, res: dict | None = None) -> Path:
     import matplotlib.pyplot as plt
 
     rows = np.loadtxt(out / "curve.csv", delimiter=",", skiprows=1, ndmin=2)
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     if rows.size:
         t, found = rows[:, 0], rows[:, 1]
         smooth = np.array([found[max(0, i - 99):i + 1].mean() for i in range(len(found))])
         ax.plot(t, found, ".", ms=2, alpha=0.2, color="C0")
         ax.plot(t, smooth, color="C0", label="PPO, training episodes (mean of last 100)")
     for i, (m, r) in enumerate((res or {}).get("methods", {}).items()):
-        ax.axhline(r["found"][0], ls="--", color=f"C{i + 1}", label=f"{m}, evaluation seeds")
+        label = f"{m} (deterministic actions)" if m == "ppo" else m
+        ax.axhline(r["found"][0], ls="--", color=f"C{i + 1}", label=f"{label}, evaluation seeds")
     ax.set_xlabel("training steps")
     ax.set_ylabel("targets found per episode")
     ax.set_title(f"MaskablePPO on {(res or {}).get('scenario', '')}".strip())
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, frameon=False)
     fig.tight_layout()
     path = save_figure(fig, out / "curve.png", dpi=120)
     plt.close(fig)
@@ -252,13 +255,15 @@ def main(argv: list[str] | None = None) -> None:
     e.add_argument("--seeds", default="1000:1100", help="A:B, the seeds A..B-1")
     e.add_argument("--methods", default="csmtpe,greedy,random")
     e.add_argument("--workers", type=int, default=2)
+    e.add_argument("--stochastic", action="store_true", help="sample PPO's actions (seeded by each run's seed)")
     e.add_argument("--out", default="out/ppo")
     a = p.parse_args(argv)
     if a.cmd == "train":
         meta = train(a.scenario, a.steps, a.envs, a.out, a.seed, a.info_reward, a.false_lock_penalty)
         print(json.dumps(meta, indent=2))
     else:
-        evaluate(a.out, a.scenario, _seeds(a.seeds), tuple(a.methods.split(",")), a.workers)
+        evaluate(a.out, a.scenario, _seeds(a.seeds), tuple(a.methods.split(",")), a.workers,
+                 deterministic=not a.stochastic)
 
 
 if __name__ == "__main__":
