@@ -6,10 +6,12 @@ each step it builds the env's observation and action masks from the planner's
 view with the env's own code (the core's ``env::observe`` and ``env::masks``,
 the very functions :class:`~uavsearch.env.SearchEnv` steps with), asks the
 policy for one control per UAV, and resolves them UAV after UAV as an env
-step does (``env::requested_controls``). So an episode of the env on world
-seed ``s`` and the mission of the planner on seed ``s`` are one run: same
-moves, same targets found at the same steps (``tests/test_policy.py``
-checks it per seed). In a sweep the planner's results sit beside CSMTPE's.
+step does (``env::requested_controls``). So, for a policy whose actions
+depend on the observation alone, an episode of the env on world seed ``s``
+and the mission of the planner on seed ``s`` are one run: same moves, same
+targets found at the same steps (``tests/test_policy.py`` checks it per
+seed). In a sweep the planner's results sit beside CSMTPE's. (The planner is
+not asked at steps where no UAV searches.)
 
 The policy is either
 
