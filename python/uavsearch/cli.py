@@ -561,6 +561,7 @@ def main(argv: Optional[list[str]] = None) -> int:
 from . import cli_bench  # noqa: E402,F401  (registers bench on app)
 from . import cli_study  # noqa: E402,F401  (registers sweep and compare on app)
 from . import cli_scenario  # noqa: E402,F401  (registers scenario list, show and from-geojson)
+from . import cli_benchmark  # noqa: E402,F401  (registers benchmark)
 
 if __name__ == "__main__":  # python -m uavsearch.cli: the package's module, on whose app every command is registered
     from uavsearch.cli import main as _main

@@ -140,3 +140,45 @@ def time_to_all(found_steps: Sequence[int | None], limit: int) -> int:
     if any(f is None for f in found_steps):
         return limit
     return min(max(int(f) for f in found_steps), limit) if found_steps else 0
+
+
+def stratified_difference(strata: Sequence[tuple[Sequence[float], Sequence[float]]], lo: float | None = None,
+                          hi: float | None = None, level: float = LEVEL) -> Interval:
+    """The mean over strata (scenarios, say) of each stratum's mean paired
+    difference a - b, each stratum weighted equally, with its t interval: the
+    variance is sum_s var_s / n_s / S^2 (the strata are fixed, the seeds drawn)
+    and the degrees of freedom Welch-Satterthwaite's. Cut to [lo - hi, hi - lo]
+    when the values lie in [lo, hi]. A stratum of one pair adds its difference
+    but no variance; with no variance at all the interval has zero width."""
+    from scipy import stats
+
+    means, parts, dfs = [], [], []
+    for a, b in strata:
+        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if x.shape != y.shape:
+            raise ValueError(f"paired samples differ in length: {x.size} and {y.size}")
+        if x.size == 0:
+            continue
+        d = x - y
+        means.append(float(d.mean()))
+        if d.size > 1:
+            parts.append(float(d.var(ddof=1)) / d.size)
+            dfs.append(d.size - 1)
+    k = len(means)
+    if k == 0:
+        return Interval(math.nan, math.nan, math.nan, 0)
+    n = sum(len(a) for a, _ in strata)
+    m = float(np.mean(means))
+    v = sum(parts) / k**2
+    if not parts:
+        return Interval(m, math.nan, math.nan, n)
+    if v == 0.0:
+        low = high = m
+    else:
+        df = (sum(parts) ** 2) / sum(p**2 / f for p, f in zip(parts, dfs) if p > 0)
+        half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(v)
+        low, high = m - half, m + half
+    span = (hi - lo) if lo is not None and hi is not None else None
+    if span is not None:
+        low, high = max(low, -span), min(high, span)
+    return Interval(m, float(low), float(high), n)
