@@ -1,5 +1,5 @@
 """The command line: ``uavsearch demo | run | replay | reproduce | bench |
-scenario | sweep | compare``.
+scenario | sweep | compare | benchmark``.
 
 One app (:mod:`.app`, with its consoles ``err`` and ``out`` and ``main``,
 the one place that maps exceptions to one-line messages and exit codes: 2 for
@@ -18,5 +18,6 @@ from . import reproduce  # noqa: E402,F401
 from . import bench  # noqa: E402,F401
 from . import study  # noqa: E402,F401  (sweep, compare)
 from . import scenario  # noqa: E402,F401  (scenario list, show, from-geojson)
+from . import benchmark  # noqa: E402,F401
 
 __all__ = ["app", "entry", "main"]
