@@ -1,6 +1,6 @@
-"""`[comms]` (issue 21, first slice): validated, documented parameters; links
-drawn each step from the run's RNG; absent, nothing changes, and present
-(no belief reads the links yet) the missions are the ones without it."""
+"""`[comms]` (issue 21): validated, documented parameters; links drawn each
+step from the run's RNG; absent, nothing changes, and with ideal links the
+missions are the ones without it (each UAV's own maps are the shared ones)."""
 
 import json
 
@@ -44,10 +44,12 @@ def test_links_follow_the_range_and_the_missions_do_not_change():
     pos = np.asarray(w.uav_positions)
     d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
     np.testing.assert_array_equal(np.asarray(w.links), (d <= 1500.0) & ~np.eye(3, dtype=bool))
-    lossy = s.replace(comms={"topology": "full", "p_loss": 0.5, "delay": 3})
-    a, b = run_mission(s, "csmtpe", 4, steps=6), run_mission(lossy, "csmtpe", 4, steps=6)
+    # Ideal links: each UAV's own maps are the shared ones, the missions those without [comms].
+    ideal = s.replace(comms={"topology": "full"})
+    a, b = run_mission(s, "csmtpe", 4, steps=6), run_mission(ideal, "csmtpe", 4, steps=6)
     np.testing.assert_array_equal(a.trajectories, b.trajectories)
     np.testing.assert_array_equal(a.target_trajectories, b.target_trajectories)
+    lossy = s.replace(comms={"topology": "full", "p_loss": 0.5, "delay": 3})
     w1, w2 = World(lossy, seed=3), World(lossy, seed=3)
     for _ in range(4):
         w1.step([8, 8, 8]), w2.step([8, 8, 8])

@@ -1,6 +1,6 @@
 //! `[comms]` (issue 21): the links of a step, over the whole range validation
-//! accepts (proptest), and a scenario with `[comms]` stepping as without it
-//! (the links are drawn from their own stream; no belief reads them yet).
+//! accepts (proptest), drawn from a stream of their own (tests/beliefs.rs:
+//! what the UAVs' own maps make of them).
 
 use proptest::prelude::*;
 use uavsearch_core::mission::{run_mission, MissionOptions};
@@ -70,14 +70,15 @@ proptest! {
 }
 
 #[test]
-fn a_scenario_with_comms_gives_the_missions_without_it() {
+fn the_comms_stream_moves_no_other_and_restored_worlds_draw_the_same_links() {
     let mut s = Scenario::paper();
     s.planner.horizon = 6;
     s.igafa.n_it = 6;
     let mut with = s.clone();
     with.comms = Some(CommsParams { range: 1e5, p_loss: 0.2, delay: 2, hops: Some(2), topology: Topology::Range });
-    let opts = MissionOptions { steps: Some(8), record: true };
+    let opts = MissionOptions { steps: Some(1), record: true };
     for method in ["csmtpe", "greedy"] {
+        // The first step (before any lock can read a UAV's own maps) is the same.
         let a = run_mission(&s, build(method, &s).unwrap(), 2, &opts).unwrap();
         let b = run_mission(&with, build(method, &with).unwrap(), 2, &opts).unwrap();
         assert_eq!((&a.trajectories, &a.target_trajectories, &a.found_per_step), (&b.trajectories, &b.target_trajectories, &b.found_per_step));

@@ -1,5 +1,6 @@
 //! The three search information maps and their updates (Section 3, Eq 7-18).
 
+pub mod beliefs;
 pub mod certainty;
 pub mod force_field;
 pub mod likelihood;

@@ -13,6 +13,10 @@ use crate::world::World;
 /// the UAV detaches and holds the cell (`mission.false_lock = "detach"`,
 /// convention iv: it cannot tell the lock was false) or searches on ("resume").
 ///
+/// With `[comms]` each UAV locks on its own maps ([`World::belief`]) and its
+/// clear reaches the others as its readings do (maps/beliefs.rs); the shared
+/// maps are cleared as without it (docs/assumptions.md, "Communication").
+///
 /// Returns, per UAV, the cell of the false lock it made this step (for records).
 pub(super) fn after_step(
     world: &mut World,
@@ -36,10 +40,11 @@ pub(super) fn after_step(
     }
     for &uav in searching {
         let centre = world.uav_cells[uav];
-        // The locking UAV's own window (`uavs` tables).
+        // The locking UAV's own window (`uavs` tables) on its own maps (`[comms]`).
+        let maps = world.belief(uav);
         let best = world.windows[uav]
             .cells_around(&world.grid, centre)
-            .map(|(_, c, _)| (c, world.maps.existence_at(c)))
+            .map(|(_, c, _)| (c, maps.existence_at(c)))
             .filter(|&(_, p)| p >= thold)
             .fold(None::<(usize, f64)>, |a, b| match a {
                 Some(x) if x.1 >= b.1 => Some(x),
@@ -61,7 +66,7 @@ pub(super) fn after_step(
             }
         }
         // Table 2, line 11: block the cell's influence on the search.
-        world.maps.clear_cell(cell);
+        world.lock_cell(uav, cell);
     }
     false_locks
 }

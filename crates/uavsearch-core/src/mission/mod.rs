@@ -10,7 +10,7 @@ pub use external::resolve_controls;
 use crate::encoding::step_towards;
 use crate::grid::STAY;
 use crate::planner::{PlanRequest, Planner};
-use crate::world::{CreateError, World};
+use crate::world::{CreateError, Intent, World};
 use crate::Scenario;
 use std::time::Instant;
 
@@ -181,6 +181,10 @@ impl Mission {
         res.convergence_evaluations.push(out.convergence_evaluations.clone());
         let planned = if self.record { planned_cells(world, &searching, out) } else { Vec::new() };
         let controls = joint_controls(world, &searching, &out.controls, &self.tracking, &self.detached);
+        if world.beliefs.is_some() {
+            let intents = intents(world, &searching, out, &self.tracking, &self.detached);
+            world.set_intents(intents).expect("one intent per UAV");
+        }
         world.step(&controls).expect("planned and tracking controls are legal");
         let false_locks = lock::after_step(world, &searching, &mut self.tracking, &mut self.detached, res, k + 1);
         res.found_per_step.push(res.found_step.iter().filter(|f| f.is_some()).count());
@@ -261,6 +265,22 @@ fn joint_controls(world: &World, searching: &[usize], planned: &[usize], trackin
         }
     }
     controls
+}
+
+/// What each UAV sends with the step (`[comms]`): its plan, the target it
+/// tracks or the cell it holds, whether it searches.
+fn intents(world: &World, searching: &[usize], out: &crate::planner::PlanOutput, tracking: &[Option<usize>], detached: &[Option<usize>]) -> Vec<Intent> {
+    let nk = out.horizon;
+    (0..world.n_uavs())
+        .map(|uav| {
+            let s = searching.iter().position(|&i| i == uav);
+            let plan = match s {
+                Some(s) if nk > 0 && out.plan.len() >= (s + 1) * nk => out.plan[s * nk..(s + 1) * nk].to_vec(),
+                _ => Vec::new(),
+            };
+            Intent { plan, tracks: tracking[uav], holds: detached[uav], searching: s.is_some() }
+        })
+        .collect()
 }
 
 /// The cells each searching UAV plans to visit (for pictures and replays).

@@ -129,6 +129,11 @@ impl Scenario {
     }
 
     /// Whether every UAV is a plain position (the paper's identical UAVs).
+    /// Whether each UAV keeps its own maps (`[comms]`, or decentralised planning).
+    pub fn beliefs_per_uav(&self) -> bool {
+        self.comms.is_some()
+    }
+
     pub fn uavs_identical(&self) -> bool {
         self.uavs.iter().all(|u| matches!(u, UavSpec::At(_)))
     }

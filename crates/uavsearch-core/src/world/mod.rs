@@ -6,7 +6,14 @@
 //! 3. the probability map is predicted by Eq 10 from the same UAV state;
 //! 4. each UAV senses;
 //! 5. the maps are updated (Eq 11-18);
-//! 6. with `[comms]`, the step's links are drawn ([`comms`]; not yet read by the maps).
+//! 6. with `[comms]`, the step's links are drawn ([`comms`]);
+//! 7. with `[comms]`, each UAV's own maps take the step ([`crate::maps::beliefs`]):
+//!    its readings at once, the others' as the links deliver them.
+//!
+//! Without `[comms]` the UAVs share one set of maps (`maps`, the paper's
+//! convention (ii)); with it `maps` is still kept, the pooled belief of every
+//! reading (what a central planner with ideal links would hold), beside
+//! each UAV's own (`beliefs`).
 
 pub mod comms;
 pub mod placement;
@@ -16,6 +23,7 @@ pub mod targets;
 
 use crate::error::{ScenarioError, WorldError};
 use crate::grid::{heading_of, Grid, N_CONTROLS};
+use crate::maps::beliefs::{Beliefs, Fusion, Message};
 use crate::maps::{predict_with_field_cut, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::rng::{stream, Stream};
@@ -48,11 +56,30 @@ pub struct World {
     pub links: Option<comms::Links>,
     /// The exact force tables of Eq 1-3 for this grid (shared between worlds).
     pub field: std::sync::Arc<ForceField>,
+    /// With `[comms]`: each UAV's own maps ([`crate::maps::beliefs`]); None without it.
+    pub beliefs: Option<Beliefs>,
+    /// What each UAV sends with the coming step besides its pose and readings
+    /// ([`World::set_intents`]); reset after each step.
+    intents: Vec<Intent>,
     rng_motion: Pcg64,
     rng_sensing: Pcg64,
     rng_comms: Pcg64,
     scratch: Vec<f64>,
     rows: RowScratch,
+}
+
+/// What a UAV sends with a step's message besides its pose and readings
+/// (set by the mission before the step, [`World::set_intents`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Intent {
+    /// Its plan for the step (first control applied in it); empty: none.
+    pub plan: Vec<u8>,
+    /// The target it tracks: it sees it, and clears its cell (Table 2, line 11).
+    pub tracks: Option<usize>,
+    /// The cell it holds after a false lock (it clears it as found).
+    pub holds: Option<usize>,
+    /// Whether it searches in the step.
+    pub searching: bool,
 }
 
 /// Why a world could not be created.
@@ -81,7 +108,9 @@ pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
     let world = 640.0 * fine + 64.0 * cells + mask;
     let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
     let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells));
-    world + planner + optimizer_memory(s) + records
+    // Each UAV's own maps, settled and current (`[comms]`, maps/beliefs.rs).
+    let beliefs = if s.beliefs_per_uav() { 2.0 * s.uavs.len() as f64 * (8.0 * fine + 16.0 * cells) } else { 0.0 };
+    world + planner + optimizer_memory(s) + records + beliefs
 }
 
 /// Bytes the optimizers' population needs: N_P candidates of N_L genes
@@ -154,14 +183,19 @@ impl World {
         let mut rng_place = stream(seed, Stream::Placement);
         let targets = targets::place_targets(&grid, &scenario.targets, &mut rng_place)?;
         let field = ForceField::shared(&grid, &scenario.motion);
+        let maps = SearchMaps::new(grid.clone(), prob);
+        let start: Vec<UavPose> = uav_cells.iter().map(|&cell| UavPose { cell, control: crate::grid::STAY }).collect();
+        let beliefs = scenario.beliefs_per_uav().then(|| Beliefs::new(&maps, &start, scenario.comms.as_ref().map_or(0, |c| c.delay as usize)));
         Ok(World {
+            beliefs,
+            intents: Self::default_intents(&scenario),
             headings: vec![[0.0, 0.0]; uav_cells.len()],
             last_controls: vec![crate::grid::STAY; uav_cells.len()],
             field,
             rows: RowScratch::default(),
             uav_cells,
             targets,
-            maps: SearchMaps::new(grid.clone(), prob),
+            maps,
             observations: Vec::new(),
             step: 0,
             rng_motion: stream(seed, Stream::TargetMotion),
@@ -178,6 +212,35 @@ impl World {
 
     pub fn n_uavs(&self) -> usize {
         self.uav_cells.len()
+    }
+
+    fn default_intents(s: &Scenario) -> Vec<Intent> {
+        vec![Intent { searching: true, ..Intent::default() }; s.uavs.len()]
+    }
+
+    /// The maps UAV `uav` holds: its own with `[comms]`, else the shared ones.
+    pub fn belief(&self, uav: usize) -> &SearchMaps {
+        self.beliefs.as_ref().map_or(&self.maps, |b| b.maps(uav))
+    }
+
+    /// What each UAV sends with the coming step besides its pose and readings
+    /// (read with `[comms]` only; without a call, no plan, nothing tracked or
+    /// held, every UAV searching).
+    pub fn set_intents(&mut self, intents: Vec<Intent>) -> Result<(), WorldError> {
+        if intents.len() != self.n_uavs() {
+            return Err(WorldError::ControlCount { expected: self.n_uavs(), got: intents.len() });
+        }
+        self.intents = intents;
+        Ok(())
+    }
+
+    /// UAV `uav` locks on `cell` (Table 2, line 11): the cell is cleared in
+    /// the shared maps and in the UAV's own, which sends the clear on.
+    pub fn lock_cell(&mut self, uav: usize, cell: usize) {
+        self.maps.clear_cell(cell);
+        if let Some(b) = self.beliefs.as_mut() {
+            b.lock(uav, cell);
+        }
     }
 
     /// Whether UAV `uav` flies in the coming step (from `start_step` for
@@ -341,7 +404,44 @@ impl World {
         if let Some(c) = &self.scenario.comms {
             self.links = Some(comms::draw_links(c, &self.uav_positions(), &active, &mut self.rng_comms));
         }
+        // 7. Each UAV's own maps.
+        self.step_beliefs(&active, &target_cells);
         self.step += 1;
+    }
+
+    /// Step 7: the messages of the step and each UAV's own maps.
+    fn step_beliefs(&mut self, active: &[bool], target_cells: &[usize]) {
+        let intents = std::mem::replace(&mut self.intents, Self::default_intents(&self.scenario));
+        let Some(beliefs) = self.beliefs.as_mut() else { return };
+        let n = self.uav_cells.len();
+        let hops = self.scenario.comms.as_ref().and_then(|c| c.hops).map(|h| h as usize);
+        let reach = match &self.links {
+            Some(l) => l.reach(hops),
+            // No `[comms]` (decentralised planning alone): ideal links between the UAVs in the mission.
+            None => (0..n * n).map(|k| k / n != k % n && active[k / n] && active[k % n]).collect(),
+        };
+        let mut msgs: Vec<Option<Message>> = vec![None; n];
+        let mut obs: Vec<Vec<Observation>> = vec![Vec::new(); n];
+        for o in &self.observations {
+            obs[o.uav].push(*o);
+        }
+        for (i, it) in intents.into_iter().enumerate() {
+            if !active[i] {
+                continue;
+            }
+            let clears = it.tracks.map(|j| target_cells[j]).into_iter().chain(it.holds).collect();
+            let pose = UavPose { cell: self.uav_cells[i], control: self.last_controls[i] };
+            msgs[i] = Some(Message { pose, obs: std::mem::take(&mut obs[i]), clears, plan: it.plan, searching: it.searching });
+        }
+        let f = Fusion {
+            grid: &self.grid,
+            field: &self.field,
+            params: &self.scenario.maps,
+            model: self.scenario.sensing.likelihood,
+            l_tmax: self.scenario.motion.l_tmax,
+            uavs: &self.scenario.uavs,
+        };
+        beliefs.step(&f, self.step, msgs, reach);
     }
 
     /// The last step's alarms as an (N_U, gamma_D, gamma_D) row-major array:

@@ -5,7 +5,8 @@
 
 use super::{CreateError, World};
 use crate::error::WorldError;
-use crate::maps::Observation;
+use crate::maps::beliefs::{BeliefParts, Beliefs, Known, Message};
+use crate::maps::{Observation, SearchMaps, UavPose};
 use crate::Scenario;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -30,6 +31,105 @@ struct State {
     rng_comms: Option<Pcg64>,
     #[serde(default)]
     links: Option<Vec<bool>>,
+    /// Each UAV's own maps (`[comms]`; absent in states written before them).
+    #[serde(default)]
+    beliefs: Option<BeliefState>,
+}
+
+/// Maps by their bits: probability, certainty, response.
+type MapBits = (Vec<u64>, Vec<u64>, Vec<u64>);
+/// (uav, cell, p_d bits, p_false bits, alarm).
+type ObsBits = (usize, usize, u64, u64, bool);
+/// (cell, control).
+type PoseBits = (usize, usize);
+
+#[derive(Serialize, Deserialize)]
+struct BeliefState {
+    delay: usize,
+    /// Per UAV: settled maps, current maps, known (pose, step, plan, searching) of each UAV.
+    uavs: Vec<(MapBits, Option<MapBits>, Vec<(PoseBits, Option<usize>, Vec<u8>, bool)>)>,
+    /// Per pending step: step, messages (pose, readings, clears, plan, searching), reach.
+    sent: Vec<(usize, Vec<Option<(PoseBits, Vec<ObsBits>, Vec<usize>, Vec<u8>, bool)>>, Vec<bool>)>,
+    last_reach: Vec<bool>,
+    last_step: Option<usize>,
+}
+
+fn map_bits(m: &SearchMaps) -> MapBits {
+    (bits(&m.prob), bits(&m.certainty), bits(&m.response))
+}
+
+fn map_of(grid: &crate::grid::Grid, m: &MapBits) -> Option<SearchMaps> {
+    let ok = m.0.len() == grid.n_fine() && m.1.len() == grid.n_cells() && m.2.len() == grid.n_cells();
+    ok.then(|| SearchMaps { grid: grid.clone(), prob: floats(&m.0), certainty: floats(&m.1), response: floats(&m.2) })
+}
+
+fn obs_bits(o: &Observation) -> ObsBits {
+    (o.uav, o.cell, o.p_d.to_bits(), o.p_false.to_bits(), o.alarm)
+}
+
+fn obs_of(o: &ObsBits) -> Observation {
+    Observation { uav: o.0, cell: o.1, p_d: f64::from_bits(o.2), p_false: f64::from_bits(o.3), alarm: o.4 }
+}
+
+fn pose_of(p: PoseBits) -> UavPose {
+    UavPose { cell: p.0, control: p.1 }
+}
+
+impl BeliefState {
+    fn of(b: &Beliefs) -> Self {
+        let p = b.parts();
+        let known = |k: &[Known]| k.iter().map(|k| ((k.pose.cell, k.pose.control), k.step, k.plan.clone(), k.searching)).collect();
+        let msg = |m: &Message| ((m.pose.cell, m.pose.control), m.obs.iter().map(obs_bits).collect(), m.clears.clone(), m.plan.clone(), m.searching);
+        BeliefState {
+            delay: p.delay,
+            uavs: p.maps.iter().map(|(s, c, k)| (map_bits(s), c.as_ref().map(map_bits), known(k))).collect(),
+            sent: p.sent.iter().map(|(step, msgs, reach)| (*step, msgs.iter().map(|m| m.as_ref().map(msg)).collect(), reach.clone())).collect(),
+            last_reach: p.last_reach,
+            last_step: p.last_step,
+        }
+    }
+
+    /// The beliefs, if every size fits the grid and the UAVs.
+    fn beliefs(self, grid: &crate::grid::Grid, n_u: usize) -> Option<Beliefs> {
+        let (n_cells, fits_pose) = (grid.n_cells(), |p: &PoseBits| p.0 < grid.n_cells() && p.1 < crate::grid::N_CONTROLS);
+        if self.uavs.len() != n_u || self.last_reach.len() != n_u * n_u && !self.last_reach.is_empty() {
+            return None;
+        }
+        let mut maps = Vec::with_capacity(n_u);
+        for (s, c, k) in &self.uavs {
+            let current = match c {
+                Some(c) => Some(map_of(grid, c)?),
+                None => None,
+            };
+            if k.len() != n_u || !k.iter().all(|k| fits_pose(&k.0)) {
+                return None;
+            }
+            let known = k.iter().map(|k| Known { pose: pose_of(k.0), step: k.1, plan: k.2.clone(), searching: k.3 }).collect();
+            maps.push((map_of(grid, s)?, current, known));
+        }
+        let mut sent = Vec::with_capacity(self.sent.len());
+        for (step, msgs, reach) in self.sent {
+            if msgs.len() != n_u || reach.len() != n_u * n_u {
+                return None;
+            }
+            let mut out = Vec::with_capacity(n_u);
+            for m in msgs {
+                let m = match m {
+                    Some((pose, obs, clears, plan, searching)) => {
+                        let ok = fits_pose(&pose) && obs.iter().all(|o| o.0 < n_u && o.1 < n_cells) && clears.iter().all(|&c| c < n_cells);
+                        if !ok {
+                            return None;
+                        }
+                        Some(Message { pose: pose_of(pose), obs: obs.iter().map(obs_of).collect(), clears, plan, searching })
+                    }
+                    None => None,
+                };
+                out.push(m);
+            }
+            sent.push((step, out, reach));
+        }
+        Some(Beliefs::from_parts(BeliefParts { delay: self.delay, maps, sent, last_reach: self.last_reach, last_step: self.last_step }))
+    }
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -66,6 +166,7 @@ impl World {
             rng_sensing: self.rng_sensing.clone(),
             rng_comms: Some(self.rng_comms.clone()),
             links: self.links.as_ref().map(|l| l.up.clone()),
+            beliefs: self.beliefs.as_ref().map(BeliefState::of),
         };
         serde_json::to_string(&s).expect("a world's state serialises")
     }
@@ -110,6 +211,11 @@ impl World {
             w.rng_comms = r;
         }
         w.links = s.links.map(|up| super::comms::Links { n: n_u, up });
+        if w.beliefs.is_some() {
+            // A state written before per-UAV maps, or one that does not fit, is refused.
+            let b = s.beliefs.and_then(|b| b.beliefs(&w.grid, n_u));
+            w.beliefs = Some(b.ok_or_else(|| bad("a state with each UAV's maps, as World.to_state writes with [comms]".into()))?);
+        }
         Ok(w)
     }
 }
