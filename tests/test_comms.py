@@ -44,8 +44,9 @@ def test_links_follow_the_range_and_the_missions_do_not_change():
     pos = np.asarray(w.uav_positions)
     d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
     np.testing.assert_array_equal(np.asarray(w.links), (d <= 1500.0) & ~np.eye(3, dtype=bool))
-    # Ideal links: each UAV's own maps are the shared ones, the missions those without [comms].
-    ideal = s.replace(comms={"topology": "full"})
+    # Ideal links and central planning: each UAV's own maps are the shared ones (it locks
+    # with them), the missions those without [comms].
+    ideal = s.replace(comms={"topology": "full"}, **{"planner.coordination": "central"})
     a, b = run_mission(s, "csmtpe", 4, steps=6), run_mission(ideal, "csmtpe", 4, steps=6)
     np.testing.assert_array_equal(a.trajectories, b.trajectories)
     np.testing.assert_array_equal(a.target_trajectories, b.target_trajectories)
@@ -54,3 +55,14 @@ def test_links_follow_the_range_and_the_missions_do_not_change():
     for _ in range(4):
         w1.step([8, 8, 8]), w2.step([8, 8, 8])
         assert w1.links == w2.links
+
+
+def test_coordination_is_validated_and_decentralised_missions_repeat():
+    with pytest.raises(ScenarioError, match="planner.coordination"):
+        Scenario.paper().replace(**{"planner.coordination": "distributed"})
+    s = Scenario.paper().replace(**FAST, comms={"range": 800.0, "p_loss": 0.3, "delay": 2})
+    assert s.planner.coordination is None and "coordination" not in json.loads(s.to_json())["planner"]
+    a, b = run_mission(s, "csmtpe", 2, steps=8), run_mission(s, "csmtpe", 2, steps=8)
+    np.testing.assert_array_equal(a.trajectories, b.trajectories)
+    c = run_mission(s.replace(**{"planner.coordination": "central"}), "csmtpe", 2, steps=8)
+    assert not np.array_equal(a.trajectories, c.trajectories)

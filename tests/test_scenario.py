@@ -35,6 +35,11 @@ def test_python_fields_mirror_the_core():
         if isinstance(values, dict):
             assert set(values) == set(py[section]), section
     assert core["comms"] == py["comms"]
+    # planner.coordination is left out unset (both sides); set, both name it.
+    core_set = json.loads(_core.normalize_scenario('{"planner": {"coordination": "decentralised"}}'))["planner"]
+    py_set = Scenario.paper().replace(**{"planner.coordination": "decentralised"}).model_dump()["planner"]
+    assert "coordination" not in py["planner"] and set(core_set) == set(py_set)
+    assert core_set["coordination"] == py_set["coordination"] == "decentralised"
 
 
 def test_round_trip_json_and_toml(tmp_path):

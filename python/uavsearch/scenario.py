@@ -221,8 +221,10 @@ class MissionParams(_Frozen):
         description="after a lock on an empty cell: detach and hold the cell (convention iv), or search on")
 
 
-class PlannerParams(_Frozen):
-    """The MPC objective (Eq 19-25) and how candidates are evaluated."""
+class PlannerParams(_OmitsUnset):
+    """The MPC objective (Eq 19-25), how candidates are evaluated and who plans."""
+
+    _omitted = ("coordination",)
 
     horizon: Int = Field(_default("planner", "horizon"), description="N_K")
     lambda_e: Num = _default("planner", "lambda_e")
@@ -238,6 +240,9 @@ class PlannerParams(_Frozen):
     stay_cost: Num = Field(_default("planner", "stay_cost"), description="default C: a step spent in place")
     start_cost: Num = Field(_default("planner", "start_cost"), description="default C: moving off after a stay")
     threads: Int = _default("planner", "threads")
+    coordination: Optional[Literal["central", "decentralised"]] = Field(
+        None, description="one planner on the shared maps, or each UAV on its own maps (beyond the paper); "
+                          "unset: decentralised with [comms], central without")
 
 
 class IgafaParams(_Frozen):
@@ -278,7 +283,8 @@ class CommsParams(_OmitsUnset):
     convention ii). Each step each message (one UAV to one neighbour) is lost with
     probability ``p_loss``; messages are relayed over at most ``hops`` links and
     arrive ``delay`` steps after they were sent. The links are drawn from the run's
-    RNG; no belief reads them yet (issue 21)."""
+    RNG; each UAV keeps its own maps fed by them, late readings applied at their own
+    step (docs/assumptions.md, "Communication")."""
 
     _omitted = ("hops",)
 
@@ -403,17 +409,20 @@ class Scenario(_Frozen):
         data = self.model_dump()
         for key, value in changes.items():
             node: Any = data
+            section: Any = Scenario  # the model of `node`, for fields its dump leaves out unset
             parts = str(key).split(".")
             for i, part in enumerate(parts):
                 here = ".".join(parts[: i + 1])
                 if not isinstance(node, dict):
                     parent = ".".join(parts[:i])
                     raise ScenarioError(f"{key}: {parent} is a value, not a section with fields")
-                if part not in node:
-                    known = ", ".join(sorted(node))
+                fields = getattr(section, "model_fields", {})
+                if part not in node and part not in fields:
+                    known = ", ".join(sorted(set(node) | set(fields)))
                     raise ScenarioError(f"{here}: unknown scenario field; {'.'.join(parts[:i]) or 'the top level'} has {known}")
                 if i + 1 < len(parts):
                     node = node[part]
+                    section = fields[part].annotation if part in fields else None
             node[parts[-1]] = value
         return Scenario.from_dict(data)
 

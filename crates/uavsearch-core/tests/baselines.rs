@@ -43,7 +43,7 @@ fn a_new_optimizer_plugs_in_and_illegal_moves_score_worst() {
     let s = small();
     let w = World::new(s.clone(), 0).unwrap();
     let mut p = MpcPlanner::new("two-shots", s, Box::new(|_| Box::new(TwoShots { asked: false, told: Vec::new() })));
-    let out = p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed: 1 });
+    let out = p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed: 1, view: None });
     assert!(out.best.is_finite());
     assert!(out.plan.iter().all(|&u| u == 8), "the legal (staying) plan wins");
     assert_eq!(out.evaluations, 2);
@@ -60,7 +60,7 @@ fn every_optimizer_keeps_its_budget_and_is_deterministic() {
         }
         let run = || {
             let mut p = MpcPlanner::new(m, s.clone(), Box::new(move |s: &Scenario| optimizer(m, s).unwrap()));
-            p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed: 9 })
+            p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed: 9, view: None })
         };
         let (a, b) = (run(), run());
         assert_eq!(a.evaluations, uavsearch_core::optim::evaluation_budget(&s), "{m}");

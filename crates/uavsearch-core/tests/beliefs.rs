@@ -9,7 +9,7 @@ use uavsearch_core::maps::SearchMaps;
 use uavsearch_core::mission::{run_mission, Mission, MissionOptions};
 use uavsearch_core::planner::build;
 use uavsearch_core::rng::{stream, Stream};
-use uavsearch_core::scenario::{CommsParams, Topology};
+use uavsearch_core::scenario::{CommsParams, Coordination, Topology};
 use uavsearch_core::{Scenario, World};
 use rand::RngExt;
 
@@ -17,6 +17,12 @@ fn small() -> Scenario {
     let mut s = Scenario::paper();
     s.planner.horizon = 6;
     s.igafa.n_it = 6;
+    s
+}
+
+/// Central planning on the shared maps (the default with `[comms]` is decentralised).
+fn central(mut s: Scenario) -> Scenario {
+    s.planner.coordination = Some(Coordination::Central);
     s
 }
 
@@ -46,7 +52,7 @@ fn with_ideal_links_missions_are_those_without_comms() {
         for seed in seeds {
             let a = run_mission(&s, build(method, &s).unwrap(), seed, &opts).unwrap();
             for c in [ideal(), range.clone()] {
-                let with = Scenario { comms: Some(c), ..s.clone() };
+                let with = central(Scenario { comms: Some(c), ..s.clone() });
                 let b = run_mission(&with, build(method, &with).unwrap(), seed, &opts).unwrap();
                 assert_eq!((&a.trajectories, &a.found_step, a.false_locks), (&b.trajectories, &b.found_step, b.false_locks), "{method} {seed}");
                 assert_eq!(a.target_trajectories, b.target_trajectories);
@@ -75,7 +81,7 @@ fn with_ideal_links_every_uav_holds_the_shared_maps_bit_for_bit() {
 /// Runs a mission and checks at every step that each UAV's settled belief is
 /// the shared maps of `delay` steps before (every message delivered, late).
 fn settled_is_shared_of_delay_before(seed: u64, delay: usize, steps: usize, method: &str) -> Result<usize, TestCaseError> {
-    let mut s = small();
+    let mut s = central(small());
     s.comms = Some(CommsParams { delay: delay as i64, ..ideal() });
     let mut m = Mission::new(&s, build(method, &s).unwrap(), seed, &MissionOptions { steps: Some(steps), record: false }).unwrap();
     let mut shared: Vec<SearchMaps> = Vec::new();

@@ -76,6 +76,8 @@ fn the_comms_stream_moves_no_other_and_restored_worlds_draw_the_same_links() {
     s.igafa.n_it = 6;
     let mut with = s.clone();
     with.comms = Some(CommsParams { range: 1e5, p_loss: 0.2, delay: 2, hops: Some(2), topology: Topology::Range });
+    // Central planning on the pooled maps (decentralised planning differs from the first step).
+    with.planner.coordination = Some(uavsearch_core::scenario::Coordination::Central);
     let opts = MissionOptions { steps: Some(1), record: true };
     for method in ["csmtpe", "greedy"] {
         // The first step (before any lock can read a UAV's own maps) is the same.

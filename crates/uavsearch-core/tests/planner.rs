@@ -9,7 +9,7 @@ use uavsearch_core::{Scenario, World};
 fn plan_with(s: &Scenario, seed: u64, make: impl Fn(&Scenario) -> Box<dyn Optimizer> + Send + Sync + 'static) -> (f64, Vec<f64>, usize) {
     let w = World::new(s.clone(), 0).unwrap();
     let mut p = MpcPlanner::new("t", s.clone(), Box::new(make));
-    let o = p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed });
+    let o = p.plan(&PlanRequest { world: &w, searching: &[0, 1, 2], step: 0, seed, view: None });
     (o.best, o.convergence, o.evaluations)
 }
 

@@ -79,7 +79,7 @@ pub fn time_plan(scenario: &Scenario, method: &str, repeats: usize) -> Result<Pl
     for r in 0..repeats {
         let mut p = build(method, scenario).map_err(|e| e.to_string())?;
         let t = Instant::now();
-        let o = p.plan(&PlanRequest { world: &w, searching: &searching, step: r, seed: r as u64 });
+        let o = p.plan(&PlanRequest { world: &w, searching: &searching, step: r, seed: r as u64, view: None });
         out.seconds.push(t.elapsed().as_secs_f64());
         out.evaluations = o.evaluations;
         out.objective_calls = o.objective_calls;

@@ -115,7 +115,7 @@ pub fn plan_once(
     } else {
         std::borrow::Cow::Borrowed(world)
     };
-    let output = planner.plan(&crate::planner::PlanRequest { world: &w, searching, step, seed });
+    let output = planner.plan(&crate::planner::PlanRequest { world: &w, searching, step, seed, view: None });
     let pb = PlanProblem::new(&w.scenario, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), &w.active(), None);
     let stay = vec![crate::grid::STAY as u8; searching.len() * pb.horizon];
     let j_stay = pb.evaluate(&stay, &mut EvalScratch::default());

@@ -10,6 +10,7 @@ pub use external::resolve_controls;
 use crate::encoding::step_towards;
 use crate::grid::STAY;
 use crate::planner::{PlanRequest, Planner};
+use crate::scenario::Coordination;
 use crate::world::{CreateError, Intent, World};
 use crate::Scenario;
 use std::time::Instant;
@@ -157,13 +158,32 @@ impl Mission {
         let k = self.result.steps_run;
         let searching = self.searching();
         let planner = self.planner.as_mut().expect("Mission::step needs a planner: step an external mission with step_with");
+        let decentralised = self.world.scenario.coordination() == Coordination::Decentralised && planner.reads_beliefs();
         let t0 = Instant::now();
-        let out = if searching.is_empty() {
+        let mut out = if searching.is_empty() {
             crate::planner::PlanOutput::default()
+        } else if decentralised {
+            crate::planner::coordination::plan_each(planner.as_mut(), &self.world, &searching, k, self.seed)
         } else {
-            planner.plan(&PlanRequest { world: &self.world, searching: &searching, step: k, seed: self.seed })
+            planner.plan(&PlanRequest { world: &self.world, searching: &searching, step: k, seed: self.seed, view: None })
         };
         let ms = t0.elapsed().as_secs_f64() * 1e3;
+        if decentralised {
+            // What the UAVs did not know of each other's moves: resolved in UAV order.
+            let w = &self.world;
+            let mut requested = vec![STAY as i64; w.n_uavs()];
+            for (&uav, &u) in searching.iter().zip(&out.controls) {
+                requested[uav] = u as i64;
+            }
+            let resolved = resolve_controls(&w.grid, &w.uav_cells, &searching, &requested);
+            let nk = out.horizon;
+            for (s, &u) in resolved.iter().enumerate() {
+                out.controls[s] = u as usize;
+                if let Some(first) = out.plan.get_mut(s * nk).filter(|_| nk > 0) {
+                    *first = u as u8;
+                }
+            }
+        }
         self.apply(&searching, &out, ms);
         true
     }

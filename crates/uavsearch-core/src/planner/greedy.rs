@@ -26,14 +26,33 @@ impl Planner for Greedy {
         "greedy"
     }
 
+    fn reads_beliefs(&self) -> bool {
+        true
+    }
+
+    /// Decentralised ([`PlanRequest::view`]): the one UAV on its own maps,
+    /// the others held at the cells it expects them in.
     fn plan(&mut self, req: &PlanRequest<'_>) -> PlanOutput {
         let w = req.world;
         let g = &w.grid;
-        let mut cells = w.uav_cells.clone();
+        let (maps, poses, active) = match req.view {
+            Some(v) => (v.maps, v.poses.clone(), v.active.clone()),
+            None => (&w.maps, w.poses(), w.active()),
+        };
+        let mut cells: Vec<usize> = poses.iter().map(|p| p.cell).collect();
+        if let Some(v) = req.view {
+            // Another expected in this UAV's own cell is a stale estimate: not an obstacle.
+            let here = cells[v.uav];
+            for (j, c) in cells.iter_mut().enumerate() {
+                if j != v.uav && *c == here {
+                    *c = usize::MAX;
+                }
+            }
+        }
         let mut out = PlanOutput { horizon: 1, best: 0.0, ..PlanOutput::default() };
         let mut scratch = EvalScratch::default();
         for &uav in req.searching {
-            let pb = PlanProblem::new(&self.scenario, g, w.field.clone(), &w.maps, w.poses(), vec![uav], &w.active(), None);
+            let pb = PlanProblem::new(&self.scenario, g, w.field.clone(), maps, poses.clone(), vec![uav], &active, None);
             let mut best = (f64::INFINITY, crate::grid::STAY);
             for u in 0..N_CONTROLS {
                 if !g.legal(&cells, uav, u) {
@@ -46,7 +65,7 @@ impl Planner for Greedy {
                     best = (j, u);
                 }
             }
-            cells[uav] = g.apply(w.uav_cells[uav], best.1).expect("a legal move");
+            cells[uav] = g.apply(cells[uav], best.1).expect("a legal move");
             out.controls.push(best.1);
             out.plan.push(best.1 as u8);
             out.best += best.0;

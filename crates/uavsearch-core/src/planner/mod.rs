@@ -3,6 +3,7 @@
 //! [`MpcPlanner`] is the MPC of Section 4 with any [`crate::optim::Optimizer`];
 //! the search methods of Section 6.5 implement the same [`Planner`] trait.
 
+pub mod coordination;
 pub mod coverage;
 pub mod coverage_masked;
 pub mod greedy;
@@ -29,6 +30,10 @@ pub struct PlanRequest<'a> {
     pub step: usize,
     /// The mission's seed; a planner derives its random stream from it.
     pub seed: u64,
+    /// Decentralised planning: what the one UAV in `searching` knows (its
+    /// own maps, the others as it has heard of them); None: plan centrally
+    /// on the world's shared maps.
+    pub view: Option<&'a coordination::UavView<'a>>,
 }
 
 /// What a planner returns.
@@ -54,4 +59,10 @@ pub struct PlanOutput {
 pub trait Planner: Send + Sync {
     fn name(&self) -> &str;
     fn plan(&mut self, req: &PlanRequest<'_>) -> PlanOutput;
+    /// Whether the planner reads the maps, so that decentralised planning
+    /// gives each UAV its own ([`PlanRequest::view`]). Those that do not
+    /// (coverage, random walk) plan centrally in every coordination mode.
+    fn reads_beliefs(&self) -> bool {
+        false
+    }
 }

@@ -37,29 +37,34 @@ impl MpcPlanner {
     /// The controls a genome stands for, or None if a motion genome has an
     /// illegal move: such a candidate gets the worst fitness, as its authors
     /// did (Phung and Ha's MPSO scores an invalid path as the worst).
-    fn controls_of(&self, pb: &PlanProblem, space: &SearchSpace, g: &Genome) -> Option<Vec<u8>> {
+    ///
+    /// `planned` are the UAVs the genome is for: `pb.searching` centrally;
+    /// decentralised, the one planning UAV, the first of `pb.searching`,
+    /// whose controls are followed by the others' fixed ones (`fixed`).
+    fn controls_of(&self, pb: &PlanProblem, planned: &[usize], fixed: &[u8], space: &SearchSpace, g: &Genome) -> Option<Vec<u8>> {
         let cells: Vec<usize> = pb.uavs.iter().map(|u| u.cell).collect();
         let mut out = Vec::new();
         match g {
-            Genome::Priority(genes) => decode_priority(&pb.grid, &cells, &pb.searching, pb.horizon, genes, &mut out),
+            Genome::Priority(genes) => decode_priority(&pb.grid, &cells, planned, pb.horizon, genes, &mut out),
             Genome::Real(x) => {
                 let genes = space.real_to_priority(x);
-                decode_priority(&pb.grid, &cells, &pb.searching, pb.horizon, &genes, &mut out)
+                decode_priority(&pb.grid, &cells, planned, pb.horizon, &genes, &mut out)
             }
-            Genome::Motion(u) => return self.legal_motion(pb, &cells, u.clone()),
-            Genome::MotionReal(x) => return self.legal_motion(pb, &cells, SearchSpace::motion_vectors_to_controls(x)),
+            Genome::Motion(u) => out = self.legal_motion(pb, planned, &cells, u.clone())?,
+            Genome::MotionReal(x) => out = self.legal_motion(pb, planned, &cells, SearchSpace::motion_vectors_to_controls(x))?,
         }
+        out.extend_from_slice(fixed);
         Some(out)
     }
 
     /// A motion genome's controls if its moves are legal (and, with
     /// `baselines.me_reject_revisits`, no UAV revisits a cell, as in Phung and Ha).
-    fn legal_motion(&self, pb: &PlanProblem, cells: &[usize], u: Vec<u8>) -> Option<Vec<u8>> {
+    fn legal_motion(&self, pb: &PlanProblem, planned: &[usize], cells: &[usize], u: Vec<u8>) -> Option<Vec<u8>> {
         use crate::encoding::motion::{is_legal, revisits};
-        if !is_legal(&pb.grid, cells, &pb.searching, pb.horizon, &u) {
+        if !is_legal(&pb.grid, cells, planned, pb.horizon, &u) {
             return None;
         }
-        if self.scenario.baselines.me_reject_revisits && revisits(&pb.grid, cells, &pb.searching, pb.horizon, &u) {
+        if self.scenario.baselines.me_reject_revisits && revisits(&pb.grid, cells, planned, pb.horizon, &u) {
             return None;
         }
         Some(u)
@@ -90,20 +95,46 @@ impl Planner for MpcPlanner {
         &self.name
     }
 
+    fn reads_beliefs(&self) -> bool {
+        true
+    }
+
     fn plan(&mut self, req: &PlanRequest<'_>) -> PlanOutput {
         let s = &self.scenario;
         let nk = s.planner.horizon as usize;
         let w = req.world;
-        let driving = match s.planner.mode {
-            EvalMode::Shared => self.driving(req.searching, nk),
-            EvalMode::Rollout => None,
+        let shared = s.planner.mode == EvalMode::Shared;
+        let (pb, fixed, cells, others, mut rng) = match req.view {
+            None => {
+                let driving = if shared { self.driving(req.searching, nk) } else { None };
+                let pb = PlanProblem::new(s, &w.grid, w.field.clone(), &w.maps, w.poses(), req.searching.to_vec(), &w.active(), driving.as_deref());
+                let cells: Vec<usize> = req.searching.iter().map(|&i| w.uav_cells[i]).collect();
+                let others: Vec<usize> = (0..w.n_uavs()).filter(|i| !req.searching.contains(i)).map(|i| w.uav_cells[i]).collect();
+                (pb, Vec::new(), cells, others, sub_stream(req.seed, 0x5EA2_0000 + req.step as u64))
+            }
+            Some(v) => {
+                // Decentralised (planner/coordination.rs): this UAV's controls
+                // first, then the others' expected plans, held fixed.
+                let mut joint = vec![v.uav];
+                joint.extend(&v.others);
+                let own = self.driving(&[v.uav], nk);
+                let driving = (shared && (own.is_some() || !v.others.is_empty())).then(|| {
+                    let mut d = own.unwrap_or_else(|| vec![STAY as u8; nk]);
+                    d.extend_from_slice(&v.plans);
+                    d
+                });
+                let pb = PlanProblem::new(s, &w.grid, w.field.clone(), v.maps, v.poses.clone(), joint, &v.active, driving.as_deref());
+                let here = v.poses[v.uav].cell;
+                let others: Vec<usize> = (0..v.poses.len()).filter(|&j| j != v.uav && v.poses[j].cell != here).map(|j| v.poses[j].cell).collect();
+                // A stream of its own per UAV and step (UAV 0's is the central
+                // one: a lone UAV plans as the central planner would).
+                let id = 0x5EA2_0000 + req.step as u64 + ((v.uav as u64) << 40);
+                (pb, v.plans.clone(), vec![here], others, sub_stream(req.seed, id))
+            }
         };
-        let pb = PlanProblem::new(s, &w.grid, w.field.clone(), &w.maps, w.poses(), req.searching.to_vec(), &w.active(), driving.as_deref());
-        let cells: Vec<usize> = req.searching.iter().map(|&i| w.uav_cells[i]).collect();
-        let others: Vec<usize> = (0..w.n_uavs()).filter(|i| !req.searching.contains(i)).map(|i| w.uav_cells[i]).collect();
-        let mut space = SearchSpace::with_obstacles(&w.grid, cells, others, nk, s.igafa.n_l as usize);
+        let planned = &pb.searching[..cells.len()];
+        let mut space = SearchSpace::with_obstacles(&w.grid, cells.clone(), others, nk, s.igafa.n_l as usize);
         space.self_avoiding = s.baselines.me_reject_revisits;
-        let mut rng = sub_stream(req.seed, 0x5EA2_0000 + req.step as u64);
         let mut opt = (self.factory)(s);
         self.scorer.reset();
         while !opt.done() {
@@ -111,7 +142,7 @@ impl Planner for MpcPlanner {
             if batch.is_empty() {
                 break;
             }
-            let controls: Vec<Option<Vec<u8>>> = batch.iter().map(|g| self.controls_of(&pb, &space, g)).collect();
+            let controls: Vec<Option<Vec<u8>>> = batch.iter().map(|g| self.controls_of(&pb, planned, &fixed, &space, g)).collect();
             let fitness = self.scorer.score(&pb, &controls);
             opt.tell(&space, batch, fitness, &mut rng);
         }
@@ -129,13 +160,14 @@ impl Planner for MpcPlanner {
         if out.plan.is_empty() {
             out.plan = vec![STAY as u8; req.searching.len() * nk];
         }
+        // Decentralised: only this UAV's part of the joint plan is its plan.
+        out.plan.truncate(req.searching.len() * nk);
         out.controls = (0..req.searching.len()).map(|s| out.plan[s * nk] as usize).collect();
-        self.previous = req
-            .searching
-            .iter()
-            .enumerate()
-            .map(|(s, &uav)| (uav, out.plan[s * nk..(s + 1) * nk].to_vec()))
-            .collect();
+        let mine = req.searching.iter().enumerate().map(|(s, &uav)| (uav, out.plan[s * nk..(s + 1) * nk].to_vec()));
+        match req.view {
+            None => self.previous = mine.collect(),
+            Some(_) => self.previous.extend(mine),
+        }
         out
     }
 }

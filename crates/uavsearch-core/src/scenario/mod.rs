@@ -12,7 +12,7 @@ mod validate;
 pub use baseline_params::BaselineParams;
 pub use comms_params::{CommsParams, Topology};
 pub use optimizer_params::IgafaParams;
-pub use planner_params::{EvalMode, PlannerParams};
+pub use planner_params::{Coordination, EvalMode, PlannerParams};
 pub use uav::{UavParams, UavSpec};
 pub use params::{
     paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,
@@ -131,7 +131,13 @@ impl Scenario {
     /// Whether every UAV is a plain position (the paper's identical UAVs).
     /// Whether each UAV keeps its own maps (`[comms]`, or decentralised planning).
     pub fn beliefs_per_uav(&self) -> bool {
-        self.comms.is_some()
+        self.comms.is_some() || self.coordination() == Coordination::Decentralised
+    }
+
+    /// `planner.coordination`, unset resolved: decentralised with `[comms]`
+    /// (each UAV has its own maps to plan on), central without.
+    pub fn coordination(&self) -> Coordination {
+        self.planner.coordination.unwrap_or(if self.comms.is_some() { Coordination::Decentralised } else { Coordination::Central })
     }
 
     pub fn uavs_identical(&self) -> bool {

@@ -15,6 +15,18 @@ pub enum EvalMode {
     Shared,
 }
 
+/// Who plans whose controls (`planner.coordination`; beyond the paper, whose
+/// planner is central). docs/assumptions.md, "Communication".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Coordination {
+    /// One planner for every searching UAV, on the shared maps (the paper's).
+    Central,
+    /// Each searching UAV plans its own controls on its own maps, the others'
+    /// last plans heard held fixed (planner/coordination.rs).
+    Decentralised,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
@@ -44,6 +56,10 @@ pub struct PlannerParams {
     /// Worker threads for evaluating candidates (0: all cores). Results do
     /// not depend on it.
     pub threads: i64,
+    /// Central or decentralised planning; unset: decentralised with
+    /// `[comms]`, central without ([`crate::Scenario::coordination`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coordination: Option<Coordination>,
 }
 
 impl Default for PlannerParams {
@@ -60,6 +76,7 @@ impl Default for PlannerParams {
             stay_cost: 0.25,
             start_cost: 0.0,
             threads: 1,
+            coordination: None,
         }
     }
 }
