@@ -11,7 +11,8 @@ pub use external::resolve_controls;
 use crate::encoding::step_towards;
 use crate::grid::STAY;
 use crate::planner::{PlanRequest, Planner};
-use crate::world::{CreateError, World};
+use crate::scenario::Coordination;
+use crate::world::{CreateError, Intent, World};
 use crate::Scenario;
 use std::time::Instant;
 
@@ -158,13 +159,32 @@ impl Mission {
         let k = self.result.steps_run;
         let searching = self.searching();
         let planner = self.planner.as_mut().expect("Mission::step needs a planner: step an external mission with step_with");
+        let decentralised = self.world.scenario.coordination() == Coordination::Decentralised && planner.reads_beliefs();
         let t0 = Instant::now();
-        let out = if searching.is_empty() {
+        let mut out = if searching.is_empty() {
             crate::planner::PlanOutput::default()
+        } else if decentralised {
+            crate::planner::coordination::plan_each(planner.as_mut(), &self.world, &searching, k, self.seed)
         } else {
-            planner.plan(&PlanRequest { world: &self.world, searching: &searching, step: k, seed: self.seed })
+            planner.plan(&PlanRequest { world: &self.world, searching: &searching, step: k, seed: self.seed, view: None })
         };
         let ms = t0.elapsed().as_secs_f64() * 1e3;
+        if decentralised {
+            // What the UAVs did not know of each other's moves: resolved in UAV order.
+            let w = &self.world;
+            let mut requested = vec![STAY as i64; w.n_uavs()];
+            for (&uav, &u) in searching.iter().zip(&out.controls) {
+                requested[uav] = u as i64;
+            }
+            let resolved = resolve_controls(&w.grid, &w.uav_cells, &searching, &requested);
+            let nk = out.horizon;
+            for (s, &u) in resolved.iter().enumerate() {
+                out.controls[s] = u as usize;
+                if let Some(first) = out.plan.get_mut(s * nk).filter(|_| nk > 0) {
+                    *first = u as u8;
+                }
+            }
+        }
         self.apply(&searching, &out, ms);
         true
     }
@@ -182,6 +202,10 @@ impl Mission {
         res.convergence_evaluations.push(out.convergence_evaluations.clone());
         let planned = if self.record { planned_cells(world, &searching, out) } else { Vec::new() };
         let controls = joint_controls(world, &searching, &out.controls, &self.tracking, &self.detached);
+        if world.beliefs.is_some() {
+            let intents = intents(world, &searching, out, &self.tracking, &self.detached);
+            world.set_intents(intents).expect("one intent per UAV");
+        }
         world.step(&controls).expect("planned and tracking controls are legal");
         let false_locks = lock::after_step(world, &searching, &mut self.tracking, &mut self.detached, res, k + 1);
         res.found_per_step.push(res.found_step.iter().filter(|f| f.is_some()).count());
@@ -262,6 +286,22 @@ fn joint_controls(world: &World, searching: &[usize], planned: &[usize], trackin
         }
     }
     controls
+}
+
+/// What each UAV sends with the step (`[comms]`): its plan, the target it
+/// tracks or the cell it holds, whether it searches.
+fn intents(world: &World, searching: &[usize], out: &crate::planner::PlanOutput, tracking: &[Option<usize>], detached: &[Option<usize>]) -> Vec<Intent> {
+    let nk = out.horizon;
+    (0..world.n_uavs())
+        .map(|uav| {
+            let s = searching.iter().position(|&i| i == uav);
+            let plan = match s {
+                Some(s) if nk > 0 && out.plan.len() >= (s + 1) * nk => out.plan[s * nk..(s + 1) * nk].to_vec(),
+                _ => Vec::new(),
+            };
+            Intent { plan, tracks: tracking[uav], holds: detached[uav], searching: s.is_some() }
+        })
+        .collect()
 }
 
 /// The cells each searching UAV plans to visit (for pictures and replays).
