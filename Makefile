@@ -49,9 +49,11 @@ test-deps: $(BUILD)/.test-deps-$(EXTRAS)
 # not reachable here), and uv keeps one unpacked copy in its cache that every
 # venv hard-links. triton (1 GB, torch.compile's GPU compiler, which nothing
 # here uses) is left out. Measured on this machine (2 cores, shared; Dec 2026,
-# torch 2.15.0): pip, cold cache: 16 min 26 s and 5.4 GB; uv without triton,
-# cold cache: 56 s and 4.3 GB (in uv's cache, linked into .venv); uv again in
-# a fresh clone (warm cache): 3.7 s and 26 MB more on disk.
+# torch 2.15.0): pip, cold cache, triton in: 16 min 26 s and 5.4 GB (while
+# other installs shared the network); uv without triton, cold cache: 56 s and
+# 4.3 GB (in uv's cache, hard-linked into .venv); this step in a fresh clone
+# with uv's cache warm: 21 s (installing uv included), torch's 4.1 GB shared
+# with the cache (the clone's whole .venv adds 1.2 GB, the other extras).
 RL_OVERRIDES := $(BUILD)/rl-overrides.txt
 $(BUILD)/.rl-deps: $(BUILD)/.test-deps-$(EXTRAS) pyproject.toml
 	$(PY) -m pip install -q "uv>=0.5"
