@@ -67,6 +67,7 @@ def test_the_checkpoint_scores_the_same_in_the_env_and_as_a_planner(example, tra
     assert np.array_equal(*runs)
 
 
+@pytest.mark.filterwarnings("ignore::uavsearch.stats.SmallSampleWarning")  # 3 seeds, on purpose
 def test_the_evaluation_pairs_seeds_and_never_overwrites(example, trained):
     out, meta = trained
     res = example.evaluate(out, "paper", range(3), ("random",), workers=1, steps=15)
