@@ -228,6 +228,10 @@ class PlannerParams(_Frozen):
     stay_cost: Num = Field(_default("planner", "stay_cost"), description="default C: a step spent in place")
     start_cost: Num = Field(_default("planner", "start_cost"), description="default C: moving off after a stay")
     threads: Int = _default("planner", "threads")
+    warm_start: Literal["off", "shifted", "greedy", "both"] = Field(
+        _default("planner", "warm_start"),
+        description="seeds of the optimizer's first batch (not in the paper): the previous step's best candidate "
+                    "(the plan shifted by one step), the greedy plan, both, or none (IGAFA only)")
 
 
 class IgafaParams(_Frozen):

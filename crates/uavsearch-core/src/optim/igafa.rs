@@ -35,11 +35,13 @@ pub struct Igafa {
     cand: Vec<i32>,
     /// c_t of Eq 27 at the current iteration.
     c_t: f64,
+    /// Priority genomes for the initial population ([`Optimizer::seed`]).
+    seeds: Vec<Vec<u32>>,
 }
 
 impl Igafa {
     pub fn new(params: IgafaParams) -> Self {
-        Igafa { params, phase: Phase::Initial, t: 0, pop: Vec::new(), w: Vec::new(), ew: Vec::new(), cand: Vec::new(), c_t: 0.0 }
+        Igafa { params, phase: Phase::Initial, t: 0, pop: Vec::new(), w: Vec::new(), ew: Vec::new(), cand: Vec::new(), c_t: 0.0, seeds: Vec::new() }
     }
 
     fn n_it(&self) -> usize {
@@ -189,8 +191,24 @@ impl Optimizer for Igafa {
 
     fn ask(&mut self, space: &SearchSpace, rng: &mut Pcg64) -> Vec<Genome> {
         match self.phase {
-            // Table 1, line 3.
-            Phase::Initial => (0..self.params.n_p).map(|_| Genome::Priority(space.random_priority(rng))).collect(),
+            // Table 1, line 3 (the seeds first, each cut or padded with random genes to N_L).
+            Phase::Initial => {
+                let n_p = self.params.n_p as usize;
+                let seeds = std::mem::take(&mut self.seeds);
+                let mut out: Vec<Genome> = Vec::with_capacity(n_p);
+                for mut g in seeds.into_iter().take(n_p) {
+                    if g.len() < space.n_l {
+                        let pad = space.random_priority(rng);
+                        g.extend_from_slice(&pad[..space.n_l - g.len()]);
+                    }
+                    g.truncate(space.n_l);
+                    out.push(Genome::Priority(g));
+                }
+                while out.len() < n_p {
+                    out.push(Genome::Priority(space.random_priority(rng)));
+                }
+                out
+            }
             Phase::Iterate => {
                 self.c_t = distribution_factor(self.t as f64, self.n_it() as f64, self.params.a_it, self.params.b_it);
                 self.children(space, rng).into_iter().map(Genome::Priority).collect()
@@ -224,5 +242,9 @@ impl Optimizer for Igafa {
 
     fn done(&self) -> bool {
         self.phase == Phase::Done
+    }
+
+    fn seed(&mut self, genomes: Vec<Genome>) {
+        self.seeds = genomes.into_iter().filter_map(|g| if let Genome::Priority(v) = g { Some(v) } else { None }).collect();
     }
 }

@@ -50,4 +50,9 @@ pub trait Optimizer: Send {
     fn tell(&mut self, space: &SearchSpace, genomes: Vec<Genome>, fitness: Vec<f64>, rng: &mut Pcg64);
     /// Whether the optimizer has finished.
     fn done(&self) -> bool;
+    /// The initial-population hook (warm start, `planner.warm_start`):
+    /// genomes to put in the first batch in place of as many random ones, so
+    /// the budget is unchanged. Called before the first `ask`; an optimizer
+    /// that takes no seeds ignores them (the default).
+    fn seed(&mut self, _genomes: Vec<Genome>) {}
 }

@@ -1,13 +1,13 @@
 //! The MPC planner of Section 4 (Eq 19): an optimizer minimises J (Eq 25)
 //! over candidates, and the first control of the best is applied.
 
-use super::{BatchScorer, PlanOutput, PlanRequest, Planner};
+use super::{BatchScorer, Greedy, PlanOutput, PlanRequest, Planner};
 use crate::encoding::decode_priority;
 use crate::grid::STAY;
 use crate::objective::PlanProblem;
 use crate::optim::{Genome, Optimizer, SearchSpace};
 use crate::rng::sub_stream;
-use crate::scenario::{EvalMode, Scenario};
+use crate::scenario::{EvalMode, Scenario, WarmStart};
 use std::collections::HashMap;
 
 /// Builds a fresh optimizer for each planning step.
@@ -20,12 +20,57 @@ pub struct MpcPlanner {
     /// The previous best plan, per UAV: the controls it had not yet applied.
     previous: HashMap<usize, Vec<u8>>,
     scorer: BatchScorer,
+    /// With `planner.warm_start`: the previous step's best genome.
+    previous_genome: Option<Genome>,
+    /// With `planner.warm_start` greedy or both: the greedy method, for its next moves.
+    greedy: Option<Greedy>,
 }
 
 impl MpcPlanner {
     pub fn new(name: impl Into<String>, scenario: Scenario, factory: OptimizerFactory) -> Self {
         let scorer = BatchScorer::new(scenario.planner.threads);
-        MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), scorer }
+        let greedy = matches!(scenario.planner.warm_start, WarmStart::Greedy | WarmStart::Both).then(|| Greedy::new(&scenario));
+        MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), scorer, previous_genome: None, greedy }
+    }
+
+    /// The previous step's best genome, kept with `planner.warm_start` (None without it, or before the first step).
+    pub fn previous_genome(&self) -> Option<&Genome> {
+        self.previous_genome.as_ref()
+    }
+
+    /// The warm start's seeds (`planner.warm_start`): the previous best
+    /// genome, and the greedy genome (each searching UAV's greedy next cell,
+    /// in UAV order, as the decoder takes genes at the first step, then the
+    /// previous best's genes). A UAV the greedy method holds in place gets no
+    /// gene (a gene at its own cell is skipped by the decoder), so the later
+    /// UAVs' first destinations then shift: the seed is a candidate like any
+    /// other, scored by J. Priority genomes only.
+    fn seeds(&mut self, req: &PlanRequest<'_>) -> Vec<Genome> {
+        let mode = self.scenario.planner.warm_start;
+        let previous = match &self.previous_genome {
+            Some(Genome::Priority(g)) => Some(g.clone()),
+            _ => None,
+        };
+        let mut out = Vec::new();
+        if matches!(mode, WarmStart::Shifted | WarmStart::Both) {
+            if let Some(g) = &previous {
+                out.push(Genome::Priority(g.clone()));
+            }
+        }
+        if let Some(greedy) = self.greedy.as_mut() {
+            let w = req.world;
+            let moves = greedy.plan(req).controls;
+            let mut genes: Vec<u32> = req
+                .searching
+                .iter()
+                .zip(&moves)
+                .filter(|&(_, &u)| u != STAY)
+                .filter_map(|(&uav, &u)| w.grid.apply(w.uav_cells[uav], u).map(|c| c as u32))
+                .collect();
+            genes.extend(previous.unwrap_or_default());
+            out.push(Genome::Priority(genes));
+        }
+        out
     }
 
     /// The previous plan shifted by one step (staying at its end), in the
@@ -105,7 +150,13 @@ impl Planner for MpcPlanner {
         space.self_avoiding = s.baselines.me_reject_revisits;
         let mut rng = sub_stream(req.seed, 0x5EA2_0000 + req.step as u64);
         let mut opt = (self.factory)(s);
+        let warm = s.planner.warm_start != WarmStart::Off;
+        if warm {
+            let seeds = self.seeds(req);
+            opt.seed(seeds);
+        }
         self.scorer.reset();
+        let mut best_genome: Option<(f64, Genome)> = None;
         while !opt.done() {
             let batch = opt.ask(&space, &mut rng);
             if batch.is_empty() {
@@ -113,7 +164,18 @@ impl Planner for MpcPlanner {
             }
             let controls: Vec<Option<Vec<u8>>> = batch.iter().map(|g| self.controls_of(&pb, &space, g)).collect();
             let fitness = self.scorer.score(&pb, &controls);
+            if warm {
+                // The first of the batch's best, as the scorer keeps the first best plan.
+                if let Some((i, &f)) = fitness.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
+                    if best_genome.as_ref().is_none_or(|(b, _)| f < *b) {
+                        best_genome = Some((f, batch[i].clone()));
+                    }
+                }
+            }
             opt.tell(&space, batch, fitness, &mut rng);
+        }
+        if warm {
+            self.previous_genome = best_genome.map(|(_, g)| g);
         }
         let sc = &mut self.scorer;
         let mut out = PlanOutput {

@@ -12,7 +12,7 @@ mod validate;
 pub use baseline_params::BaselineParams;
 pub use comms_params::{CommsParams, Topology};
 pub use optimizer_params::IgafaParams;
-pub use planner_params::{EvalMode, PlannerParams};
+pub use planner_params::{EvalMode, PlannerParams, WarmStart};
 pub use uav::{UavParams, UavSpec};
 pub use params::{
     paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,

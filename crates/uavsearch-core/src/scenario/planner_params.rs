@@ -15,6 +15,23 @@ pub enum EvalMode {
     Shared,
 }
 
+/// Which candidates seed the optimizer's first batch (`planner.warm_start`;
+/// not in the paper, receding-horizon practice; docs/assumptions.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WarmStart {
+    /// None: the first batch is random (the paper's Table 1, line 3).
+    Off,
+    /// The previous step's best candidate: decoded from the new state, the
+    /// previous best plan shifted by one step.
+    Shifted,
+    /// The greedy plan: each UAV's first destination is the cell the greedy
+    /// method (Section 6.5) would move it to, then the previous best's genes.
+    Greedy,
+    /// Both seeds.
+    Both,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
@@ -44,6 +61,11 @@ pub struct PlannerParams {
     /// Worker threads for evaluating candidates (0: all cores). Results do
     /// not depend on it.
     pub threads: i64,
+    /// Warm start: candidates put in the optimizer's first batch in place of
+    /// as many random ones (the budget is unchanged); see [`WarmStart`]. Off
+    /// by default; only optimizers that take seeds use it (IGAFA,
+    /// `Optimizer::seed`).
+    pub warm_start: WarmStart,
 }
 
 impl Default for PlannerParams {
@@ -60,6 +82,7 @@ impl Default for PlannerParams {
             stay_cost: 0.25,
             start_cost: 0.0,
             threads: 1,
+            warm_start: WarmStart::Off,
         }
     }
 }

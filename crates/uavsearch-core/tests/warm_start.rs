@@ -1,0 +1,100 @@
+//! The warm start (`planner.warm_start`, not in the paper): IGAFA's first
+//! batch holds the seeds it is given, and the MPC seeds it with the previous
+//! step's best genome, so the next step's first batch is never worse than
+//! that genome decoded from the new state.
+
+use std::collections::HashMap;
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use uavsearch_core::encoding::decode_priority;
+use uavsearch_core::mission::{run_mission, MissionOptions};
+use uavsearch_core::objective::{EvalScratch, PlanProblem};
+use uavsearch_core::optim::{Genome, Igafa, Optimizer, SearchSpace};
+use uavsearch_core::planner::mpc::shifted_plan;
+use uavsearch_core::planner::{build, MpcPlanner, PlanRequest, Planner};
+use uavsearch_core::scenario::WarmStart;
+use uavsearch_core::{Scenario, World};
+
+#[test]
+fn igafa_puts_its_seeds_first_cut_or_padded_to_n_l() {
+    let s = Scenario::paper();
+    let w = World::new(s.clone(), 0).unwrap();
+    let space = SearchSpace::new(&w.grid, w.uav_cells.clone(), 10, s.igafa.n_l as usize);
+    let n_l = space.n_l;
+    let long: Vec<u32> = space.reachable.iter().cycle().take(n_l + 5).copied().collect();
+    let short: Vec<u32> = space.reachable[..3].to_vec();
+    let mut opt = Igafa::new(s.igafa.clone());
+    opt.seed(vec![Genome::Priority(long.clone()), Genome::Motion(vec![0; 4]), Genome::Priority(short.clone())]);
+    let batch = opt.ask(&space, &mut Pcg64::seed_from_u64(1));
+    assert_eq!(batch.len(), s.igafa.n_p as usize);
+    let genes = |g: &Genome| match g {
+        Genome::Priority(v) => v.clone(),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(genes(&batch[0]), long[..n_l].to_vec()); // cut to N_L
+    let padded = genes(&batch[1]); // the motion genome is not IGAFA's: ignored
+    assert_eq!(padded.len(), n_l);
+    assert_eq!(padded[..3], short[..]);
+    assert!(padded.iter().all(|g| space.reachable.contains(g)));
+    assert!(batch.iter().all(|g| genes(g).len() == n_l));
+}
+
+fn igafa(s: &Scenario) -> Box<dyn Optimizer> {
+    Box::new(Igafa::new(s.igafa.clone()))
+}
+
+#[test]
+fn the_next_steps_first_batch_is_no_worse_than_the_previous_best() {
+    for (seed, mode) in [(0, WarmStart::Shifted), (1, WarmStart::Both), (2, WarmStart::Shifted)] {
+        let mut s = Scenario::paper();
+        s.planner.horizon = 8;
+        s.igafa.n_it = 4;
+        s.planner.warm_start = mode;
+        let mut w = World::new(s.clone(), seed).unwrap();
+        let mut p = MpcPlanner::new("t", s.clone(), Box::new(igafa));
+        let searching = [0usize, 1, 2];
+        let nk = 8;
+        for step in 0..4 {
+            let o = p.plan(&PlanRequest { world: &w, searching: &searching, step, seed });
+            let genome = match p.previous_genome() {
+                Some(Genome::Priority(g)) => g.clone(),
+                other => panic!("{other:?}"),
+            };
+            let previous: HashMap<usize, Vec<u8>> =
+                searching.iter().enumerate().map(|(i, &u)| (u, o.plan[i * nk..(i + 1) * nk].to_vec())).collect();
+            w.step(&o.controls.iter().map(|&u| u as i64).collect::<Vec<_>>()).unwrap();
+            // J of the previous best genome from the new state, as the next step scores it.
+            let driving = shifted_plan(&previous, &searching, nk);
+            let pb = PlanProblem::new(&s, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), &w.active(), driving.as_deref());
+            let mut controls = Vec::new();
+            decode_priority(&w.grid, &w.uav_cells, &searching, nk, &genome, &mut controls);
+            let j = pb.evaluate(&controls, &mut EvalScratch::default());
+            let next = p.plan(&PlanRequest { world: &w, searching: &searching, step: step + 1, seed });
+            assert!(next.convergence[0] <= j + 1e-9 * j.abs().max(1.0), "step {step}: {} > {j}", next.convergence[0]);
+            // The next round starts from this state with a fresh planner (a first plan, then its successor).
+            p = MpcPlanner::new("t", s.clone(), Box::new(igafa));
+        }
+    }
+}
+
+#[test]
+fn off_is_the_paper_and_every_mode_is_deterministic() {
+    let run = |mode: WarmStart| {
+        let mut s = Scenario::paper();
+        s.planner.horizon = 6;
+        s.igafa.n_it = 3;
+        s.planner.warm_start = mode;
+        let p = build("csmtpe", &s).unwrap();
+        run_mission(&s, p, 5, &MissionOptions { steps: Some(8), record: false }).unwrap().trajectories
+    };
+    for mode in [WarmStart::Shifted, WarmStart::Greedy, WarmStart::Both] {
+        assert_eq!(run(mode), run(mode));
+    }
+    let mut s = Scenario::paper();
+    s.planner.horizon = 6;
+    s.igafa.n_it = 3;
+    let p = build("csmtpe", &s).unwrap();
+    let paper = run_mission(&s, p, 5, &MissionOptions { steps: Some(8), record: false }).unwrap().trajectories;
+    assert_eq!(run(WarmStart::Off), paper);
+}
