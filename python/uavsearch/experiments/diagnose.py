@@ -118,6 +118,63 @@ def summarise(name: str, rows: list[dict[str, Any]], budgets: Sequence[dict[str,
     return res
 
 
+def ablation(sweeps: Sequence[str], benchmark: str | None = None, baseline: str | None = None,
+             others: Sequence[str] = ("greedy",), at: Sequence[int] = (25, 50, 100)):
+    """The leaderboard of a sweep's settings as methods: each row of each sweep
+    folder (``uavsearch sweep ... --grid K=V1,V2``) becomes the method
+    ``METHOD[K=V]``; the rows of ``others`` (greedy by default) on the same
+    scenarios and seeds come from a benchmark folder. Paired by seed, as the
+    benchmark pairs them. Returns the Leaderboard (``benchmark.markdown`` shows it)."""
+    from ..montecarlo.sweep import load_results
+    from .benchmark import leaderboard
+
+    rows, names = [], set()
+    for d in sweeps:
+        df = load_results(d)
+        keys = [k for k in (df.attrs.get("sweep", {}) or {}).get("grid", {}) if k in df.columns]
+        for r in df.to_dict("records"):
+            label = ",".join(f"{k.split('.')[-1]}={r[k]}" for k in keys)
+            r["method"] = f"{r['method']}[{label}]" if label else r["method"]
+            r["planning_ms_mean"] = r["planning_ms_total"] / max(int(r["steps_run"]), 1)
+            rows.append(r)
+            names.add(r["scenario"])
+    if benchmark is not None:
+        df = load_results(benchmark)
+        for r in df[df["method"].isin(list(others)) & df["scenario"].isin(sorted(names))].to_dict("records"):
+            rows.append(r)
+    seeds = {}
+    for r in rows:
+        seeds.setdefault((r["scenario"], r["method"]), set()).add(int(r["seed"]))
+    common = {scn: set.intersection(*(v for (sc, _), v in seeds.items() if sc == scn)) for scn in names}
+    rows = [r for r in rows if int(r["seed"]) in common[r["scenario"]]]
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    return leaderboard(rows, baseline or methods[0], at)
+
+
+def planning_times(scenario, variants: dict[str, dict[str, Any]], seeds: Sequence[int], steps: int = 100):
+    """Median planning time of a step of CSMTPE missions under each variant's
+    options, side by side in this one process (the variants alternate on each
+    seed); per variant, the ratio to the first variant: the geometric mean
+    over seeds of the ratio of the per-mission medians, with the 95% t interval
+    of the mean log ratio."""
+    from ..mission import run_mission
+
+    med: dict[str, list[float]] = {k: [] for k in variants}
+    for seed in seeds:
+        for name, opts in variants.items():
+            r = run_mission(scenario.replace(**opts) if opts else scenario, "csmtpe", seed, steps=steps)
+            med[name].append(float(np.median(r.planning_ms)))
+    first = next(iter(variants))
+    out = {}
+    for name, v in med.items():
+        logs = np.log(np.asarray(v) / np.asarray(med[first]))
+        iv = mean_interval(logs, warn=False)
+        out[name] = {"median_ms": float(np.median(v)), "ratio": float(np.exp(iv.estimate)),
+                     "ratio_low": float(np.exp(iv.low)) if np.isfinite(iv.low) else float("nan"),
+                     "ratio_high": float(np.exp(iv.high)) if np.isfinite(iv.high) else float("nan")}
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--suite-names", required=True, help="suite scenarios, separated by commas")
