@@ -285,3 +285,15 @@ def test_an_ablation_pairs_a_sweeps_settings_with_the_benchmarks_runs(tiny, tmp_
         a, b = ab.cells[("t1", "greedy", k)].diff, board.cells[("t1", "csmtpe", k)].diff
         assert a.estimate == pytest.approx(-b.estimate)
         assert ab.cells[("t1", "csmtpe[warm_start=off]", k)].value == board.cells[("t1", "csmtpe", k)].value
+
+
+def test_the_tally_counts_only_the_scenarios_a_method_ran_on():
+    def row(scn, m, seed, found):
+        return {"scenario": scn, "method": m, "seed": seed, "step_limit": 4, "n_targets": 1,
+                **{f"found_{k}": int(found and k >= 2) for k in range(5)}, "time_to_find": 2.0 if found else 4.0,
+                "all_found": bool(found), "planning_ms_mean": 1.0}
+    rows = [row(scn, "b", s, 0) for scn in ("x", "y") for s in range(6)] + [row("x", "a", s, 1) for s in range(6)]
+    rows[0]["found_4"] = rows[0]["found_3"] = rows[0]["found_2"] = 1  # b not constant: a real interval
+    board = bm.leaderboard(rows, "b", at=(4,))
+    assert board.tally[("a", "found@4")] == (1, 0, 0)
+    assert ("y", "a", "found@4") not in board.cells

@@ -302,7 +302,7 @@ def leaderboard(rows: Sequence[dict[str, Any]], baseline: str, at: Sequence[int]
                 logs = [math.log(np.mean(a) / np.mean(b)) for a, b in pairs if np.mean(a) > 0 and np.mean(b) > 0]
                 if logs:
                     board.ratio[(m, metric.key)] = float(math.exp(np.mean(logs)))
-            v = [board.verdict(s, m, metric) for s in by]
+            v = [board.verdict(s, m, metric) for s in by if (s, m, metric.key) in cells]
             tally[(m, metric.key)] = (v.count(1), v.count(0), v.count(-1))
     small = min(n_runs.values())
     if small < SMALL_N:
