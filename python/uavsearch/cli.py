@@ -455,7 +455,8 @@ def reproduce(
         out_dir = report_dir
         path = out_dir / ("reproduction.md" if name == "all" else f"{name}.md")
         command = f"uavsearch reproduce {name} --runs {runs}" + (f" --steps {steps}" if steps else "")
-        title = "Reproduction of Wang et al. (2023), Section 6" if name == "all" else "Ablations and sensitivity"
+        title = {"all": "Reproduction of Wang et al. (2023), Section 6",
+                 "comms": "Limited communication (beyond the paper)"}.get(name, "Ablations and sensitivity")
         body = [f"# {title}\n\nProduced by `{command}` in {time.time() - t0:.0f} s ({backend} backend).\n"]
         body += [(out_dir / n / f"{n}.md").read_text() for n, _, _ in report if (out_dir / n / f"{n}.md").exists()]
         diffs = [d for _, r, _ in report for d in r.differences]

@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 from .ablations import ABLATIONS
 from .calibration import calibrate_pf
+from .comms import COMMS
 from .situations import fig15_situations
 from .common import Config, Outputs
 from .fig8 import fig8
@@ -35,8 +36,10 @@ SECTION6 = tuple(EXPERIMENTS)
 EXPERIMENTS.update(ABLATIONS)
 EXPERIMENTS["calibrate-pf"] = (calibrate_pf, "p^F fitted to Table 4 with the paper's filter (the presets' value)")
 EXPERIMENTS["fig15-situations"] = (fig15_situations, "Fig 15 over many situations drawn from missions")
+EXPERIMENTS.update(COMMS)
 #: Names that run several experiments.
-GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": (*ABLATIONS, "calibrate-pf", "fig15-situations")}
+GROUPS: dict[str, tuple[str, ...]] = {"all": SECTION6, "ablations": (*ABLATIONS, "calibrate-pf", "fig15-situations"),
+                                      "comms": tuple(COMMS)}
 
 
 def expand(name: str) -> list[str]:

@@ -195,3 +195,25 @@ def plot_gain(evals: np.ndarray, gains: dict[str, np.ndarray], diffs: dict[str, 
     b.set_xlabel(f"minus {reference}, points (paired 95% interval)")
     b.grid(axis="x", alpha=0.3)
     return fig
+
+
+def plot_series(x: list[float], series: dict[str, list[Interval]], xlabel: str, ylabel: str, title: str,
+                xticklabels: list[str] | None = None, log: str = "", ax=None) -> Figure:
+    """Lines of several series against x, each point with the table's 95% interval
+    as an error bar (log: the axes on a log scale, "x", "y" or "xy")."""
+    fig, ax = _axes(ax, (7, 4.2))
+    for i, (name, ivs) in enumerate(series.items()):
+        ax.errorbar(x, [v.estimate for v in ivs], yerr=_yerr(ivs), fmt="o-", capsize=3, color=f"C{i}", label=name)
+    if "x" in log:
+        ax.set_xscale("log")
+    if "y" in log:
+        ax.set_yscale("log")
+    if xticklabels is not None:
+        ax.set_xticks(x, xticklabels)
+        ax.minorticks_off()
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    _title(ax, title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
