@@ -190,3 +190,41 @@ proptest! {
         settled_is_shared_of_delay_before(seed, delay, 20, "greedy")?;
     }
 }
+
+#[test]
+fn each_agent_observes_its_own_maps_and_the_others_where_it_last_heard_of_them() {
+    use uavsearch_core::env::{EnvOptions, Layout, SearchEnv};
+    let observe = |s: &Scenario, window: Option<usize>, steps: usize| {
+        let mut env = SearchEnv::new(s, EnvOptions { window, ..EnvOptions::default() }, 6).unwrap();
+        for k in 0..steps {
+            env.step(&[(k % 8) as i64, 6, 4]).unwrap();
+        }
+        let mut out = vec![0.0f32; env.obs_len(Layout::Agents)];
+        env.observe(Layout::Agents, &mut out);
+        (out, env)
+    };
+    let plain = Scenario::paper();
+    for window in [None, Some(3)] {
+        // Ideal links: the observations without [comms].
+        let ideal_s = Scenario { comms: Some(ideal()), ..plain.clone() };
+        assert_eq!(observe(&plain, window, 6).0, observe(&ideal_s, window, 6).0);
+    }
+    // Nothing heard: each agent's maps are its own, the others at their start cells.
+    let deaf = Scenario { comms: Some(CommsParams { p_loss: 1.0, ..ideal() }), ..plain.clone() };
+    let (out, env) = observe(&deaf, None, 6);
+    let w = &env.mission().world;
+    let plane = w.grid.n_cells();
+    let per = 5 * plane;
+    for i in 0..3 {
+        let obs = &out[i * per..(i + 1) * per];
+        let chi: Vec<f32> = w.belief(i).certainty.iter().map(|&v| v as f32).collect();
+        assert_eq!(&obs[plane..2 * plane], &chi[..]);
+        assert_eq!(obs[3 * plane + w.uav_cells[i]], 1.0);
+        for j in (0..3).filter(|&j| j != i) {
+            let start = World::new(deaf.clone(), 6).unwrap().uav_cells[j];
+            assert_eq!(obs[4 * plane + start], 1.0, "agent {i} sees UAV {j} at its start");
+            assert_eq!(obs[4 * plane + w.uav_cells[j]], 0.0);
+        }
+    }
+    assert_ne!(&out[plane..2 * plane], &out[per + plane..per + 2 * plane]);
+}

@@ -13,6 +13,11 @@
 //!
 //! Centralised (the Gymnasium env), `C = 3 + N_U`: the three maps, then one
 //! channel per UAV with 1 at its cell.
+//!
+//! With `[comms]` (each UAV keeps its own maps, maps/beliefs.rs) an agent's
+//! channels 0-2 are its own maps and channel 4 holds the others where it last
+//! heard of them, so the PettingZoo env is partially observed; the
+//! centralised observation keeps the shared maps and the true cells.
 
 use super::SearchEnv;
 
@@ -67,11 +72,23 @@ impl SearchEnv {
     /// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
     pub fn observe(&self, layout: Layout, out: &mut [f32]) {
         let w = &self.mission().world;
-        let g = &w.grid;
         let existence = w.maps.existence();
         let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
         let (c, h, wd) = self.obs_shape(layout);
         let plane = h * wd;
+        if let (Layout::Agents, Some(b)) = (layout, w.beliefs.as_ref()) {
+            // Each agent's own maps, and the others where it last heard of them.
+            let per = c * plane;
+            for (i, obs) in out.chunks_exact_mut(per).enumerate() {
+                let own = w.belief(i);
+                let existence = own.existence();
+                let maps: [&[f64]; 3] = [&existence, &own.certainty, &own.response];
+                let mut cells: Vec<usize> = b.known(i).iter().map(|k| k.pose.cell).collect();
+                cells[i] = w.uav_cells[i];
+                self.observe_agent(i, &maps, &cells, obs);
+            }
+            return;
+        }
         match (layout, self.options.window) {
             (Layout::Central, _) => {
                 for (ch, m) in maps.iter().enumerate() {
@@ -101,34 +118,57 @@ impl SearchEnv {
                     }
                 }
             }
-            (Layout::Agents, Some(r)) => {
+            (Layout::Agents, Some(_)) => {
                 let per = c * plane;
-                let side = 2 * r + 1;
                 for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                    let (ur, uc) = g.row_col(w.uav_cells[i]);
-                    for wr in 0..side {
-                        let row = ur as i64 + wr as i64 - r as i64;
-                        if row < 0 || row >= g.ny as i64 {
+                    self.observe_agent(i, &maps, &w.uav_cells, obs);
+                }
+            }
+        }
+    }
+
+    /// Agent `i`'s observation (layout `Agents`) from `maps` (existence,
+    /// certainty, response by mission cell) and every UAV's cell as it knows them.
+    fn observe_agent(&self, i: usize, maps: &[&[f64]; 3], cells: &[usize], obs: &mut [f32]) {
+        let g = &self.mission().world.grid;
+        let (_, h, wd) = self.obs_shape(Layout::Agents);
+        let plane = h * wd;
+        match self.options.window {
+            None => {
+                for (ch, m) in maps.iter().enumerate() {
+                    for (o, &v) in obs[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                        *o = v as f32;
+                    }
+                }
+                for (j, &cell) in cells.iter().enumerate() {
+                    obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
+                }
+            }
+            Some(r) => {
+                let side = 2 * r + 1;
+                let (ur, uc) = g.row_col(cells[i]);
+                for wr in 0..side {
+                    let row = ur as i64 + wr as i64 - r as i64;
+                    if row < 0 || row >= g.ny as i64 {
+                        continue;
+                    }
+                    for wc in 0..side {
+                        let col = uc as i64 + wc as i64 - r as i64;
+                        if col < 0 || col >= g.nx as i64 {
                             continue;
                         }
-                        for wc in 0..side {
-                            let col = uc as i64 + wc as i64 - r as i64;
-                            if col < 0 || col >= g.nx as i64 {
-                                continue;
-                            }
-                            let cell = g.index(row as usize, col as usize);
-                            if !g.is_free(cell) {
-                                continue; // masked: the maps are 0 there and no UAV stands there
-                            }
-                            let k = wr * side + wc;
-                            for (ch, m) in maps.iter().enumerate() {
-                                obs[ch * plane + k] = m[cell] as f32;
-                            }
-                            obs[5 * plane + k] = 1.0;
-                            for (j, &other) in w.uav_cells.iter().enumerate() {
-                                if other == cell {
-                                    obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
-                                }
+                        let cell = g.index(row as usize, col as usize);
+                        if !g.is_free(cell) {
+                            continue; // masked: the maps are 0 there and no UAV stands there
+                        }
+                        let k = wr * side + wc;
+                        for (ch, m) in maps.iter().enumerate() {
+                            obs[ch * plane + k] = m[cell] as f32;
+                        }
+                        obs[5 * plane + k] = 1.0;
+                        for (j, &other) in cells.iter().enumerate() {
+                            if other == cell {
+                                obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
                             }
                         }
                     }
