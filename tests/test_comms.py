@@ -66,3 +66,28 @@ def test_coordination_is_validated_and_decentralised_missions_repeat():
     np.testing.assert_array_equal(a.trajectories, b.trajectories)
     c = run_mission(s.replace(**{"planner.coordination": "central"}), "csmtpe", 2, steps=8)
     assert not np.array_equal(a.trajectories, c.trajectories)
+
+
+def test_records_keep_each_uavs_maps_and_the_links(tmp_path):
+    from uavsearch.replay import Record, RecordError
+
+    s = Scenario.paper().replace(**FAST, comms={"range": 1500.0, "p_loss": 0.3, "delay": 1})
+    path = tmp_path / "m.npz"
+    r = run_mission(s, "greedy", 2, steps=6, record=True, record_to=path)
+    a, b = Record.load(path), r.record()
+    assert a["own_prob"].shape == (7, 3, *a["prob"].shape[1:]) and a["links"].shape == (7, 3, 3)
+    for k in ("own_prob", "own_certainty", "own_response", "links"):
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    # The start: every UAV holds the prior, no link yet; then the links are the world's.
+    assert (a["own_prob"][0] == a["prob"][0]).all() and not a["links"][0].any()
+    assert a["links"][1:].any() and not a["links"][:, [0, 1, 2], [0, 1, 2]].any()
+    # Lossy, late links: the UAVs' maps differ from the shared ones and from each other.
+    assert not np.array_equal(a["own_certainty"][-1, 0], a["certainty"][-1])
+    assert not np.array_equal(a["own_certainty"][-1, 0], a["own_certainty"][-1, 1])
+    # Without [comms] a record has none of them; a record missing one of the four is refused.
+    plain = run_mission(Scenario.paper().replace(**FAST), "greedy", 2, steps=3, record=True).record()
+    assert not {"own_prob", "links"} & set(plain.arrays)
+    broken = Record(a.meta, {k: v for k, v in a.arrays.items() if k != "own_response"})
+    broken.save(tmp_path / "broken.npz")
+    with pytest.raises(RecordError, match="own_response is missing"):
+        Record.load(tmp_path / "broken.npz")

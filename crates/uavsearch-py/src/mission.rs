@@ -258,6 +258,19 @@ fn record_dict<'py>(py: Python<'py>, rec: &StepRecord, fine: (usize, usize), cel
     }
     e.set_item("alarms", alarms)?;
     e.set_item("false_locks", rec.false_locks.clone())?;
+    if !rec.own.is_empty() {
+        // Each UAV's own maps ([comms]): (N_U, rows, cols) each.
+        let n = rec.own.len();
+        for (k, (name, shape)) in [("own_prob", fine), ("own_certainty", cells), ("own_response", cells)].into_iter().enumerate() {
+            let v: Vec<f64> = rec.own.iter().flat_map(|m| m[k].iter().copied()).collect();
+            e.set_item(name, vecn(py, v, &[n, shape.0, shape.1]))?;
+        }
+    }
+    if !rec.links.is_empty() {
+        let n = rec.uav_cells.len();
+        let rows: Vec<Vec<bool>> = rec.links.chunks(n).map(<[bool]>::to_vec).collect();
+        e.set_item("links", rows)?;
+    }
     Ok(e)
 }
 

@@ -30,6 +30,11 @@ ARRAYS = {
     "planned": ("i", ("n_u", "n_k")), "tracking": ("i", ("n_u",)), "alarms": ("i", ("n_u", "window")),
     "false_locks": ("i", ("n_u",)), "found": ("i", ()), "planning_ms": ("f", ()),
 }
+#: The arrays of a record with [comms] (all four or none): each UAV's own maps and the links.
+COMMS_ARRAYS = {
+    "own_prob": ("f", ("n_u", "my", "mx")), "own_certainty": ("f", ("n_u", "ny", "nx")),
+    "own_response": ("f", ("n_u", "ny", "nx")), "links": ("b", ("n_u", "n_u")),
+}
 META_TYPES = {"format": str, "method": str, "scenario_name": str, "scenario_toml": str, "grid": dict,
               "options": dict, "seed": int, "step_limit": int, "steps_run": int, "n_uavs": int, "n_targets": int,
               "found_step": list, "false_locks": int}
@@ -111,11 +116,18 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
     frames = meta["steps_run"] + 1
     if "frames" in meta and meta["frames"] != frames:
         raise bad(f"metadata: frames = {meta['frames']}, but steps_run + 1 = {frames}")
-    for name, (kind, per) in ARRAYS.items():
+    comms = [k for k in COMMS_ARRAYS if k in arrays]
+    if comms and len(comms) != len(COMMS_ARRAYS):
+        raise bad(f"array {next(k for k in COMMS_ARRAYS if k not in arrays)} is missing (a record with "
+                  f"{comms[0]} holds {', '.join(COMMS_ARRAYS)})")
+    expected = {**ARRAYS, **(COMMS_ARRAYS if comms else {})}
+    for name, (kind, per) in expected.items():
         a = arrays[name]
         want = (frames, *(sizes[d] if isinstance(d, str) else d for d in per))
-        if a.dtype.kind not in (("i", "u") if kind == "i" else ("f",)):
-            raise bad(f"array {name}: dtype {a.dtype}, expected {'integers' if kind == 'i' else 'floats'}")
+        kinds = {"i": ("i", "u"), "f": ("f",), "b": ("b",)}[kind]
+        if a.dtype.kind not in kinds:
+            what = {"i": "integers", "f": "floats", "b": "booleans"}[kind]
+            raise bad(f"array {name}: dtype {a.dtype}, expected {what}")
         if a.shape != want:
             raise bad(f"array {name}: shape {a.shape}, expected {want} (frames = steps_run + 1 = {frames})")
         if kind == "f" and not np.isfinite(a).all():
@@ -129,10 +141,12 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
         raise bad("array found_step disagrees with the metadata's found_step")
     if not np.array_equal(arrays["step"], np.arange(frames)):
         raise bad(f"array step: frame i must be step i, 0 to steps_run = {meta['steps_run']}, in order")
-    for name in ("prob", "certainty", "response"):
+    for name in ("prob", "certainty", "response", *(k for k in comms if k != "links")):
         a = arrays[name]
         if a.size and (a.min() < 0.0 or a.max() > 1.0 + 1e-9):
             raise bad(f"array {name}: values in [{a.min():.3g}, {a.max():.3g}], expected [0, 1]")
+    if comms and arrays["links"][:, np.arange(sizes["n_u"]), np.arange(sizes["n_u"])].any():
+        raise bad("array links: a UAV linked to itself (the diagonal must be false)")
     cells = sizes["nx"] * sizes["ny"]
     _in(arrays["uav_cells"], 0, cells - 1, "uav_cells", f"mission cells in [0, {cells - 1}]", bad)
     for name in ("planned", "alarms", "false_locks"):

@@ -30,6 +30,12 @@ found_step (N_T,) int64          the step each target was found, -1 never
 planning_ms (S,) f64             planning time of the step (0 at the start)
 meta       () str                JSON: see :data:`FORMAT` and ``Record.meta``
 ========== ===================== ==========================================
+
+With ``[comms]`` (each UAV keeps its own maps) a record also holds
+``own_prob`` (S, N_U, M_y, M_x), ``own_certainty`` and ``own_response``
+(S, N_U, N_y, N_x), each UAV's own maps, and ``links`` (S, N_U, N_U) bool,
+the step's direct links (``links[k, i, j]``: UAV i's message reached j
+directly; all false at the start).
 """
 
 from __future__ import annotations
@@ -49,6 +55,8 @@ import numpy as np
 FORMAT = "uavsearch-record"
 FORMAT_VERSION = 1
 MAPS = ("prob", "certainty", "response")
+#: Each UAV's own maps, with [comms].
+OWN = ("own_prob", "own_certainty", "own_response")
 
 
 class RecordError(ValueError):
@@ -101,6 +109,8 @@ def frame_arrays(rec: dict, n_k: int, window: int, found: int) -> dict[str, np.n
         "alarms": _pad(rec.get("alarms", [[] for _ in rec["uav_cells"]]), window),
         "false_locks": _none_to_minus_one(rec.get("false_locks", [None] * len(rec["uav_cells"]))),
         "found": np.array(found, dtype=np.int64),
+        **{k: np.asarray(rec[k], dtype=np.float64) for k in OWN if k in rec},
+        **({"links": np.asarray(rec["links"], dtype=bool)} if "links" in rec else {}),
     }
 
 

@@ -42,6 +42,12 @@ pub struct StepRecord {
     pub alarms: Vec<Vec<usize>>,
     /// Per UAV, the cell of the false lock it made this step (Table 2, line 9 on an empty cell).
     pub false_locks: Vec<Option<usize>>,
+    /// With `[comms]`: each UAV's own maps after the step (probability,
+    /// certainty, response; maps/beliefs.rs); empty without.
+    pub own: Vec<[Vec<f64>; 3]>,
+    /// With `[comms]`: the step's direct links, `links[i * N_U + j]` (all
+    /// false before the first step); empty without.
+    pub links: Vec<bool>,
 }
 
 /// The result of one mission.
@@ -237,6 +243,14 @@ impl Mission {
             tracking: self.tracking.clone(),
             alarms,
             false_locks: vec![None; w.n_uavs()],
+            own: w.beliefs.as_ref().map_or_else(Vec::new, |b| {
+                (0..w.n_uavs()).map(|i| b.maps(i)).map(|m| [m.prob.clone(), m.certainty.clone(), m.response.clone()]).collect()
+            }),
+            links: match (&w.scenario.comms, &w.links) {
+                (None, _) => Vec::new(),
+                (Some(_), Some(l)) => l.up.clone(),
+                (Some(_), None) => vec![false; w.n_uavs() * w.n_uavs()],
+            },
         }
     }
 

@@ -107,9 +107,10 @@ pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
     let mask = if masked { crate::grid::mask::bytes_needed(g.n_cells(), g.n_fine()) } else { 0.0 };
     let world = 640.0 * fine + 64.0 * cells + mask;
     let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
-    let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells));
-    // Each UAV's own maps, settled and current (`[comms]`, maps/beliefs.rs).
-    let beliefs = if s.beliefs_per_uav() { 2.0 * s.uavs.len() as f64 * (8.0 * fine + 16.0 * cells) } else { 0.0 };
+    // Each UAV's own maps, settled and current (`[comms]`, maps/beliefs.rs), and in each record.
+    let own = if s.beliefs_per_uav() { s.uavs.len() as f64 * (8.0 * fine + 16.0 * cells) } else { 0.0 };
+    let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells + own));
+    let beliefs = 2.0 * own;
     world + planner + optimizer_memory(s) + records + beliefs
 }
 
