@@ -91,3 +91,23 @@ def test_records_keep_each_uavs_maps_and_the_links(tmp_path):
     broken.save(tmp_path / "broken.npz")
     with pytest.raises(RecordError, match="own_response is missing"):
         Record.load(tmp_path / "broken.npz")
+
+
+def test_a_world_shows_each_uavs_own_maps():
+    from uavsearch import WorldError
+
+    s = Scenario.paper()
+    deaf = World(s.replace(comms={"topology": "full", "p_loss": 1.0}), seed=1)
+    ideal = World(s.replace(comms={"topology": "full"}), seed=1)
+    for _ in range(4):
+        deaf.step([8, 0, 4]), ideal.step([8, 0, 4])
+    for i in range(3):
+        own = ideal.own_maps(i)
+        np.testing.assert_array_equal(own["probability"], ideal.probability)
+        np.testing.assert_array_equal(own["certainty"], ideal.certainty)
+        np.testing.assert_array_equal(own["response"], ideal.response)
+    # Nothing heard: UAV 0 (which stayed) is certain only around its own cell.
+    chi = deaf.own_maps(0)["certainty"]
+    assert 0 < (chi > 0).sum() < (deaf.certainty > 0).sum()
+    with pytest.raises(WorldError, match=r"uav = 3 is out of range: must be an integer in \[0, 2\]"):
+        deaf.own_maps(3)

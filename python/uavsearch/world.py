@@ -157,6 +157,16 @@ class World:
         reached UAV j (drawn from the run's RNG); None without ``[comms]`` or before the first step."""
         return self._w.links
 
+    def own_maps(self, uav: int) -> dict[str, np.ndarray]:
+        """UAV ``uav``'s own maps, as ``probability`` (M_y, M_x), ``certainty`` and ``response``
+        (N_y, N_x): with ``[comms]`` each UAV's, fed by its readings and the ones the links
+        delivered (docs/assumptions.md, "Communication"); without it the shared maps."""
+        if isinstance(uav, (bool, np.bool_)) or not isinstance(uav, (int, np.integer)) \
+                or not 0 <= uav < self.scenario.n_uavs:
+            raise WorldError(f"uav = {uav!r} is out of range: must be an integer in [0, {self.scenario.n_uavs - 1}]")
+        p, c, r = self._w.own_maps(int(uav))
+        return {"probability": p, "certainty": c, "response": r}
+
     @property
     def active(self) -> list[bool]:
         """Which UAVs fly in the coming step: all, unless a ``uavs`` table sets start_step or endurance."""

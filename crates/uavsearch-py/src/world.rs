@@ -120,6 +120,17 @@ impl PyWorld {
         self.inner.active()
     }
 
+    /// UAV `uav`'s own maps (`[comms]`; without it, the shared ones):
+    /// (probability (M_y, M_x), certainty and response (N_y, N_x)).
+    #[allow(clippy::type_complexity)]
+    fn own_maps<'py>(&self, py: Python<'py>, uav: usize) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        if uav >= self.inner.n_uavs() {
+            return Err(crate::error::WorldError::new_err(format!("uav = {uav} is out of range: must be an integer in [0, {})", self.inner.n_uavs())));
+        }
+        let (g, m) = (&self.inner.grid, self.inner.belief(uav));
+        Ok((vec2(py, m.prob.clone(), g.my, g.mx), vec2(py, m.certainty.clone(), g.ny, g.nx), vec2(py, m.response.clone(), g.ny, g.nx)))
+    }
+
     /// UAV `uav`'s own window of p^D (Eq 6 with its sensor), (gamma_D, gamma_D).
     fn uav_window_pd<'py>(&self, py: Python<'py>, uav: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let Some(w) = self.inner.windows.get(uav) else {
