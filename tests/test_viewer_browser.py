@@ -417,3 +417,25 @@ def test_the_timing_harness_measures_playing_and_drawing(pages):
     assert m["console_errors"] == 0 and m["steps"] == 30 and m["html_bytes"] > 100_000
     assert m["play_fps"] > 0 and m["draw_fps"] > 0 and m["frame_bound_fps"] > 0
     assert (m["window"], m["maps_shown"], m["arrangement"]) == ([1280, 720], 6, "columns") and m["map_px"] >= 280
+
+
+def test_the_viewer_draws_the_links_of_a_step_with_comms(browser, tmp_path):
+    s = us.Scenario.paper().replace(comms={"range": 2500.0, "p_loss": 0.3})
+    path = us.run_mission(s, "greedy", 1, steps=12, record_to=tmp_path / "c.npz").record_path
+    rec = Record.load(path)
+    set_viewport(browser, W, H)
+    open_viewer(browser, write_html(path, tmp_path / "c.html"))
+    browser.get_log("browser")
+    k = int(np.flatnonzero(rec["links"].any(axis=(1, 2)))[-1])
+    browser.execute_script(f"window.uavViewer.setStep({k})")
+    canvas = browser.find_element(By.CSS_SELECTOR, "canvas.map")
+    on = _png(canvas)
+    on.save(SHOTS / "links.png")
+    browser.find_element(By.ID, "layer-links").click()
+    off = _png(canvas)
+    assert _changed_pixels(on, off) > 50, "the links layer draws lines between linked UAVs"
+    assert not _errors(browser)
+    # Without [comms] there is no links toggle.
+    plain = us.run_mission(us.Scenario.paper(), "greedy", 1, steps=3, record_to=tmp_path / "p.npz").record_path
+    open_viewer(browser, write_html(plain, tmp_path / "p.html"))
+    assert not browser.find_elements(By.ID, "layer-links") and not _errors(browser)

@@ -75,6 +75,8 @@ def _run(rec, label: str, scales) -> dict:
         "found_step": _ints(rec["found_step"]),
         "planning_ms": np.round(rec["planning_ms"], 1).tolist(),
         "maps": {key: encode_map(rec[key], scales[key].hi) for key, _ in MAPS},
+        # With [comms]: the step's direct links, frame by frame, links[(i * N_U + a) * N_U + b] (a reached b).
+        "links": _ints(rec["links"]) if "links" in rec.arrays else [],
     }
 
 

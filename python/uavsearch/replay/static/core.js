@@ -13,7 +13,7 @@ const MAPS = Object.fromEntries(DATA.maps.map(m => [m.key, m]));
 const RUN_COLOURS = ["#1f5fbf", "#1e8f3a", "#8e44ad", "#222222", "#b8860b", "#0a8a8a"];
 const state = { step: 0, maxStep: 0, playing: false, speed: 5, last: 0, hover: null, layout: "auto",
                 layers: { prob: true, certainty: true, response: true, paths: true, planned: true,
-                          targets: true, alarms: true },
+                          targets: true, alarms: true, links: true },
                 scale: Object.fromEntries(DATA.maps.map(m => [m.key, DATA.scale || "all"])) };
 const stats = { frames: 0, drawMs: 0, playFrames: 0, playStart: 0, playMs: 0 };
 const panels = [];

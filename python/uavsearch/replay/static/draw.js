@@ -68,6 +68,14 @@ function cross(ctx, x, y, s) {
   ctx.lineCap = "butt";
 }
 
+/** A link between two UAVs ([comms]): white, solid when messages went both ways, dotted when one way. */
+function linkLine(ctx, x0, y0, x1, y1, both, k = 1) {
+  ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1);
+  if (!both) ctx.setLineDash([2 * k, 3 * k]);
+  ctx.lineWidth = 1.3 * k; ctx.strokeStyle = "rgba(255,255,255,0.85)"; ctx.stroke();
+  ctx.setLineDash([]);
+}
+
 function overlays(p, ctx, X, Y, pw, i) {
   const { run } = p, L = state.layers, nU = run.n_uavs, cellPx = G.l_u / G.width * pw;
   const k = Math.max(0.75, Math.min(1.6, pw / 300)); // markers grow a little with the map
@@ -113,6 +121,16 @@ function overlays(p, ctx, X, Y, pw, i) {
       const f = run.found_step[t];
       if (f >= 0 && f <= step) star(ctx, X(x), Y(y), 9 * k, "#ffd700", "#000");
       else star(ctx, X(x), Y(y), 9 * k, null, "#fff");
+    }
+  }
+  if (L.links && run.links.length) {
+    const at = (a, b) => run.links[(i * nU + a) * nU + b] > 0;
+    for (let a = 0; a < nU; a++) {
+      for (let b = a + 1; b < nU; b++) {
+        if (!at(a, b) && !at(b, a)) continue;
+        const [xa, ya] = uav(i, a), [xb, yb] = uav(i, b);
+        linkLine(ctx, X(xa), Y(ya), X(xb), Y(yb), at(a, b) && at(b, a), k);
+      }
     }
   }
   for (let u = 0; u < nU; u++) {

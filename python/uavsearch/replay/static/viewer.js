@@ -165,6 +165,7 @@ function wire() {
   $("arrangement").addEventListener("change", e => { state.layout = e.target.value; relayout(); });
   for (const key of Object.keys(state.layers)) {
     const box = $(`layer-${key}`);
+    if (!box) continue; // a layer without a toggle: nothing of it in these records (links without [comms])
     box.checked = state.layers[key];
     box.addEventListener("change", e => {
       state.layers[key] = e.target.checked;
@@ -266,6 +267,10 @@ function legend() {
     star(ctx, 3 * w / 4, h / 2 + 1, 7, "#ffd700", "#000"); }, "targets: not found, found");
   item("alarms", (ctx, w, h) => { dark(ctx, w, h); ctx.strokeStyle = "#fff"; ctx.lineWidth = 1.5; ctx.strokeRect(3, 4, 10, 10);
     cross(ctx, 22, h / 2, 4); }, "alarms (this step), false locks");
+  if (DATA.runs.some(r => r.links.length)) {
+    item("links", (ctx, w, h) => { dark(ctx, w, h); linkLine(ctx, 2, h / 2 - 3, w / 2 - 1, h / 2 - 3, true);
+      linkLine(ctx, w / 2 + 1, h / 2 + 4, w - 2, h / 2 + 4, false); }, "links this step: both ways, one way");
+  }
 }
 
 function about() {
