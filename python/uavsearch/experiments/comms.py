@@ -11,11 +11,11 @@ import math
 
 import numpy as np
 
-from ..plots.experiments import plot_series, save
-from ..stats import mean_interval
+from ..plots.experiments import plot_comms, plot_series, save
+from ..stats import mean_interval, paired_difference
 from .ablations import _ablation, _rows_of
 from .common import Config, Outputs, markdown_table, small_n_note, write_csv, write_markdown
-from .missions import _select, _steps
+from .missions import _limit, _select, _steps
 
 BASELINE = "central, ideal links"
 #: The direct-link ranges of the range curve, metres (the area is 4 km square).
@@ -51,19 +51,26 @@ def comms_links(cfg: Config) -> Outputs:
                     "\"Communication\"). Full links unless a range is given; p_loss per message, delay in steps.")
     rows = _rows_of(cfg, out)
     last = _steps(cfg)[-1]
+    limit = _limit(cfg)
     xs = [*RANGES, 4000.0]
-    series = {}
+    ranges = [f"decentralised, range {_label(r)}" for r in RANGES] + ["decentralised, ideal links"]
+    axes = {"loss": ["decentralised, ideal links", "decentralised, p_loss 0.2", "decentralised, p_loss 0.5"],
+            "delay": ["decentralised, ideal links", "decentralised, delay 2", "decentralised, delay 5"]}
+    found, band, time_d, other = {}, {}, {}, {}
     for preset in ("3v2", "6v4"):
-        nt = cfg.scenario(preset).n_targets
-        at = lambda v: mean_interval([x[f"found_{last}"] for x in _select(rows, preset=preset, variant=v)], 0, nt,  # noqa: E731
-                                     warn=False)
-        tag = preset.replace("v", ":")
-        series[f"{tag} decentralised"] = [at(f"decentralised, range {_label(r)}") for r in RANGES] + \
-            [at("decentralised, ideal links")]
-        series[f"{tag} central, ideal links"] = [at(BASELINE)] * len(xs)
-    fig = plot_series(xs, series, "direct-link range (ideal: full links)", f"targets found at step {last}",
-                      f"Targets found at step {last} against the communication range ({cfg.runs} runs, 95% intervals)",
-                      [*map(_label, RANGES), "ideal"], log="x")
+        nt, tag = cfg.scenario(preset).n_targets, preset.replace("v", ":")
+        sel = lambda v: _select(rows, preset=preset, variant=v)  # noqa: E731
+        at = lambda v: mean_interval([float(x[f"found_{last}"]) for x in sel(v)], 0, nt, warn=False)  # noqa: E731
+        base = [float(x["time_to_find"]) for x in sel(BASELINE)]
+        dt = lambda v: paired_difference([float(x["time_to_find"]) for x in sel(v)], base, 0, limit,  # noqa: E731
+                                         warn=False)
+        found[tag] = [at(v) for v in ranges]
+        band[tag] = at(BASELINE)
+        time_d[tag] = [dt(v) for v in ranges]
+        for what, vs in axes.items():
+            other[f"{tag}, {what}"] = [dt(v) for v in vs]
+    labels = [*map(_label, RANGES), "ideal"]
+    fig = plot_comms(xs, labels, found, band, time_d, other, last, cfg.runs)
     out.files.append(save(fig, cfg.out / name / f"{name}-range.png"))
     return out
 

@@ -217,3 +217,46 @@ def plot_series(x: list[float], series: dict[str, list[Interval]], xlabel: str, 
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return fig
+
+
+def plot_comms(xs, labels, found, band, time_d, other, last: int, runs: int) -> Figure:
+    """Limited communication (docs/comms.md): per scenario, targets found at step `last`
+    against the direct-link range with the central planner's interval on ideal links as a
+    band (left); the paired difference in mean time to find from that planner against the
+    range (middle) and against loss and delay (right); 95% intervals."""
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.4), constrained_layout=True)
+    for i, (tag, ivs) in enumerate(found.items()):
+        colour = f"C{i}"
+        a.axhspan(band[tag].low, band[tag].high, color=colour, alpha=0.12)
+        a.axhline(band[tag].estimate, color=colour, lw=1, ls="--", label=f"{tag} central, ideal links")
+        a.errorbar(xs, [v.estimate for v in ivs], yerr=_yerr(ivs), fmt="o-", capsize=3, color=colour,
+                   label=f"{tag} decentralised")
+        d = time_d[tag]
+        b.errorbar(xs, [v.estimate for v in d], yerr=_yerr(d), fmt="o-", capsize=3, color=colour, label=tag)
+    for ax in (a, b):
+        ax.set_xscale("log")
+        ax.set_xticks(xs, labels)
+        ax.minorticks_off()
+        ax.set_xlabel("direct-link range (ideal: full links)")
+        ax.grid(alpha=0.3)
+    a.set_ylabel(f"targets found at step {last}")
+    _title(a, f"Found at step {last} ({runs} runs)")
+    a.legend(fontsize=8)
+    b.axhline(0, color="black", lw=0.8)
+    b.set_ylabel("time to find minus central's, steps (paired)")
+    _title(b, "Time to find against the range")
+    b.legend(fontsize=8)
+    steps = {"loss": ["0", "0.2", "0.5"], "delay": ["0", "2", "5"]}
+    for i, (key, d) in enumerate(other.items()):
+        what = key.split(", ")[1]
+        x = np.arange(3) + (0.0 if what == "loss" else 3.6) + (i % 2) * 0.15
+        c.errorbar(x, [v.estimate for v in d], yerr=_yerr(d), fmt="o-" if what == "loss" else "s-", capsize=3,
+                   color=f"C{0 if key.startswith('3:2') else 1}", label=key)
+    c.set_xticks([0, 1, 2, 3.6, 4.6, 5.6], [f"p_loss {v}" for v in steps["loss"]] + [f"delay {v}" for v in steps["delay"]],
+                 fontsize=8)
+    c.axhline(0, color="black", lw=0.8)
+    c.set_ylabel("time to find minus central's, steps (paired)")
+    _title(c, "Time to find against loss and delay (full links)")
+    c.legend(fontsize=8)
+    c.grid(alpha=0.3)
+    return fig
