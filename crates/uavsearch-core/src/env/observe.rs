@@ -17,6 +17,11 @@
 //! The functions take a [`Mission`], so that a planner handed a mission's
 //! view (a policy as a planner, `uavsearch.env.PolicyPlanner`) sees exactly
 //! what the env shows; [`SearchEnv`]'s methods call them.
+//!
+//! With `[comms]` (each UAV keeps its own maps, maps/beliefs.rs) an agent's
+//! channels 0-2 are its own maps and channel 4 holds the others where it last
+//! heard of them, so the PettingZoo env is partially observed; the
+//! centralised observation keeps the shared maps and the true cells.
 
 use super::SearchEnv;
 use crate::mission::Mission;
@@ -72,13 +77,12 @@ pub fn obs_len(mission: &Mission, layout: Layout, window: Option<usize>) -> usiz
 /// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
 pub fn observe(mission: &Mission, layout: Layout, window: Option<usize>, out: &mut [f32]) {
     let w = &mission.world;
-    let g = &w.grid;
     let existence = w.maps.existence();
     let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
     let (c, h, wd) = obs_shape(mission, layout, window);
     let plane = h * wd;
-    match (layout, window) {
-        (Layout::Central, _) => {
+    match layout {
+        Layout::Central => {
             for (ch, m) in maps.iter().enumerate() {
                 for (o, &v) in out[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
                     *o = v as f32;
@@ -88,52 +92,68 @@ pub fn observe(mission: &Mission, layout: Layout, window: Option<usize>, out: &m
                 out[(3 + i) * plane + cell] = 1.0;
             }
         }
-        (Layout::Agents, None) => {
+        Layout::Agents => {
             let per = c * plane;
-            let mut chunks = out.chunks_exact_mut(per);
-            let first = chunks.next().expect("at least one UAV");
-            for (ch, m) in maps.iter().enumerate() {
-                for (o, &v) in first[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
-                    *o = v as f32;
-                }
-            }
-            for obs in chunks {
-                obs[..3 * plane].copy_from_slice(&first[..3 * plane]);
-            }
             for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                for (j, &cell) in w.uav_cells.iter().enumerate() {
-                    obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
+                match w.beliefs.as_ref() {
+                    // Each agent's own maps, and the others where it last heard of them.
+                    Some(b) => {
+                        let own = w.belief(i);
+                        let existence = own.existence();
+                        let maps: [&[f64]; 3] = [&existence, &own.certainty, &own.response];
+                        let mut cells: Vec<usize> = b.known(i).iter().map(|k| k.pose.cell).collect();
+                        cells[i] = w.uav_cells[i];
+                        observe_agent(mission, window, i, &maps, &cells, obs);
+                    }
+                    None => observe_agent(mission, window, i, &maps, &w.uav_cells, obs),
                 }
             }
         }
-        (Layout::Agents, Some(r)) => {
-            let per = c * plane;
+    }
+}
+
+/// Agent `i`'s observation (layout `Agents`) from `maps` (existence,
+/// certainty, response by mission cell) and every UAV's cell as it knows them.
+fn observe_agent(mission: &Mission, window: Option<usize>, i: usize, maps: &[&[f64]; 3], cells: &[usize], obs: &mut [f32]) {
+    let g = &mission.world.grid;
+    let (_, h, wd) = obs_shape(mission, Layout::Agents, window);
+    let plane = h * wd;
+    match window {
+        None => {
+            for (ch, m) in maps.iter().enumerate() {
+                for (o, &v) in obs[ch * plane..(ch + 1) * plane].iter_mut().zip(m.iter()) {
+                    *o = v as f32;
+                }
+            }
+            for (j, &cell) in cells.iter().enumerate() {
+                obs[(if i == j { 3 } else { 4 }) * plane + cell] = 1.0;
+            }
+        }
+        Some(r) => {
             let side = 2 * r + 1;
-            for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                let (ur, uc) = g.row_col(w.uav_cells[i]);
-                for wr in 0..side {
-                    let row = ur as i64 + wr as i64 - r as i64;
-                    if row < 0 || row >= g.ny as i64 {
+            let (ur, uc) = g.row_col(cells[i]);
+            for wr in 0..side {
+                let row = ur as i64 + wr as i64 - r as i64;
+                if row < 0 || row >= g.ny as i64 {
+                    continue;
+                }
+                for wc in 0..side {
+                    let col = uc as i64 + wc as i64 - r as i64;
+                    if col < 0 || col >= g.nx as i64 {
                         continue;
                     }
-                    for wc in 0..side {
-                        let col = uc as i64 + wc as i64 - r as i64;
-                        if col < 0 || col >= g.nx as i64 {
-                            continue;
-                        }
-                        let cell = g.index(row as usize, col as usize);
-                        if !g.is_free(cell) {
-                            continue; // masked: the maps are 0 there and no UAV stands there
-                        }
-                        let k = wr * side + wc;
-                        for (ch, m) in maps.iter().enumerate() {
-                            obs[ch * plane + k] = m[cell] as f32;
-                        }
-                        obs[5 * plane + k] = 1.0;
-                        for (j, &other) in w.uav_cells.iter().enumerate() {
-                            if other == cell {
-                                obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
-                            }
+                    let cell = g.index(row as usize, col as usize);
+                    if !g.is_free(cell) {
+                        continue; // masked: the maps are 0 there and no UAV stands there
+                    }
+                    let k = wr * side + wc;
+                    for (ch, m) in maps.iter().enumerate() {
+                        obs[ch * plane + k] = m[cell] as f32;
+                    }
+                    obs[5 * plane + k] = 1.0;
+                    for (j, &other) in cells.iter().enumerate() {
+                        if other == cell {
+                            obs[(if i == j { 3 } else { 4 }) * plane + k] = 1.0;
                         }
                     }
                 }
