@@ -98,3 +98,29 @@ fn off_is_the_paper_and_every_mode_is_deterministic() {
     let paper = run_mission(&s, p, 5, &MissionOptions { steps: Some(8), record: false }).unwrap().trajectories;
     assert_eq!(run(WarmStart::Off), paper);
 }
+
+#[test]
+fn decentralised_a_warm_start_keeps_each_uavs_own_previous_best() {
+    use uavsearch_core::scenario::{CommsParams, Coordination, Topology};
+    let mut s = Scenario::paper();
+    s.planner.horizon = 6;
+    s.igafa.n_it = 3;
+    s.planner.warm_start = WarmStart::Both;
+    let opts = MissionOptions { steps: Some(10), record: false };
+    // A lone UAV plans decentralised exactly as the central planner, warm start included.
+    let mut lone = s.clone();
+    lone.uavs.truncate(1);
+    let mut d = Scenario { comms: Some(CommsParams { topology: Topology::Full, ..CommsParams::default() }), ..lone.clone() };
+    d.planner.coordination = Some(Coordination::Decentralised);
+    let a = run_mission(&lone, build("csmtpe", &lone).unwrap(), 4, &opts).unwrap();
+    let b = run_mission(&d, build("csmtpe", &d).unwrap(), 4, &opts).unwrap();
+    assert_eq!((&a.trajectories, &a.convergence), (&b.trajectories, &b.convergence));
+    // Three UAVs decentralised with a warm start: deterministic, and not the cold start's missions.
+    let mut three = Scenario { comms: Some(CommsParams { range: 800.0, ..CommsParams::default() }), ..s.clone() };
+    three.planner.coordination = Some(Coordination::Decentralised);
+    let run = |sc: &Scenario| run_mission(sc, build("csmtpe", sc).unwrap(), 4, &opts).unwrap().convergence;
+    assert_eq!(run(&three), run(&three));
+    let mut cold = three.clone();
+    cold.planner.warm_start = WarmStart::Off;
+    assert_ne!(run(&three), run(&cold));
+}
