@@ -5,13 +5,15 @@ planner beside the built-in methods, on the same seeds (docs/learning.md).
     python docs/examples/train_ppo.py train --scenario paper --steps 200000 --out out/ppo
     python docs/examples/train_ppo.py evaluate --out out/ppo --seeds 1000:1100
 
-Training: ``--envs`` copies of ``uavsearch/Search-v0`` (``gymnasium.make``),
-each in sb3-contrib's ``ActionMasker`` and SB3's ``Monitor``, stepped one
-after the other in this process (SB3's ``DummyVecEnv``). The reward is the
-env's (1 per target found, minus ``--false-lock-penalty`` per false lock) plus
-``--info-reward`` times the drop in the entropy of the existence map P(T_rc)
-over the step (:class:`InformationReward`). Writes ``model.zip``, ``curve.csv``
-(one row per training episode) and ``training.json`` into ``--out``.
+Training: ``--envs`` copies of the centralised env stepped together in Rust
+(:class:`uavsearch.env.sb3.SB3VectorEnv`, with ``action_masks()`` for
+MaskablePPO) in SB3's ``VecMonitor``. The reward is the env's own
+(``--reward``): ``"information"`` (the default; the drop over the step of the
+existence map's entropy, in nats) or ``"found"`` (1 per target found), minus
+``--false-lock-penalty`` per false lock. ``--scenario`` is a built-in name or a
+.toml file (e.g. ``scenarios/suite/s01-small-pair.toml``). Writes
+``model.zip``, ``curve.csv`` (one row per training episode) and
+``training.json`` into ``--out``.
 
 Evaluation: the checkpoint as a :class:`uavsearch.env.PolicyPlanner`
 (deterministic actions), and ``--methods`` through the Monte Carlo API (a store
@@ -31,11 +33,10 @@ import sys
 import time
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
 from uavsearch import run_mission, stats
-from uavsearch.env import ENV_ID, PolicyPlanner, checkpoint_fingerprint
+from uavsearch.env import PolicyPlanner, checkpoint_fingerprint
 from uavsearch.files import save_figure, write_bytes, write_text
 from uavsearch.montecarlo import make_spec, run_sweep
 from uavsearch.provenance import run_version
@@ -46,41 +47,25 @@ from uavsearch.scenario import load_scenario
 PPO = dict(n_steps=128, batch_size=256, n_epochs=4, gamma=0.99, ent_coef=0.01, learning_rate=3e-4)
 
 
-def entropy(p: np.ndarray) -> float:
-    """The summed binary entropy (nats) of the cells' existence probabilities."""
-    q = np.clip(p.astype(np.float64), 1e-9, 1 - 1e-9)
-    return float(-(q * np.log(q) + (1 - q) * np.log1p(-q)).sum())
+def make_envs(scenario: str, envs: int, reward: str, false_lock_penalty: float):
+    """``envs`` copies of the centralised env as one SB3 ``VecEnv``, stepped
+    together in Rust (:class:`uavsearch.env.sb3.SB3VectorEnv`), in SB3's
+    ``VecMonitor`` (episode returns and lengths)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from uavsearch.env.sb3 import SB3VectorEnv
+
+    return VecMonitor(SB3VectorEnv(envs, scenario, observation="box", reward=reward,
+                                   false_lock_penalty=false_lock_penalty))
 
 
-class InformationReward(gym.Wrapper):
-    """Adds ``coef`` x (H before - H after) of the existence map (observation
-    channel 0) to each step's reward: a dense signal for looking where targets
-    may be. (To be replaced by the env's own information reward option.)"""
-
-    def __init__(self, env: gym.Env, coef: float):
-        super().__init__(env)
-        self.coef = float(coef)
-        self._h = 0.0
-
-    def reset(self, **kwargs):
-        obs, info = self.env.reset(**kwargs)
-        self._h = entropy(obs[0])
-        return obs, info
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        h = entropy(obs[0])
-        reward, self._h = float(reward) + self.coef * (self._h - h), h
-        return obs, reward, terminated, truncated, info
-
-
-def make_env(scenario: str, info_reward: float, false_lock_penalty: float) -> gym.Env:
-    from sb3_contrib.common.wrappers import ActionMasker
-
-    env = gym.make(ENV_ID, scenario=scenario, false_lock_penalty=false_lock_penalty)
-    if info_reward:
-        env = InformationReward(env, info_reward)
-    return ActionMasker(env, lambda e: e.unwrapped.action_masks())
+def policy_for(shape: tuple[int, ...]) -> tuple[str, dict]:
+    """SB3's NatureCNN ("CnnPolicy", observations in [0, 1] not rescaled) when
+    the map is at least 36 x 36 cells (the smallest its three convolutions
+    take), else an MLP on the flattened observation ("MlpPolicy")."""
+    if min(shape[1:]) >= 36:
+        return "CnnPolicy", {"normalize_images": False}
+    return "MlpPolicy", {}
 
 
 def _new(path: Path) -> Path:
@@ -90,22 +75,22 @@ def _new(path: Path) -> Path:
 
 
 def train(scenario: str = "paper", steps: int = 200_000, envs: int = 8, out: str | Path = "out/ppo", seed: int = 0,
-          info_reward: float = 0.5, false_lock_penalty: float = 0.1, ppo: dict | None = None,
+          reward: str = "information", false_lock_penalty: float = 0.1, ppo: dict | None = None,
           report_every: int = 10_000) -> dict:
     """Train, save the checkpoint and the curve; return training.json's content."""
     import torch
     from sb3_contrib import MaskablePPO
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.env_util import make_vec_env
 
     out = Path(out)
     model_path = _new(out / "model.zip")
     torch.set_num_threads(1)
-    venv = make_vec_env(lambda: make_env(scenario, info_reward, false_lock_penalty), n_envs=envs, seed=seed)
+    venv = make_envs(scenario, envs, reward, false_lock_penalty)
     settings = {**PPO, **(ppo or {})}
-    # Observations are (3 + N_U, N_y, N_x) float32 in [0, 1], channels first: a CNN, not rescaled.
-    model = MaskablePPO("CnnPolicy", venv, policy_kwargs={"normalize_images": False}, seed=seed, device="cpu",
-                        verbose=0, **settings)
+    # Observations are (3 + N_U, N_y, N_x) float32 in [0, 1], channels first. MaskablePPO seeds the envs
+    # (env i's first episode on seed + i, the next ones on a fixed chain from it) and torch with ``seed``.
+    policy, policy_kwargs = policy_for(venv.observation_space.shape)
+    model = MaskablePPO(policy, venv, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **settings)
     rows: list[tuple[int, int, int, float]] = []
     t0 = time.time()
 
@@ -133,8 +118,8 @@ def train(scenario: str = "paper", steps: int = 200_000, envs: int = 8, out: str
     w.writerows(rows)
     write_text(out / "curve.csv", lines.getvalue())
     meta = {"scenario": scenario, "steps": int(model.num_timesteps), "envs": envs, "seed": seed,
-            "info_reward": info_reward, "false_lock_penalty": false_lock_penalty, "ppo": settings,
-            "policy": "CnnPolicy (NatureCNN), normalize_images=False", "wall_s": round(wall, 1),
+            "reward": reward, "false_lock_penalty": false_lock_penalty, "ppo": settings,
+            "policy": policy, "policy_kwargs": policy_kwargs, "env": "SB3VectorEnv(observation='box')", "wall_s": round(wall, 1),
             "episodes": len(rows), "checkpoint": model_path.name, "checkpoint_sha256": checkpoint_fingerprint(model_path),
             "torch": torch.__version__, "code_version": run_version("csmtpe")}
     write_text(out / "training.json", json.dumps(meta, indent=2) + "\n")
@@ -247,7 +232,7 @@ def main(argv: list[str] | None = None) -> None:
     t.add_argument("--steps", type=int, default=200_000)
     t.add_argument("--envs", type=int, default=8)
     t.add_argument("--seed", type=int, default=0)
-    t.add_argument("--info-reward", type=float, default=0.5)
+    t.add_argument("--reward", default="information", choices=("information", "found"))
     t.add_argument("--false-lock-penalty", type=float, default=0.1)
     t.add_argument("--out", default="out/ppo")
     e = sub.add_parser("evaluate")
@@ -259,7 +244,7 @@ def main(argv: list[str] | None = None) -> None:
     e.add_argument("--out", default="out/ppo")
     a = p.parse_args(argv)
     if a.cmd == "train":
-        meta = train(a.scenario, a.steps, a.envs, a.out, a.seed, a.info_reward, a.false_lock_penalty)
+        meta = train(a.scenario, a.steps, a.envs, a.out, a.seed, a.reward, a.false_lock_penalty)
         print(json.dumps(meta, indent=2))
     else:
         evaluate(a.out, a.scenario, _seeds(a.seeds), tuple(a.methods.split(",")), a.workers,
