@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _core, planner_ref
-from ..scenario import Scenario, load_scenario
+from ..scenario import load_scenario
 from .spec import Method, RunSpec, make_spec
 from ..files import write_text
 from .store import Store
