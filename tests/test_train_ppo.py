@@ -80,3 +80,12 @@ def test_the_evaluation_pairs_seeds_and_never_overwrites(example, trained):
         example.evaluate(out, "paper", range(3), ("random",), workers=1, steps=15)
     with pytest.raises(SystemExit, match="exists"):
         example.train("paper", steps=256, envs=1, out=out)
+
+
+def test_a_checkpoint_refuses_a_scenario_of_another_shape_in_one_line(example, trained):
+    from uavsearch import PlannerError
+
+    out, _ = trained  # trained on the paper scenario: (3 + 3, 40, 40)
+    small = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "suite" / "s01-small-pair.toml")
+    with pytest.raises(PlannerError, match=r"s01-small-pair has observations of shape \(5, 10, 10\).*\(6, 40, 40\)"):
+        run_mission(small, planner=example.PPOPlanner(out / "model.zip"), seed=0, steps=5)

@@ -36,11 +36,12 @@ from pathlib import Path
 import numpy as np
 
 from uavsearch import run_mission, stats
-from uavsearch.env import PolicyPlanner, checkpoint_fingerprint
+from uavsearch.env import PolicyPlanner, SearchEnv, checkpoint_fingerprint
+from uavsearch.errors import PlannerError
 from uavsearch.files import save_figure, write_bytes, write_text
 from uavsearch.montecarlo import make_spec, run_sweep
 from uavsearch.provenance import run_version
-from uavsearch.scenario import load_scenario
+from uavsearch.scenario import Scenario, load_scenario
 
 #: PPO's settings (sb3-contrib's MaskablePPO): small epochs and one torch
 #: thread, to fit a shared 2-core machine.
@@ -128,14 +129,42 @@ def train(scenario: str = "paper", steps: int = 200_000, envs: int = 8, out: str
 
 class PPOPlanner(PolicyPlanner):
     """A saved MaskablePPO as a planner, its fingerprint the checkpoint's hash:
-    ``run_mission(s, planner=PPOPlanner("out/ppo/model.zip"))``."""
+    ``run_mission(s, planner=PPOPlanner("out/ppo/model.zip"))``. A scenario
+    whose observation is not the checkpoint's shape stops the run with one line."""
 
-    def __init__(self, checkpoint: str | Path = "out/ppo/model.zip", deterministic: bool = True):
+    def __init__(self, checkpoint: str | Path = "out/ppo/model.zip", deterministic: bool = True, name: str = "ppo"):
         from sb3_contrib import MaskablePPO
 
         model = MaskablePPO.load(checkpoint, device="cpu")
-        super().__init__(model, "central", deterministic=deterministic, name="ppo",
+        super().__init__(model, "central", deterministic=deterministic, name=name,
                          fingerprint=checkpoint_fingerprint(checkpoint))
+        self._shape = tuple(model.observation_space.shape)
+        self._checked: str | None = None
+
+    def reset(self, scenario: Scenario, seed: int) -> None:
+        text = scenario.to_json()
+        if text != self._checked:
+            shape = tuple(SearchEnv(scenario).observation_space.shape)
+            if shape != self._shape:
+                raise PlannerError(f"planner {self.name}: scenario {scenario.name} has observations of shape {shape}, "
+                                   f"the checkpoint was trained on {self._shape}")
+            self._checked = text
+        super().reset(scenario, seed)
+
+
+#: The leaderboard's trained baseline (docs/learning.md): MaskablePPO trained on
+#: the suite's s01-small-pair, its checkpoint committed beside the docs.
+BASELINE_CHECKPOINT = Path(__file__).resolve().parents[1] / "learning" / "ppo-s01-small-pair.zip"
+
+
+class PPOBaseline(PPOPlanner):
+    """The committed baseline as a planner taking no arguments, for the
+    benchmark: ``uavsearch benchmark --methods csmtpe,docs/examples/train_ppo.py:PPOBaseline
+    --suite DIR`` with DIR holding s01-small-pair.toml (the only scenario of its
+    shape it was trained on). Its fingerprint holds the checkpoint's SHA-256."""
+
+    def __init__(self, deterministic: bool = True):
+        super().__init__(BASELINE_CHECKPOINT, deterministic=deterministic, name="ppo-s01")
 
 
 def _seeds(text: str) -> range:
