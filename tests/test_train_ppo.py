@@ -89,3 +89,12 @@ def test_a_checkpoint_refuses_a_scenario_of_another_shape_in_one_line(example, t
     small = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "suite" / "s01-small-pair.toml")
     with pytest.raises(PlannerError, match=r"s01-small-pair has observations of shape \(5, 10, 10\).*\(6, 40, 40\)"):
         run_mission(small, planner=example.PPOPlanner(out / "model.zip"), seed=0, steps=5)
+
+
+def test_the_committed_baseline_is_a_planner_of_its_checkpoint(example):
+    planner = example.PPOBaseline()
+    assert planner.name == "ppo-s01"
+    assert planner.fingerprint().endswith(checkpoint_fingerprint(example.BASELINE_CHECKPOINT))
+    small = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "suite" / "s01-small-pair.toml")
+    r = run_mission(small, planner=planner, seed=0, steps=10)
+    assert r.trajectories.shape[1] == 2 and np.all((0 <= r.trajectories) & (r.trajectories < 100))  # 10 x 10 cells
