@@ -238,11 +238,13 @@ def plot_curve(out: Path, res: dict | None = None) -> Path:
     if rows.size:
         t, found = rows[:, 0], rows[:, 1]
         smooth = np.array([found[max(0, i - 99):i + 1].mean() for i in range(len(found))])
-        ax.plot(t, found, ".", ms=2, alpha=0.2, color="C0")
         ax.plot(t, smooth, color="C0", label="PPO, training episodes (mean of last 100)")
-    for i, (m, r) in enumerate((res or {}).get("methods", {}).items()):
-        label = f"{m} (deterministic actions)" if m == "ppo" else m
-        ax.axhline(r["found"][0], ls="--", color=f"C{i + 1}", label=f"{label}, evaluation seeds")
+    # Methods with the same mean share one line (their names joined), so none hides another.
+    lines: dict[float, list[str]] = {}
+    for m, r in (res or {}).get("methods", {}).items():
+        lines.setdefault(r["found"][0], []).append(f"{m} (deterministic actions)" if m == "ppo" else m)
+    for i, (value, names) in enumerate(lines.items()):
+        ax.axhline(value, ls="--", color=f"C{i + 1}", label=f"{' and '.join(names)}, evaluation seeds")
     ax.set_xlabel("training steps")
     ax.set_ylabel("targets found per episode")
     ax.set_title(f"MaskablePPO on {(res or {}).get('scenario', '')}".strip())
