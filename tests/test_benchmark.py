@@ -297,3 +297,22 @@ def test_the_tally_counts_only_the_scenarios_a_method_ran_on():
     board = bm.leaderboard(rows, "b", at=(4,))
     assert board.tally[("a", "found@4")] == (1, 0, 0)
     assert ("y", "a", "found@4") not in board.cells
+
+
+def test_scenarios_and_planner_args_select_and_reach_the_planner(tiny, tmp_path, capsys):
+    """--scenarios runs only the named suite scenarios; --planner-arg reaches every Python planner's constructor,
+    is part of the runs' key (another value computes again) and of the method's label."""
+    suite = tiny[0]
+    base = ["benchmark", "--suite", str(suite), "--methods", "greedy,uavsearch.examples.planners:Frontier",
+            "--seeds", "0:2", "--baseline", "greedy", "--steps", "5", "--at", "3,5", "--out", str(tmp_path / "b"),
+            "--workers", "1", "--scenarios", "t2"]
+    assert main(base + ["--planner-arg", "reach=2"]) == 0, capsys.readouterr().err
+    assert "4 runs (4 computed, 0 from the store)" in capsys.readouterr().out
+    got = _stored(tmp_path / "b")
+    assert {k[0] for k in got} == {"t2"}
+    frontier = [s for (_, m, _), (s, _) in got.items() if m != "greedy"]
+    assert frontier and all(s["planner_args"] == {"reach": 2} for s in frontier)
+    assert main(base + ["--planner-arg", "reach=3"]) == 0
+    assert "4 runs (2 computed, 2 from the store)" in capsys.readouterr().out
+    assert main(base[:-1] + ["t1,zz"]) == 2
+    assert "--scenarios 'zz': no such scenario" in capsys.readouterr().err

@@ -11,6 +11,7 @@ from typing import Optional
 
 import typer
 
+from .. import planner_ref
 from .app import CliError, app, err, out
 from .inputs import _int, _output_dir, _parse_sets
 
@@ -23,6 +24,9 @@ picture with one panel per scenario (DIR/leaderboard.md, .csv, .png; the tidy ta
 Your own planner on the leaderboard: any class with plan(view) -> one control per
 searching UAV (docs/user-guide.md, "Planners in Python"), named as package.module:Class:
   uavsearch benchmark --methods csmtpe,greedy,mypkg.planners:MyPlanner --seeds 0:20 --out out/bench
+or a file, with constructor arguments, on two of the suite's scenarios:
+  uavsearch benchmark --methods csmtpe,greedy,study/mine.py:MyPlanner \\
+    --planner-arg checkpoint=model.zip --scenarios s01-small-pair,s12-corridor-pair
 Run again with more seeds or methods: only the new runs are computed (runs of another code
 version, or of an edited planner module, are computed again, never reused).
 """
@@ -33,7 +37,12 @@ def benchmark(
     methods: str = typer.Option(",".join(("csmtpe", "greedy", "parallel", "random")), "--methods",
                                 help="Methods, separated by commas: the built-in ones (uavsearch run --help) or "
                                 "Python planners as package.module:Class."),
+    planner_arg: list[str] = typer.Option([], "--planner-arg", help="A constructor argument of every Python planner "
+                                          "of --methods: KEY=VALUE, the value read as JSON when it parses, else as "
+                                          "text (repeatable; part of the runs' key and of the method's label)."),
     seeds: str = typer.Option("0:20", "--seeds", help="A:B runs seeds A, A+1, ..., B-1 on every scenario."),
+    scenarios: Optional[str] = typer.Option(None, "--scenarios", help="Only these scenarios of the suite, by name, "
+                                            "separated by commas (default: all)."),
     out_dir: Path = typer.Option(Path("out/benchmark"), "--out",
                                  help="The benchmark's folder: its run store, tidy table and leaderboard."),
     baseline: str = typer.Option("csmtpe", "--baseline", help="The method every other is compared with."),
@@ -64,8 +73,10 @@ def benchmark(
         steps = _int("steps", steps, "--steps")
     ks = tuple(_int("steps", k, "--at") for k in parse_at(at))
     names = [m.strip() for m in methods.split(",") if m.strip()]
+    chosen = None if scenarios is None else [n.strip() for n in scenarios.split(",") if n.strip()]
     plan = bm.Benchmark(methods=names, seeds=parse_seeds(seeds), baseline=baseline, suite=suite, steps=steps,
-                        seeds_for=bm.parse_seeds_for(seeds_for), sets=_parse_sets(sets), at=ks)
+                        seeds_for=bm.parse_seeds_for(seeds_for), sets=_parse_sets(sets), at=ks, scenarios=chosen,
+                        planner_args=planner_ref.parse_args(planner_arg))
     _need_study_extra()
     _output_dir(out_dir, "--out")
     specs = plan.specs()

@@ -107,18 +107,31 @@ class Benchmark:
     seeds_for: dict[str, range] = field(default_factory=dict)
     sets: dict[str, Any] = field(default_factory=dict)
     at: tuple[int, ...] = DEFAULT_AT
+    #: Only these scenarios of the suite, by name (None: all of them).
+    scenarios: list[str] | None = None
+    #: Constructor arguments of every Python planner of ``methods`` (``--planner-arg``).
+    planner_args: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.baseline not in self.methods:
             raise ValueError(f"--baseline {self.baseline!r}: not one of --methods ({', '.join(self.methods)})")
         self.entries = load_suite(self.suite)
         names = {e.scenario.name for e in self.entries}
+        if self.scenarios is not None:
+            chosen = list(dict.fromkeys(self.scenarios))
+            missing = [n for n in chosen if n not in names]
+            if not chosen or missing:
+                raise ValueError(f"--scenarios {(missing or [''])[0]!r}: no such scenario in the suite "
+                                 f"({', '.join(sorted(names))})")
+            self.entries = [e for e in self.entries if e.scenario.name in chosen]
+            names = set(chosen)
         unknown = sorted(set(self.seeds_for) - names)
         if unknown:
             raise ValueError(f"--seeds-for {unknown[0]}: no such scenario in the suite ({', '.join(sorted(names))})")
         # Sweep checks the methods, builds every Python planner now and every override on every scenario.
         self.sweeps = [sw.Sweep([str(e.path)], list(self.methods), self.seeds_for.get(e.scenario.name, self.seeds),
-                                steps=self.steps, sets=dict(self.sets)) for e in self.entries]
+                                steps=self.steps, sets=dict(self.sets), planner_args=dict(self.planner_args))
+                       for e in self.entries]
         self._specs = [s.specs() for s in self.sweeps]
 
     def specs(self) -> list[RunSpec]:
@@ -133,6 +146,7 @@ class Benchmark:
                 "methods": list(self.methods), "seeds": [self.seeds.start, self.seeds.stop],
                 "seeds_for": {k: [v.start, v.stop] for k, v in self.seeds_for.items()}, "steps": self.steps,
                 "set": self.sets, "at": list(self.at), "runs": len(self.specs()),
+                "planner_args": self.planner_args,
                 "suite": [{"file": e.path.name, "name": e.scenario.name, "tests": e.tests,
                            "values": json.loads(e.scenario.to_json())} for e in self.entries],
                 "provenance": describe()}
