@@ -439,3 +439,44 @@ def test_the_viewer_draws_the_links_of_a_step_with_comms(browser, tmp_path):
     plain = us.run_mission(us.Scenario.paper(), "greedy", 1, steps=3, record_to=tmp_path / "p.npz").record_path
     open_viewer(browser, write_html(plain, tmp_path / "p.html"))
     assert not browser.find_elements(By.ID, "layer-links") and not _errors(browser)
+
+
+def test_the_viewer_shows_one_uavs_own_maps_with_comms(browser, tmp_path):
+    s = us.Scenario.paper().replace(comms={"range": 1500.0, "p_loss": 0.3})
+    path = us.run_mission(s, "greedy", 1, steps=12, record_to=tmp_path / "c.npz").record_path
+    rec = Record.load(path)
+    own, shared, g = rec["own_certainty"], rec["certainty"], rec.grid
+    # The step, UAV and mission cell where a UAV's own certainty differs most from the shared map.
+    k, u, mrow, mcol = np.unravel_index(np.argmax(np.abs(own - shared[:, None])), own.shape)
+    assert own[k, u, mrow, mcol] != shared[k, mrow, mcol], "the scenario loses readings"
+    set_viewport(browser, W, H)
+    open_viewer(browser, write_html(path, tmp_path / "c.html"))
+    browser.get_log("browser")
+    browser.execute_script(f"window.uavViewer.setStep({k})")
+    whose = Select(browser.find_element(By.ID, "maps-of"))
+    assert whose.first_selected_option.text == "shared maps"
+    assert [o.text for o in whose.options] == ["shared maps"] + [f"UAV {i}'s own maps" for i in range(rec["own_prob"].shape[1])]
+    canvas = browser.find_element(By.ID, "map-0-certainty")
+    x, y = (mcol + 0.25) * g["l_u"], (mrow + 0.25) * g["l_u"]
+
+    def read():
+        _hover(browser, canvas, x, y, g)
+        return float(browser.find_element(By.CSS_SELECTOR, "#readout .line").get_attribute("data-chi"))
+
+    top = max(float(own.max()), float(shared.max()))
+    before = _png(canvas)
+    assert _close(read(), float(shared[k, mrow, mcol]), top)
+    whose.select_by_value(str(u))
+    after = _png(canvas)
+    after.save(SHOTS / "own-maps.png")
+    assert _changed_pixels(before, after) > 0, "UAV u's own certainty map is drawn"
+    assert _close(read(), float(own[k, u, mrow, mcol]), top)
+    assert f"UAV {u}'s own maps" in browser.find_element(By.ID, "status-0").text
+    whose.select_by_value("-1")
+    assert _close(read(), float(shared[k, mrow, mcol]), top)
+    assert "shared maps" in browser.find_element(By.ID, "status-0").text
+    assert not _errors(browser)
+    # Without [comms] there is no choice of maps.
+    plain = us.run_mission(us.Scenario.paper(), "greedy", 1, steps=3, record_to=tmp_path / "p.npz").record_path
+    open_viewer(browser, write_html(plain, tmp_path / "p.html"))
+    assert not browser.find_element(By.ID, "maps-of").is_displayed() and not _errors(browser)

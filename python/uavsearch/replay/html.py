@@ -19,6 +19,7 @@ import base64
 import html
 import json
 import zlib
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -77,7 +78,21 @@ def _run(rec, label: str, scales) -> dict:
         "maps": {key: encode_map(rec[key], scales[key].hi) for key, _ in MAPS},
         # With [comms]: the step's direct links, frame by frame, links[(i * N_U + a) * N_U + b] (a reached b).
         "links": _ints(rec["links"]) if "links" in rec.arrays else [],
+        # With [comms]: each UAV's own maps, own[key][u] (S, rows, cols) encoded as the shared maps, on their scales.
+        "own": ({key: [encode_map(rec[f"own_{key}"][:, u], scales[key].hi) for u in range(rec["own_prob"].shape[1])]
+                 for key, _ in MAPS} if "own_prob" in rec.arrays else None),
     }
+
+
+def _scales(recs) -> dict:
+    """The colour scale of each map over every record shown, each UAV's own maps included."""
+    scales = map_scales(*recs)
+    for key, s in scales.items():
+        own = [r.arrays[f"own_{key}"] for r in recs if f"own_{key}" in r.arrays]
+        if own:
+            scales[key] = replace(s, lo=min(s.lo, *(float(a.min()) for a in own)),
+                                  hi=max(s.hi, *(float(a.max()) for a in own)))
+    return scales
 
 
 def label_of(rec, i: int, recs) -> str:
@@ -146,7 +161,7 @@ def payload(records, labels=None, scale: str = "all", maps: list[str] | None = N
         raise ValueError(f"maps {maps}: must be some of {', '.join(k for k, _ in MAPS)}")
     if labels is None:
         labels = [label_of(r, i, recs) for i, r in enumerate(recs)]
-    scales = map_scales(*recs)
+    scales = _scales(recs)
     cmap = (matplotlib.colormaps[CMAP](np.linspace(0, 1, 256))[:, :3] * 255).round().astype(int)
     return {
         "format": 1, "title": title_of(recs), "grid": recs[0].grid, "geo": geo_lattice(recs[0].grid),

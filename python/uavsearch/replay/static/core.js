@@ -11,7 +11,7 @@ const MAPKEYS = DATA.maps.map(m => m.key);
 const MAPS = Object.fromEntries(DATA.maps.map(m => [m.key, m]));
 /** Colours of the records (timeline lines, swatches), not the UAVs'. */
 const RUN_COLOURS = ["#1f5fbf", "#1e8f3a", "#8e44ad", "#222222", "#b8860b", "#0a8a8a"];
-const state = { step: 0, maxStep: 0, playing: false, speed: 5, last: 0, hover: null, layout: "auto",
+const state = { step: 0, mapsOf: -1, maxStep: 0, playing: false, speed: 5, last: 0, hover: null, layout: "auto",
                 layers: { prob: true, certainty: true, response: true, paths: true, planned: true,
                           targets: true, alarms: true, links: true },
                 scale: Object.fromEntries(DATA.maps.map(m => [m.key, DATA.scale || "all"])) };
@@ -42,27 +42,47 @@ async function inflate(b64) {
 
 function mapShape(m) { return m.grid === "fine" ? [G.my, G.mx] : [G.ny, G.nx]; }
 
-/** Inflate every map of every record; note each frame's lowest and highest value (per-step scales). */
+/** One set of maps (a record's shared maps, or one UAV's own): each map's float16 codes and each frame's
+ *  lowest and highest value (per-step scales). */
+async function decodeSet(run, encoded, what) {
+  const set = { codes: {}, fmin: {}, fmax: {} };
+  for (const m of DATA.maps) {
+    const bytes = await inflate(encoded[m.key]);
+    const [h, w] = mapShape(m), n = h * w;
+    if (bytes.length !== 2 * run.frames * n) throw new Error(`${what} ${m.key}: ${bytes.length} bytes, expected ${2 * run.frames * n}`);
+    const codes = new Uint16Array(bytes.buffer, bytes.byteOffset, bytes.length / 2);
+    const lo = new Float64Array(run.frames), hi = new Float64Array(run.frames);
+    for (let i = 0; i < run.frames; i++) {
+      let a = 0, b = 0;
+      for (let c = i * n, end = c + n; c < end; c++) { const v = F16[codes[c]]; if (v < a) a = v; if (v > b) b = v; }
+      lo[i] = a * m.hi; hi[i] = b * m.hi;
+    }
+    set.codes[m.key] = codes; set.fmin[m.key] = lo; set.fmax[m.key] = hi;
+  }
+  return set;
+}
+
+/** Inflate every map of every record: sets[0] the shared maps, sets[1 + u] UAV u's own (with [comms]). */
 async function decode() {
   for (const run of DATA.runs) {
     run.frames = run.step.length;
-    run.codes = {}; run.fmin = {}; run.fmax = {};
-    for (const m of DATA.maps) {
-      const bytes = await inflate(run.maps[m.key]);
-      const [h, w] = mapShape(m), n = h * w;
-      if (bytes.length !== 2 * run.frames * n) throw new Error(`map ${m.key}: ${bytes.length} bytes, expected ${2 * run.frames * n}`);
-      const codes = new Uint16Array(bytes.buffer, bytes.byteOffset, bytes.length / 2);
-      const lo = new Float64Array(run.frames), hi = new Float64Array(run.frames);
-      for (let i = 0; i < run.frames; i++) {
-        let a = 0, b = 0;
-        for (let c = i * n, end = c + n; c < end; c++) { const v = F16[codes[c]]; if (v < a) a = v; if (v > b) b = v; }
-        lo[i] = a * m.hi; hi[i] = b * m.hi;
-      }
-      run.codes[m.key] = codes; run.fmin[m.key] = lo; run.fmax[m.key] = hi;
+    run.sets = [await decodeSet(run, run.maps, "map")];
+    for (let u = 0; run.own && u < run.n_uavs; u++) {
+      run.sets.push(await decodeSet(run, Object.fromEntries(MAPKEYS.map(k => [k, run.own[k][u]])), `UAV ${u}'s map`));
     }
+    Object.assign(run, run.sets[0]);
     state.maxStep = Math.max(state.maxStep, run.step[run.frames - 1]);
   }
 }
+
+/** Show the shared maps (u = -1) or UAV u's own maps, in every record that keeps them (the others: shared). */
+function showMapsOf(u) {
+  state.mapsOf = u;
+  for (const run of DATA.runs) Object.assign(run, run.sets[u + 1] || run.sets[0]);
+}
+
+/** Whose maps record `run` shows: "shared" or "UAV u's own". */
+function mapsOfText(run) { return state.mapsOf >= 0 && run.sets[state.mapsOf + 1] ? `UAV ${state.mapsOf}'s own maps` : "shared maps"; }
 
 /** The value of a map at a frame and cell (row, col), as the viewer holds it. */
 function value(r, key, frame, row, col) {

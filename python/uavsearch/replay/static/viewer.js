@@ -2,6 +2,7 @@
 const api = { ready: false, state, stats, data: DATA, setStep, value, play, pause, drawBench, frameBound,
               savePng, renderView, layout: () => current, scaleAt, lonLat: DATA.geo ? lonLat : null,
               marks: () => timeline.marks.map(({ el, ...m }) => m) };
+api.showMapsOf = u => { $("maps-of").value = String(u); showMapsOf(u); drawAll(); };
 window.uavViewer = api;
 
 function drawAll() {
@@ -62,7 +63,8 @@ function updateText() {
     const i = frameOf(run, k), locks = countLocks(run, i);
     const ended = k > run.step[run.frames - 1] ? `; ended at step ${run.step[run.frames - 1]}` : "";
     const text = `step ${run.step[i]}: ${run.found[i]} of ${run.n_targets} targets found, ${locks} false lock${locks === 1 ? "" : "s"}` +
-      (run.planning_ms[i] ? `, planning ${run.planning_ms[i].toFixed(0)} ms` : "") + ended;
+      (run.planning_ms[i] ? `, planning ${run.planning_ms[i].toFixed(0)} ms` : "") + ended +
+      (run.sets.length > 1 ? `; ${mapsOfText(run)}` : "");
     const el = $(`status-${r}`);
     if (el.textContent !== text) el.textContent = text;
   });
@@ -105,7 +107,7 @@ function readout() {
           psi = value(r, "response", i, h.mrow, h.mcol);
     const line = document.createElement("div");
     line.className = "line t";
-    Object.assign(line.dataset, { run: r, step: run.step[i], p, chi, psi, frow: h.frow, fcol: h.fcol,
+    Object.assign(line.dataset, { run: r, step: run.step[i], maps: state.mapsOf, p, chi, psi, frow: h.frow, fcol: h.fcol,
                                   mrow: h.mrow, mcol: h.mcol });
     line.textContent = `${run.label}, step ${run.step[i]}: p ${shown(p, "prob")} | \u03c7 ${shown(chi, "certainty")} | ` +
       `\u03c8 ${shown(psi, "response")}`;
@@ -162,6 +164,10 @@ function wire() {
   $("next").addEventListener("click", () => setStep(state.step + 1));
   $("png").addEventListener("click", () => savePng());
   $("speed").addEventListener("change", e => { state.speed = e.target.value === "max" ? "max" : +e.target.value; });
+  const whose = $("maps-of"), nOwn = Math.max(0, ...DATA.runs.map(r => r.sets.length - 1));
+  for (let u = 0; u < nOwn; u++) whose.add(new Option(`UAV ${u}'s own maps`, String(u)));
+  whose.hidden = nOwn === 0;
+  whose.addEventListener("change", e => { showMapsOf(+e.target.value); for (const k of MAPKEYS) delete drawnScales[k]; drawAll(); });
   $("arrangement").addEventListener("change", e => { state.layout = e.target.value; relayout(); });
   for (const key of Object.keys(state.layers)) {
     const box = $(`layer-${key}`);
