@@ -227,12 +227,14 @@ def plot_comms(xs, labels, found, band, time_d, other, last: int, runs: int) -> 
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.4), constrained_layout=True)
     for i, (tag, ivs) in enumerate(found.items()):
         colour = f"C{i}"
+        # The scenarios side by side at each range (a log axis: a factor), so that their bars do not hide each other.
+        dodged = [x * 1.05**i for x in xs]
         a.axhspan(band[tag].low, band[tag].high, color=colour, alpha=0.12)
         a.axhline(band[tag].estimate, color=colour, lw=1, ls="--", label=f"{tag} central, ideal links")
-        a.errorbar(xs, [v.estimate for v in ivs], yerr=_yerr(ivs), fmt="o-", capsize=3, color=colour,
+        a.errorbar(dodged, [v.estimate for v in ivs], yerr=_yerr(ivs), fmt="o-", capsize=3, color=colour,
                    label=f"{tag} decentralised")
         d = time_d[tag]
-        b.errorbar(xs, [v.estimate for v in d], yerr=_yerr(d), fmt="o-", capsize=3, color=colour, label=tag)
+        b.errorbar(dodged, [v.estimate for v in d], yerr=_yerr(d), fmt="o-", capsize=3, color=colour, label=tag)
     for ax in (a, b):
         ax.set_xscale("log")
         ax.set_xticks(xs, labels)
@@ -247,13 +249,14 @@ def plot_comms(xs, labels, found, band, time_d, other, last: int, runs: int) -> 
     _title(b, "Time to find against the range")
     b.legend(fontsize=8)
     steps = {"loss": ["0", "0.2", "0.5"], "delay": ["0", "2", "5"]}
-    for i, (key, d) in enumerate(other.items()):
-        what = key.split(", ")[1]
-        x = np.arange(3) + (0.0 if what == "loss" else 3.6) + (i % 2) * 0.15
+    tags = list(found)
+    for key, d in other.items():
+        tag, what = key.split(", ")
+        x = np.arange(3) + (0.0 if what == "loss" else 3.6) + tags.index(tag) * 0.15  # the scenarios side by side
         c.errorbar(x, [v.estimate for v in d], yerr=_yerr(d), fmt="o-" if what == "loss" else "s-", capsize=3,
-                   color=f"C{0 if key.startswith('3:2') else 1}", label=key)
-    c.set_xticks([0, 1, 2, 3.6, 4.6, 5.6], [f"p_loss {v}" for v in steps["loss"]] + [f"delay {v}" for v in steps["delay"]],
-                 fontsize=8)
+                   color=f"C{tags.index(tag)}", label=key)
+    c.set_xticks(np.array([0, 1, 2, 3.6, 4.6, 5.6]) + 0.075,
+                 [f"p_loss {v}" for v in steps["loss"]] + [f"delay {v}" for v in steps["delay"]], fontsize=8)
     c.axhline(0, color="black", lw=0.8)
     c.set_ylabel("time to find minus central's, steps (paired)")
     _title(c, "Time to find against loss and delay (full links)")
