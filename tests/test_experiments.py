@@ -61,3 +61,14 @@ def test_the_docs_are_assembled_from_the_outputs(tmp_path):
     assert "prose" in text and "more prose" in text and "{{" not in text
     assert table.splitlines()[2] in text  # the command's own table, verbatim
     assert "![table4](r/table4.png)" in text and (tmp_path / "docs" / "r" / "table4.png").exists()
+
+
+def test_comms_writes_its_summary_and_pictures(tmp_path):
+    assert main(["reproduce", "comms", "--out", str(tmp_path)] + TINY) == 0
+    text = (tmp_path / "comms.md").read_text()
+    assert "uavsearch reproduce comms --runs 2" in text and "(paired)" in text
+    for name in GROUPS["comms"]:
+        assert (tmp_path / name / f"{name}.png").stat().st_size > 10_000
+    assert (tmp_path / "comms-links" / "comms-links-range.png").stat().st_size > 10_000
+    rows = (tmp_path / "comms-links" / "comms-links.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 9 * 2  # 3:2 and 6:4, nine settings, two seeds
