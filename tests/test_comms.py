@@ -111,3 +111,37 @@ def test_a_world_shows_each_uavs_own_maps():
     assert 0 < (chi > 0).sum() < (deaf.certainty > 0).sum()
     with pytest.raises(WorldError, match=r"uav = 3 is out of range: must be an integer in \[0, 2\]"):
         deaf.own_maps(3)
+
+
+def test_the_parallel_env_observes_own_maps_or_with_maps_shared_the_shared_ones():
+    import pickle
+
+    from uavsearch.env import parallel_env
+    from uavsearch.env.spaces import EnvError
+
+    s = Scenario.paper().replace(comms={"topology": "full", "p_loss": 1.0})
+    envs = {m: parallel_env(s, steps=10, maps=m) for m in ("own", "shared")}
+    obs = {m: e.reset(seed=3)[0] for m, e in envs.items()}
+    rewards = {m: [] for m in envs}
+    for k in range(5):
+        for m, e in envs.items():
+            obs[m], r, *_ = e.step({a: [8, 0, 4][i] for i, a in enumerate(e.agents)})
+            rewards[m].append(r)
+    assert rewards["own"] == rewards["shared"], "the option changes what is seen, not the mission"
+    state = envs["shared"].state()
+    np.testing.assert_array_equal(envs["own"].state(), state)
+    for a in ("uav_0", "uav_1", "uav_2"):
+        np.testing.assert_array_equal(obs["shared"][a]["observation"][:3], state[:3])
+    # Nothing heard: each agent's own certainty is its own, less than the shared one.
+    own = [obs["own"][a]["observation"][1] for a in ("uav_0", "uav_1", "uav_2")]
+    assert all(0 < (c > 0).sum() < (state[1] > 0).sum() for c in own)
+    assert not np.array_equal(own[0], own[1])
+    # The option survives a copy.
+    e = envs["shared"]
+    again = pickle.loads(pickle.dumps(e))
+    acts = {a: 4 for a in e.agents}
+    np.testing.assert_array_equal(again.step(acts)[0]["uav_1"]["observation"], e.step(acts)[0]["uav_1"]["observation"])
+    assert again.maps == "shared"
+    np.testing.assert_array_equal(again.step(acts)[0]["uav_1"]["observation"][:3], again.state()[:3])
+    with pytest.raises(EnvError, match='maps = .mine. is not known: must be "own" or "shared"'):
+        parallel_env(s, maps="mine")

@@ -228,3 +228,36 @@ fn each_agent_observes_its_own_maps_and_the_others_where_it_last_heard_of_them()
     }
     assert_ne!(&out[plane..2 * plane], &out[per + plane..per + 2 * plane]);
 }
+
+#[test]
+fn the_shared_maps_option_observes_the_shared_maps_and_the_true_cells() {
+    use uavsearch_core::env::{EnvOptions, Layout, Maps, SearchEnv};
+    let deaf = Scenario { comms: Some(CommsParams { p_loss: 1.0, ..ideal() }), ..Scenario::paper() };
+    let run = |maps: Maps| {
+        let mut env = SearchEnv::new(&deaf, EnvOptions { maps, ..EnvOptions::default() }, 6).unwrap();
+        for k in 0..6 {
+            env.step(&[(k % 8) as i64, 6, 4]).unwrap();
+        }
+        let mut out = vec![0.0f32; env.obs_len(Layout::Agents)];
+        env.observe(Layout::Agents, &mut out);
+        (out, env)
+    };
+    let (shared, env) = run(Maps::Shared);
+    let (own, _) = run(Maps::Own);
+    let w = &env.mission().world;
+    let plane = w.grid.n_cells();
+    let per = 5 * plane;
+    let chi: Vec<f32> = w.maps.certainty.iter().map(|&v| v as f32).collect();
+    for i in 0..3 {
+        let obs = &shared[i * per..(i + 1) * per];
+        assert_eq!(&obs[plane..2 * plane], &chi[..], "agent {i} sees the shared certainty");
+        for j in (0..3).filter(|&j| j != i) {
+            assert_eq!(obs[4 * plane + w.uav_cells[j]], 1.0, "agent {i} sees UAV {j} where it is");
+        }
+        assert_ne!(&own[i * per + plane..i * per + 2 * plane], &chi[..], "its own certainty is not the shared one");
+    }
+    // The option changes what is observed, not the mission.
+    assert_eq!(run(Maps::Own).1.mission().world.uav_cells, w.uav_cells);
+    let restored = SearchEnv::from_state(&env.to_state()).unwrap();
+    assert_eq!(restored.options.maps, Maps::Shared);
+}

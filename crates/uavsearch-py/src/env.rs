@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::intern;
 use pyo3::types::{PyDict, PyInt, PyString};
 use uavsearch_core::env::observe::channel_names;
-use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Reward, SearchEnv, StepOutcome};
+use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Maps, Reward, SearchEnv, StepOutcome};
 use uavsearch_core::grid::N_CONTROLS;
 use uavsearch_core::Scenario;
 
@@ -35,6 +35,10 @@ fn parse_autoreset(mode: &str) -> PyResult<Autoreset> {
     }
 }
 
+pub(crate) fn parse_maps(maps: &str) -> PyResult<Maps> {
+    Maps::parse(maps).ok_or_else(|| crate::error::PlannerError::new_err(format!("maps = {maps:?} is not known: must be \"own\" or \"shared\"")))
+}
+
 pub(crate) fn parse_invalid(invalid: &str) -> PyResult<InvalidAction> {
     match invalid {
         "stay" => Ok(InvalidAction::Stay),
@@ -44,7 +48,7 @@ pub(crate) fn parse_invalid(invalid: &str) -> PyResult<InvalidAction> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn options(steps: Option<usize>, window: Option<usize>, reward: &str, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str) -> PyResult<EnvOptions> {
+fn options(steps: Option<usize>, window: Option<usize>, reward: &str, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str, maps: &str) -> PyResult<EnvOptions> {
     let reward = match reward {
         "found" => Reward::Found,
         "information" => Reward::Information,
@@ -56,7 +60,8 @@ fn options(steps: Option<usize>, window: Option<usize>, reward: &str, reward_fou
             return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));
         }
     }
-    Ok(EnvOptions { steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid })
+    let maps = parse_maps(maps)?;
+    Ok(EnvOptions { steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid, maps })
 }
 
 fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
@@ -117,7 +122,7 @@ impl PyEnvCore {
 #[pymethods]
 impl PyEnvCore {
     #[new]
-    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay"))]
+    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", maps="own"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -131,10 +136,11 @@ impl PyEnvCore {
         false_lock_penalty: f64,
         step_penalty: f64,
         invalid_action: &str,
+        maps: &str,
     ) -> PyResult<Self> {
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout = parse_layout(layout)?;
-        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
         let inner = py.detach(|| SearchEnv::new(&s, o, seed)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvCore { inner, layout })
     }
@@ -381,7 +387,7 @@ pub struct PyEnvBatch {
 #[pymethods]
 impl PyEnvBatch {
     #[new]
-    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", autoreset="next_step"))]
+    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", autoreset="next_step", maps="own"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -396,13 +402,14 @@ impl PyEnvBatch {
         step_penalty: f64,
         invalid_action: &str,
         autoreset: &str,
+        maps: &str,
     ) -> PyResult<Self> {
         if seeds.is_empty() {
             return Err(crate::error::PlannerError::new_err("seeds: expected at least one env (one seed per env), got none"));
         }
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout = parse_layout(layout)?;
-        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action)?;
+        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
         let mode = parse_autoreset(autoreset)?;
         let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?.with_autoreset(mode);
         Ok(PyEnvBatch { inner, layout })

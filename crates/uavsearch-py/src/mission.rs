@@ -194,15 +194,17 @@ impl PyMission {
     }
 
     /// The envs' observation of the mission as it stands (`uavsearch.env.spaces`):
-    /// float32 (C, H, W) ("central") or (N_U, C, H, W) ("agents", `window` its half-width).
-    #[pyo3(signature = (layout="central", window=None))]
-    fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
+    /// float32 (C, H, W) ("central") or (N_U, C, H, W) ("agents", `window` its half-width;
+    /// `maps`: each agent's own maps with [comms], or the shared ones).
+    #[pyo3(signature = (layout="central", window=None, maps="own"))]
+    fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>, maps: &str) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
         use uavsearch_core::env::observe;
         let layout = crate::env::parse_layout(layout)?;
+        let maps = crate::env::parse_maps(maps)?;
         let m = &self.inner;
         let (c, h, w) = observe::obs_shape(m, layout, window);
         let mut out = vec![0f32; observe::obs_len(m, layout, window)];
-        py.detach(|| observe::observe(m, layout, window, &mut out));
+        py.detach(|| observe::observe_maps(m, layout, window, maps, &mut out));
         let shape: Vec<usize> = if layout == observe::Layout::Agents { vec![m.world.n_uavs(), c, h, w] } else { vec![c, h, w] };
         Ok(vecn(py, out, &shape))
     }

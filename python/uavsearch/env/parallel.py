@@ -41,8 +41,10 @@ class SearchParallelEnv(ParallelEnv):
     mask), ``"box"`` (the float32 array alone, the mask in ``info["action_mask"]``:
     for SuperSuit's wrappers and other tools that take a Box) or ``"image"``
     (as ``"box"``, uint8 in [0, 255]). ``reward`` is ``"found"`` or
-    ``"information"``. Rewards, penalties, masks and the observation layout
-    are described in :mod:`uavsearch.env.spaces`.
+    ``"information"``. ``maps`` (with ``[comms]``): ``"own"``, each agent
+    observes its own maps (the default), or ``"shared"``, the shared maps.
+    Rewards, penalties, masks and the observation layout are described in
+    :mod:`uavsearch.env.spaces`.
     """
 
     metadata = {"name": "uavsearch_v0", "render_modes": list(RENDER_MODES), "render_fps": 5, "is_parallelizable": True}
@@ -50,7 +52,7 @@ class SearchParallelEnv(ParallelEnv):
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
                  window: int | None = None, observation: str = "dict", reward: str = "found",
                  reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
-                 invalid_action: str = "stay", render_mode: str | None = None):
+                 invalid_action: str = "stay", render_mode: str | None = None, maps: str = "own"):
         check_options(steps, window, render_mode, invalid_action)
         check_observation(observation)
         #: The form of an observation: "dict", "box" or "image".
@@ -60,7 +62,9 @@ class SearchParallelEnv(ParallelEnv):
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
-        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward)
+        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward, maps)
+        #: Whose maps each agent observes with [comms]: "own" or "shared".
+        self.maps = maps
         self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "agents", **kw)
         n = self._core.n_uavs
         self.possible_agents = [f"uav_{i}" for i in range(n)]

@@ -21,6 +21,12 @@ With ``window=r`` each agent sees the (2r + 1) x (2r + 1) cells centred on
 it, and a sixth channel ``inside`` (1 inside the area, 0 outside, where the
 other channels are 0). Beside ``observation`` is ``action_mask`` (int8, 9).
 
+With ``[comms]`` (docs/comms.md) channels 0-2 are the agent's own maps and
+channel 4 holds the others where it last heard of them: a partially
+observed task. ``maps="shared"`` gives every agent the shared maps (every
+reading at once) and the others' true cells instead, as without ``[comms]``;
+the missions are the same either way (only the observation changes).
+
 Centralised (:class:`uavsearch.env.SearchEnv`): C = 3 + N_U channels, the
 three maps and then one per UAV with 1 at its cell; the masks are in
 ``info["action_mask"]`` (N_U, 9) and ``env.action_masks()``.
@@ -94,7 +100,14 @@ def _number(name: str, v: Any) -> float:
 REWARDS = ("found", "information")
 
 
-def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward="found") -> dict:
+#: Whose maps an agent observes with [comms] (``maps=``).
+MAPS = ("own", "shared")
+
+
+def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward="found",
+                maps="own") -> dict:
+    if not isinstance(maps, str) or maps not in MAPS:
+        raise EnvError(f"maps = {maps!r} is not known: must be \"own\" or \"shared\"")
     if not isinstance(reward, str) or reward not in REWARDS:
         raise EnvError(f"reward = {reward!r} is not known: must be \"found\" or \"information\"")
     reward_found = _number("reward_found", reward_found)
@@ -103,7 +116,7 @@ def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, i
                        "the reward is the drop of the existence map's entropy, in nats")
     return dict(steps=steps, window=window, reward=reward, reward_found=reward_found,
                 false_lock_penalty=_number("false_lock_penalty", false_lock_penalty),
-                step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action)
+                step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action, maps=maps)
 
 
 #: The forms of an observation (``observation=``): a Dict of the array and the

@@ -16,7 +16,7 @@ use crate::world::CreateError;
 use crate::Scenario;
 
 pub use batch::{Autoreset, EnvBatch};
-pub use observe::Layout;
+pub use observe::{Layout, Maps};
 
 /// What to do with a requested control that its mask forbids.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -57,11 +57,13 @@ pub struct EnvOptions {
     /// Penalty per step.
     pub step_penalty: f64,
     pub invalid: InvalidAction,
+    /// Whose maps each agent observes with `[comms]` (layout `Agents`): its own, or the shared ones.
+    pub maps: Maps,
 }
 
 impl Default for EnvOptions {
     fn default() -> Self {
-        EnvOptions { steps: None, window: None, reward: Reward::Found, reward_found: 1.0, false_lock_penalty: 0.0, step_penalty: 0.0, invalid: InvalidAction::Stay }
+        EnvOptions { steps: None, window: None, reward: Reward::Found, reward_found: 1.0, false_lock_penalty: 0.0, step_penalty: 0.0, invalid: InvalidAction::Stay, maps: Maps::Own }
     }
 }
 

@@ -22,6 +22,9 @@
 //! channels 0-2 are its own maps and channel 4 holds the others where it last
 //! heard of them, so the PettingZoo env is partially observed; the
 //! centralised observation keeps the shared maps and the true cells.
+//! [`Maps::Shared`] (the envs' `maps = "shared"`) gives every agent the
+//! shared maps and the true cells even with `[comms]`: the observation
+//! without `[comms]`, the missions unchanged.
 
 use super::SearchEnv;
 use crate::mission::Mission;
@@ -33,6 +36,35 @@ pub enum Layout {
     Agents,
     /// One observation of the whole team, `(3 + N_U, N_y, N_x)`.
     Central,
+}
+
+/// Whose maps an agent observes with `[comms]` (without it, the only maps are the shared ones).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Maps {
+    /// Its own maps, and the others where it last heard of them.
+    #[default]
+    Own,
+    /// The shared maps (every reading, at once), and the others' true cells.
+    Shared,
+}
+
+impl Maps {
+    /// From its name, "own" or "shared".
+    pub fn parse(name: &str) -> Option<Maps> {
+        match name {
+            "own" => Some(Maps::Own),
+            "shared" => Some(Maps::Shared),
+            _ => None,
+        }
+    }
+
+    /// Its name, "own" or "shared".
+    pub fn name(self) -> &'static str {
+        match self {
+            Maps::Own => "own",
+            Maps::Shared => "shared",
+        }
+    }
 }
 
 /// The names of the channels, in order.
@@ -74,8 +106,14 @@ pub fn obs_len(mission: &Mission, layout: Layout, window: Option<usize>) -> usiz
 }
 
 /// Write the observation of `mission` into `out` (length [`obs_len`]), which
-/// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are written.
+/// must hold zeros (a fresh `vec![0.0; n]`): only the non-zero values are
+/// written. Each agent observes its own maps with `[comms]` ([`observe_maps`]).
 pub fn observe(mission: &Mission, layout: Layout, window: Option<usize>, out: &mut [f32]) {
+    observe_maps(mission, layout, window, Maps::Own, out)
+}
+
+/// [`observe`], with the agents' maps chosen by `maps` (layout `Agents` with `[comms]`; else no effect).
+pub fn observe_maps(mission: &Mission, layout: Layout, window: Option<usize>, maps_of: Maps, out: &mut [f32]) {
     let w = &mission.world;
     let existence = w.maps.existence();
     let maps: [&[f64]; 3] = [&existence, &w.maps.certainty, &w.maps.response];
@@ -95,7 +133,7 @@ pub fn observe(mission: &Mission, layout: Layout, window: Option<usize>, out: &m
         Layout::Agents => {
             let per = c * plane;
             for (i, obs) in out.chunks_exact_mut(per).enumerate() {
-                match w.beliefs.as_ref() {
+                match w.beliefs.as_ref().filter(|_| maps_of == Maps::Own) {
                     // Each agent's own maps, and the others where it last heard of them.
                     Some(b) => {
                         let own = w.belief(i);
@@ -175,6 +213,6 @@ impl SearchEnv {
 
     /// Write the observation into `out` (length [`Self::obs_len`]), zeros on entry ([`observe`]).
     pub fn observe(&self, layout: Layout, out: &mut [f32]) {
-        observe(self.mission(), layout, self.options.window, out)
+        observe_maps(self.mission(), layout, self.options.window, self.options.maps, out)
     }
 }

@@ -5,7 +5,7 @@
 //! a restored env steps exactly as the original.
 
 use super::batch::{Autoreset, EnvBatch};
-use super::{EnvOptions, InvalidAction, Reward, SearchEnv};
+use super::{EnvOptions, InvalidAction, Maps, Reward, SearchEnv};
 use crate::error::WorldError;
 use crate::mission::Mission;
 use crate::world::CreateError;
@@ -20,6 +20,13 @@ struct Options {
     false_lock_penalty: u64,
     step_penalty: u64,
     invalid: String,
+    /// "own" or "shared" (a state written before the option: "own").
+    #[serde(default = "own")]
+    maps: String,
+}
+
+fn own() -> String {
+    "own".into()
 }
 
 #[derive(Serialize, Deserialize)]
@@ -60,6 +67,7 @@ impl SearchEnv {
                 InvalidAction::Raise => "raise",
             }
             .into(),
+            maps: o.maps.name().into(),
         };
         let mission = self.mission.to_state().expect("an env's mission has no planner and records nothing");
         serde_json::to_string(&EnvState { options, seed: self.seed, mission }).expect("an env's state serialises")
@@ -79,7 +87,9 @@ impl SearchEnv {
             "raise" => InvalidAction::Raise,
             _ => return Err(bad("an env state whose invalid action is \"stay\" or \"raise\"".into())),
         };
+        let maps = Maps::parse(&o.maps).ok_or_else(|| bad("an env state whose maps are \"own\" or \"shared\"".into()))?;
         let options = EnvOptions {
+            maps,
             steps: o.steps,
             window: o.window,
             reward,
