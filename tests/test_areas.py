@@ -45,6 +45,26 @@ def test_coast_mask_is_the_rule_and_the_presets_load():
     assert Scenario.paper().planner.lambda_g == 0.0
 
 
+def test_the_paper_presets_keep_the_papers_horizon_and_user_scenarios_get_the_default():
+    """N_K = 20 (Section 6.2) in every paper preset and Scenario.paper(); 10 where a scenario does not set it
+    (issue 20, docs/assumptions.md); the presets docs/areas.md measured keep 20."""
+    paper = [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
+    assert len(paper) == 11
+    for name in [*paper, "far-prior", "coast"]:
+        assert us.load_scenario(name).planner.horizon == 20, name
+    assert Scenario.paper().planner.horizon == 20
+    assert Scenario().planner.horizon == 10
+    assert us.load_scenario("mixed-sensors").planner.horizon == 10
+    suite = sorted((Path(us.__file__).parent / "scenarios" / "suite").glob("*.toml"))
+    assert len(suite) == 12
+    for p in suite:
+        assert us.load_scenario(p).planner.horizon == 10, p.name
+    assert Scenario.from_dict({"planner": {"horizon": 20}}).planner.horizon == 20  # written: kept
+    assert Scenario.from_dict({}).planner.horizon == 10
+    with pytest.raises(ScenarioError, match=r"planner\.horizon.*\[1, 200\]"):
+        Scenario.from_dict({"planner": {"horizon": 0}})
+
+
 def test_shapes_survive_the_toml_round_trip():
     s = us.load_scenario("coast")
     import tomllib

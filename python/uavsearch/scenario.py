@@ -22,7 +22,7 @@ from . import _core
 from ._core import ScenarioError
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.default_scenario_json())
-#: The paper's scenario and method (the core's Scenario::paper: lambda_g = 0).
+#: The paper's scenario and method (the core's Scenario::paper: lambda_g = 0, N_K = 20).
 _PAPER: dict[str, Any] = json.loads(_core.paper_scenario_json())
 PRESET_DIR = Path(__file__).parent / "scenarios"
 #: The defaults of [comms] (the section itself is absent by default).
@@ -226,7 +226,8 @@ class PlannerParams(_OmitsUnset):
 
     _omitted = ("coordination",)
 
-    horizon: Int = Field(_default("planner", "horizon"), description="N_K")
+    horizon: Int = Field(_default("planner", "horizon"),
+                         description="N_K (the paper's 20 in Scenario.paper() and its presets; 10 otherwise)")
     lambda_e: Num = _default("planner", "lambda_e")
     lambda_h: Num = _default("planner", "lambda_h")
     lambda_r: Num = _default("planner", "lambda_r")
@@ -350,8 +351,9 @@ def _default_targets() -> tuple:
 class Scenario(_Frozen):
     """A complete scenario. ``Scenario()`` is the paper's (3 UAVs, 2 targets)
     with the extensions beyond the paper at their recommended values (the
-    guidance term, ``planner.lambda_g``); ``Scenario.paper()`` is the paper's
-    method exactly (lambda_g = 0), as are the presets ``paper``, ``3v1`` ... ``6v4``."""
+    guidance term, ``planner.lambda_g``, and the horizon N_K = 10,
+    ``planner.horizon``); ``Scenario.paper()`` is the paper's method exactly
+    (lambda_g = 0, N_K = 20), as are the presets ``paper``, ``3v1`` ... ``6v4``."""
 
     name: str = _DEFAULTS["name"]
     area: AreaParams = AreaParams()

@@ -12,7 +12,7 @@ mod validate;
 pub use baseline_params::BaselineParams;
 pub use comms_params::{CommsParams, Topology};
 pub use optimizer_params::IgafaParams;
-pub use planner_params::{Coordination, EvalMode, PlannerParams, WarmStart};
+pub use planner_params::{Coordination, EvalMode, PlannerParams, WarmStart, DEFAULT_HORIZON, PAPER_HORIZON};
 pub use uav::{UavParams, UavSpec};
 pub use params::{
     paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,
@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 
 /// Everything that defines a search world. The defaults are the paper's
 /// (Section 6), with the extensions beyond the paper at their recommended
-/// values (one of them changes the planner: `planner.lambda_g`);
-/// [`Scenario::paper`] is the paper's method exactly.
+/// values (two of them change the planner: `planner.lambda_g` and
+/// `planner.horizon`); [`Scenario::paper`] is the paper's method exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
@@ -83,11 +83,13 @@ impl Default for Scenario {
 
 impl Scenario {
     /// The paper's scenario and method: 3 UAVs, 2 targets (Section 6.1,
-    /// 6.2), the whole square area, and J without the guidance term
-    /// (lambda_G = 0). The presets `paper`, `3v1` ... `6v4` set the same.
+    /// 6.2), the whole square area, J without the guidance term
+    /// (lambda_G = 0) and the paper's horizon N_K = 20. The presets `paper`,
+    /// `3v1` ... `6v4` set the same.
     pub fn paper() -> Self {
         let mut s = Scenario { name: "paper".to_string(), ..Scenario::default() };
         s.planner.lambda_g = 0.0;
+        s.planner.horizon = PAPER_HORIZON;
         s
     }
 

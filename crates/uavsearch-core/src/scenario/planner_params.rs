@@ -44,10 +44,22 @@ pub enum WarmStart {
     Both,
 }
 
+/// N_K of a scenario that does not set `planner.horizon` (beyond the paper;
+/// issue 20): over the 11 suite scenarios measured it was not worse than the
+/// paper's 20 on any, better on the one without a prior, and plans 2 to 14
+/// times faster (docs/benchmark.md).
+pub const DEFAULT_HORIZON: i64 = 10;
+
+/// N_K of the paper (Section 6.2): [`crate::Scenario::paper`] and the paper's presets.
+pub const PAPER_HORIZON: i64 = 20;
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
-    /// N_K: the horizon, in steps (Section 6.2 uses 20).
+    /// N_K: the horizon, in steps. Section 6.2 uses 20, which
+    /// [`crate::Scenario::paper`] and the paper's presets set; the default for
+    /// other scenarios is 10, measured on the benchmark suite (issue 20:
+    /// docs/benchmark.md, docs/assumptions.md "The horizon of a user scenario").
     pub horizon: i64,
     /// lambda_E, lambda_H, lambda_R, lambda_C (Eq 25, Section 6.2).
     pub lambda_e: f64,
@@ -87,7 +99,7 @@ pub struct PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         PlannerParams {
-            horizon: 20,
+            horizon: DEFAULT_HORIZON,
             lambda_e: 1.0,
             lambda_h: 0.5,
             lambda_r: 0.8,
