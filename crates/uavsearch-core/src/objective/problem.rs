@@ -305,5 +305,5 @@ pub struct EvalScratch {
     /// covered (lazily decayed chi and psi, Eq 12's odds factor), and the
     /// undo log of its changes (cell, state before).
     pub(crate) cells: Vec<super::shared::CellState>,
-    pub(crate) undo: Vec<(u32, super::shared::CellState)>,
+    pub(crate) undo: (Vec<u32>, Vec<super::shared::CellState>),
 }

@@ -171,13 +171,16 @@ pub(super) fn evaluate_sorted(pb: &PlanProblem, plans: &[&[u8]], s: &mut EvalScr
     }
 }
 
-/// Undo the cells' changes logged after `mark`.
+/// Undo the cells' changes logged after `mark` (the log: cells and their states before).
 #[inline]
-fn rewind(cells: &mut [CellState], undo: &mut Vec<(u32, CellState)>, mark: usize) {
-    while undo.len() > mark {
-        let (c, st) = undo.pop().expect("longer than mark");
-        cells[c as usize] = st;
+fn rewind(cells: &mut [CellState], undo: &mut (Vec<u32>, Vec<CellState>), mark: usize) {
+    let (at, old) = undo;
+    debug_assert_eq!(at.len(), old.len());
+    for (&c, st) in at[mark..].iter().zip(&old[mark..]).rev() {
+        cells[c as usize] = *st;
     }
+    at.truncate(mark);
+    old.truncate(mark);
 }
 
 /// The walk of [`evaluate_sorted`] with G = gamma_T^2 fine cells per mission cell (0: any).
@@ -207,7 +210,8 @@ fn walk<const G: usize>(pb: &PlanProblem, plans: &[&[u8]], s: &mut EvalScratch, 
     }
     let mut sums = vec![[0.0f64; 3]; nk + 1];
     let mut marks = vec![0usize; nk + 1];
-    s.undo.clear();
+    s.undo.0.clear();
+    s.undo.1.clear();
     let mut prev: Option<&[u8]> = None;
     for &controls in plans {
         debug_assert_eq!(controls.len(), nk * ns);
@@ -220,7 +224,7 @@ fn walk<const G: usize>(pb: &PlanProblem, plans: &[&[u8]], s: &mut EvalScratch, 
             let mut j = sums[q - 1];
             step::<G>(pb, &sensors, &halves, controls, q, rc, s, &mut j);
             sums[q] = j;
-            marks[q] = s.undo.len();
+            marks[q] = s.undo.0.len();
         }
         let [j_e, j_h, j_r] = sums[nk];
         let j_g = pb.guidance_term(&rcs[nk * ns..]);
@@ -313,7 +317,11 @@ fn step<const G: usize>(
                     }
                     if write {
                         // No detection: Eq 12 as an odds factor, Eq 14, Eq 17.
-                        s.undo.push((c as u32, *st));
+                        // The state before this step, once (another UAV may have written it this step).
+                        if t != q {
+                            s.undo.0.push(c as u32);
+                            s.undo.1.push(*st);
+                        }
                         st.factor *= miss_odds;
                         st.chi = certainty_visit(x, p_d);
                         st.psi = y * miss_psi;
