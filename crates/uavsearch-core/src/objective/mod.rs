@@ -8,8 +8,6 @@ pub mod problem;
 mod rollout;
 pub mod sensor;
 pub(crate) mod shared;
-#[cfg(test)]
-mod shared_reference;
 
 pub use influence::influence;
 pub use motion_cost::{motion_cost_matrix, turn_cost_matrix};

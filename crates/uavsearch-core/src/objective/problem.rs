@@ -49,10 +49,9 @@ pub struct PlanProblem {
     pub pow_r2: Vec<f64>,
     /// Shared mode: the predicted map at t_{k+q}, q = 1..=N_K, at index q - 1.
     pub base: Vec<Vec<f64>>,
-    /// Shared mode: for each mission cell and step, its fine cells' values of
-    /// `base` and then their odds p / (1 - p), side by side (one cache line),
-    /// a cell's steps next to each other (`shared::pack`).
-    pub packed: Vec<f64>,
+    /// Shared mode: per step, for each mission cell, its fine cells' values of
+    /// `base` and then their odds p / (1 - p), side by side (one cache line).
+    pub packed: Vec<Vec<f64>>,
 }
 
 impl PlanProblem {
@@ -111,7 +110,7 @@ impl PlanProblem {
         };
         if prob.mode == EvalMode::Shared {
             prob.base = super::shared::base_sequence(&prob, driving);
-            prob.packed = super::shared::pack(&prob.grid, &prob.base);
+            prob.packed = prob.base.iter().map(|b| super::shared::pack(&prob.grid, b)).collect();
         }
         if prob.lambda_g > 0.0 {
             // The predicted map at t_{k+N_K}: the shared one, or (rollout) with the UAVs holding their cells.
@@ -182,24 +181,6 @@ impl PlanProblem {
             EvalMode::Rollout => super::rollout::evaluate(self, controls, scratch),
             EvalMode::Shared => super::shared::evaluate(self, controls, scratch),
         }
-    }
-
-    /// J of each candidate of `plans`, appended to `out` in order: the same
-    /// values as [`Self::evaluate`] one by one. In shared mode, candidates
-    /// that share their first steps share that work, most when the batch is
-    /// in the order of [`Self::cmp_steps`].
-    pub fn evaluate_batch(&self, plans: &[&[u8]], scratch: &mut EvalScratch, out: &mut Vec<f64>) {
-        match self.mode {
-            EvalMode::Rollout => out.extend(plans.iter().map(|c| super::rollout::evaluate(self, c, scratch))),
-            EvalMode::Shared => super::shared::evaluate_sorted(self, plans, scratch, out),
-        }
-    }
-
-    /// The order of candidates by their steps (every searching UAV's first
-    /// control, then the second ones, ...), in which [`Self::evaluate_batch`]
-    /// shares the most; equal only for equal candidates.
-    pub fn cmp_steps(&self, a: &[u8], b: &[u8]) -> std::cmp::Ordering {
-        super::shared::cmp_steps(a, b, self.horizon, self.searching.len())
     }
 
     /// The poses Eq 10 sees: those of the UAVs in the mission.
@@ -302,8 +283,7 @@ pub struct EvalScratch {
     pub(crate) seen: Vec<bool>,
     pub(crate) rows: crate::maps::RowScratch,
     /// Shared mode: the candidate's state of each mission cell its windows
-    /// covered (lazily decayed chi and psi, Eq 12's odds factor), and the
-    /// undo log of its changes (cell, state before).
+    /// covered (lazily decayed chi and psi, Eq 12's odds factor), and which.
     pub(crate) cells: Vec<super::shared::CellState>,
-    pub(crate) undo: (Vec<u32>, Vec<super::shared::CellState>),
+    pub(crate) touched: Vec<usize>,
 }

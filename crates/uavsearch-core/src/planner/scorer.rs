@@ -72,21 +72,6 @@ fn shared_pool(threads: usize) -> Arc<rayon::ThreadPool> {
         .clone()
 }
 
-/// J of each plan on the current rayon pool: contiguous chunks of the
-/// sorted plans (a few per thread), each walked in order by one thread.
-fn score_parallel(pb: &PlanProblem, todo: &[&[u8]]) -> Vec<f64> {
-    let size = todo.len().div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
-    let parts: Vec<Vec<f64>> = todo
-        .par_chunks(size)
-        .map_init(EvalScratch::default, |sc, part| {
-            let mut v = Vec::with_capacity(part.len());
-            pb.evaluate_batch(part, sc, &mut v);
-            v
-        })
-        .collect();
-    parts.concat()
-}
-
 /// Scores batches of plans for one planning step and keeps the best.
 pub struct BatchScorer {
     workers: Workers,
@@ -138,23 +123,21 @@ impl BatchScorer {
     /// J of each plan of a batch (`None`, an illegal candidate: infinity),
     /// in order; the best so far and the convergence curve are updated.
     pub fn score(&mut self, pb: &PlanProblem, plans: &[Option<Vec<u8>>]) -> Vec<f64> {
-        // Each new plan once; sorted by steps, so that the work does not depend
-        // on the batch's order and plans sharing first steps share their work.
-        let mut todo: Vec<&[u8]> = plans.iter().flatten().filter(|c| !self.cache.contains_key(*c)).map(|c| c.as_slice()).collect();
-        todo.sort_by(|a, b| pb.cmp_steps(a, b));
+        // Each new plan once; sorted, so that the work does not depend on the batch's order.
+        let mut todo: Vec<&Vec<u8>> = plans.iter().flatten().filter(|c| !self.cache.contains_key(*c)).collect();
+        todo.sort();
         todo.dedup();
-        let values = match &self.workers {
+        let values: Vec<f64> = match &self.workers {
             Workers::Here => {
-                let mut v = Vec::with_capacity(todo.len());
-                pb.evaluate_batch(&todo, &mut self.scratch, &mut v);
-                v
+                let sc = &mut self.scratch;
+                todo.iter().map(|c| pb.evaluate(c, sc)).collect()
             }
-            Workers::Pool(p) => p.install(|| score_parallel(pb, &todo)),
-            Workers::Global => score_parallel(pb, &todo),
+            Workers::Pool(p) => p.install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
+            Workers::Global => todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect(),
         };
         self.objective_calls += todo.len();
         for (c, v) in todo.into_iter().zip(values) {
-            self.cache.insert(c.to_vec(), v);
+            self.cache.insert(c.clone(), v);
         }
         let fitness: Vec<f64> = plans.iter().map(|c| c.as_ref().map_or(f64::INFINITY, |c| self.cache[c])).collect();
         for (c, &f) in plans.iter().zip(&fitness) {
