@@ -190,3 +190,38 @@ def test_the_fingerprint_holds_the_settings_and_the_checkpoint(tmp_path):
     p, q = PolicyPlanner(lookahead, fingerprint=one), PolicyPlanner(lookahead, deterministic=False, fingerprint=one)
     assert one in p.fingerprint() and p.fingerprint() != q.fingerprint()
     assert PolicyPlanner(lookahead).name == "lookahead"
+
+
+def test_with_comms_an_agents_policy_sees_the_maps_the_env_shows_own_or_shared():
+    """With [comms], PolicyPlanner(maps=...) scores as parallel_env(maps=...) seed by seed, and own and shared
+    maps lead the same policy to other missions (a policy that reads the maps)."""
+    from uavsearch.scenario import Scenario
+
+    def greedy_agent(entry, mask):
+        obs = entry["observation"]
+        score = obs[0] * (1.0 - obs[1])
+        ny, nx = score.shape
+        r, c = divmod(int(np.argmax(obs[3])), nx)
+        vals = [score[min(max(r + dr, 0), ny - 1), min(max(c + dc, 0), nx - 1)] if mask[u] else -1.0
+                for u, (dc, dr) in enumerate(CONTROL_STEPS)]
+        return int(np.argmax(vals))
+
+    s = load_scenario(SCENARIO).replace(comms={"range": 600.0, "p_loss": 0.3})
+    assert isinstance(s, Scenario)
+    trails = {}
+    for maps in ("own", "shared"):
+        for seed in SEEDS[:2]:
+            env = parallel_env(s, steps=STEPS, maps=maps)
+            obs, _ = env.reset(seed=seed)
+            while env.agents:
+                obs, *_ = env.step({a: greedy_agent(obs[a], obs[a]["action_mask"]) for a in env.agents})
+            r = run_mission(s, planner=PolicyPlanner(greedy_agent, "agents", maps=maps), seed=seed, steps=STEPS)
+            assert r.found_step == env._core.found_step, (maps, seed)
+            trails[maps, seed] = r.trajectories
+    assert any(not np.array_equal(trails["own", k], trails["shared", k]) for k in SEEDS[:2])
+    with pytest.raises(PlannerError, match='maps = .mine.: must be "own"'):
+        PolicyPlanner(greedy_agent, "agents", maps="mine")
+    with pytest.raises(PlannerError, match='for observation="agents" only'):
+        PolicyPlanner(greedy_agent, maps="shared")
+    assert "maps=shared" in PolicyPlanner(greedy_agent, "agents", maps="shared").fingerprint()
+    assert "maps" not in PolicyPlanner(greedy_agent, "agents").fingerprint()

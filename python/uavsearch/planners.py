@@ -142,11 +142,13 @@ class MissionView:
         return list(self._m.legal_controls(whole(uav, "uav"),
                                            None if cells is None else [whole(c, "cells[i]") for c in cells]))
 
-    def env_observation(self, layout: str = "central", window: int | None = None) -> np.ndarray:
+    def env_observation(self, layout: str = "central", window: int | None = None, maps: str = "own") -> np.ndarray:
         """What the learning envs observe now (:mod:`uavsearch.env.spaces`), by
         their own code: float32 (3 + N_U, N_y, N_x) for ``"central"``
-        (:class:`~uavsearch.env.SearchEnv`), (N_U, C, H, W) for ``"agents"``."""
-        return _readonly(self._m.observe(layout, window))
+        (:class:`~uavsearch.env.SearchEnv`), (N_U, C, H, W) for ``"agents"``;
+        ``maps`` as the PettingZoo env's (with ``[comms]``: each agent's own
+        maps, or ``"shared"``)."""
+        return _readonly(self._m.observe(layout, window, maps))
 
     def env_masks(self) -> np.ndarray:
         """The envs' action masks now, int8 (N_U, 9) (a non-searching UAV's: stay alone)."""

@@ -79,18 +79,24 @@ class PolicyPlanner:
     function name); ``fingerprint`` (e.g. :func:`checkpoint_fingerprint` of its
     checkpoint) is part of :meth:`fingerprint`, with the wrapper's own settings.
     ``invalid_action`` as the envs': ``"stay"`` (a masked request stays) or
-    ``"raise"`` (an error naming the step and UAV).
+    ``"raise"`` (an error naming the step and UAV). ``maps`` as the PettingZoo
+    env's, for ``observation="agents"`` with ``[comms]``: ``"own"`` (each agent
+    its own maps, the default) or ``"shared"``.
     """
 
     def __init__(self, policy: Any, observation: str = "central", *, window: int | None = None,
                  deterministic: bool = True, invalid_action: str = "stay", name: str | None = None,
-                 fingerprint: str | None = None):
+                 fingerprint: str | None = None, maps: str = "own"):
         if observation not in LAYOUTS:
             raise PlannerError(f"observation = {observation!r}: must be \"central\" (SearchEnv) or \"agents\" "
                                "(the PettingZoo env)")
         if window is not None and (observation != "agents" or isinstance(window, bool)
                                    or not isinstance(window, numbers.Integral) or window < 0):
             raise PlannerError(f"window = {window!r}: a local view is an integer >= 0, for observation=\"agents\" only")
+        if maps not in ("own", "shared"):
+            raise PlannerError(f"maps = {maps!r}: must be \"own\" (each agent's own maps with [comms]) or \"shared\"")
+        if maps != "own" and observation != "agents":
+            raise PlannerError(f"maps = {maps!r}: whose maps an agent sees, for observation=\"agents\" only")
         if invalid_action not in INVALID_ACTIONS:
             raise PlannerError(f"invalid_action = {invalid_action!r}: must be \"stay\" or \"raise\"")
         if not isinstance(deterministic, bool):
@@ -101,6 +107,7 @@ class PolicyPlanner:
         self.policy = policy
         self.observation = observation
         self.window = None if window is None else int(window)
+        self.maps = maps
         self.deterministic = deterministic
         self.invalid_action = invalid_action
         self.name = name or getattr(policy, "__name__", None) or type(policy).__name__
@@ -117,8 +124,9 @@ class PolicyPlanner:
         """What, besides this module's source, decides the runs: the wrapper's
         settings and the policy's own fingerprint (its checkpoint's hash)."""
         own = f" {self._fingerprint}" if self._fingerprint else ""
+        maps = f", maps={self.maps}" if self.maps != "own" else ""  # the default leaves earlier runs' keys as they were
         return (f"PolicyPlanner(observation={self.observation}, window={self.window}, "
-                f"deterministic={self.deterministic}, invalid_action={self.invalid_action}){own}")
+                f"deterministic={self.deterministic}, invalid_action={self.invalid_action}{maps}){own}")
 
     def reset(self, scenario: Scenario, seed: int) -> None:
         if self.observation == "agents":
@@ -134,7 +142,7 @@ class PolicyPlanner:
             obs = view.env_observation("central")
             requested = self._controls(self._ask(obs, masks.reshape(-1).astype(bool)), n, view)
         else:
-            obs = view.env_observation("agents", self.window)
+            obs = view.env_observation("agents", self.window, self.maps)
             requested = [8] * n
             for i, left in enumerate(view.left):
                 if not left:  # the env's live agents
