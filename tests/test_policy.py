@@ -60,6 +60,17 @@ def crowd(obs, mask):
     return np.array(out)
 
 
+def greedy_agent(entry, mask):
+    """A hand-written per-agent policy: to the legal neighbour where P(T_rc) x (1 - chi) is largest."""
+    obs = entry["observation"]
+    score = obs[0] * (1.0 - obs[1])
+    ny, nx = score.shape
+    r, c = divmod(int(np.argmax(obs[3])), nx)
+    vals = [score[min(max(r + dr, 0), ny - 1), min(max(c + dc, 0), nx - 1)] if mask[u] else -1.0
+            for u, (dc, dr) in enumerate(CONTROL_STEPS)]
+    return int(np.argmax(vals))
+
+
 def env_run(policy, seed, scenario=SCENARIO):
     env = SearchEnv(scenario, steps=STEPS)
     obs, _ = env.reset(seed=seed)
@@ -104,15 +115,6 @@ def test_the_montecarlo_api_scores_a_policy_planner_as_the_env(tmp_path, monkeyp
 
 
 def test_agents_layout_runs_as_the_pettingzoo_env():
-    def greedy_agent(entry, mask):
-        obs = entry["observation"]
-        score = obs[0] * (1.0 - obs[1])
-        ny, nx = score.shape
-        r, c = divmod(int(np.argmax(obs[3])), nx)
-        vals = [score[min(max(r + dr, 0), ny - 1), min(max(c + dc, 0), nx - 1)] if mask[u] else -1.0
-                for u, (dc, dr) in enumerate(CONTROL_STEPS)]
-        return int(np.argmax(vals))
-
     for seed in SEEDS[:2]:
         env = parallel_env(SCENARIO, steps=STEPS)
         obs, _ = env.reset(seed=seed)
@@ -196,15 +198,6 @@ def test_with_comms_an_agents_policy_sees_the_maps_the_env_shows_own_or_shared()
     """With [comms], PolicyPlanner(maps=...) scores as parallel_env(maps=...) seed by seed, and own and shared
     maps lead the same policy to other missions (a policy that reads the maps)."""
     from uavsearch.scenario import Scenario
-
-    def greedy_agent(entry, mask):
-        obs = entry["observation"]
-        score = obs[0] * (1.0 - obs[1])
-        ny, nx = score.shape
-        r, c = divmod(int(np.argmax(obs[3])), nx)
-        vals = [score[min(max(r + dr, 0), ny - 1), min(max(c + dc, 0), nx - 1)] if mask[u] else -1.0
-                for u, (dc, dr) in enumerate(CONTROL_STEPS)]
-        return int(np.argmax(vals))
 
     s = load_scenario(SCENARIO).replace(comms={"range": 600.0, "p_loss": 0.3})
     assert isinstance(s, Scenario)

@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Optional
+from contextlib import contextmanager
+from typing import Iterator, Optional
 
 import typer
 from pydantic import ValidationError
 from rich.console import Console
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
 
 from .._core import UavSearchError
 
@@ -36,6 +39,25 @@ app.add_typer(scenario_app, name="scenario")
 err = Console(stderr=True)
 # Piped or redirected, stdout gets wide lines (tables keep their columns whole); a terminal gets its own width.
 out = Console() if sys.stdout.isatty() else Console(width=int(os.environ.get("COLUMNS") or 0) or 250)
+
+
+@contextmanager
+def progress_bar() -> Iterator[Progress]:
+    """The progress bar of long work, on stderr; on an error it is cleared, so
+    the error is the one line left on stderr."""
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+               TextColumn("eta"), TimeRemainingColumn())
+    with Progress(*columns, console=err, transient=False) as bar:
+        try:
+            yield bar
+        except BaseException:
+            bar.live.transient = True
+            raise
+
+
+def bar_print(bar: Progress, line: str) -> None:
+    """One plain line above the progress bar (a warning, a note)."""
+    bar.console.print(line, markup=False, highlight=False, soft_wrap=True)
 
 
 def _version(value: bool) -> None:

@@ -12,7 +12,7 @@ from typing import Optional
 import typer
 
 from .. import planner_ref
-from .app import CliError, app, err, out
+from .app import CliError, app, bar_print, out, progress_bar
 from .inputs import _int, _output_dir, _parse_sets
 
 HELP = """Every method on every scenario of the benchmark suite, seeds paired, on the run store (resumable), then one
@@ -59,9 +59,6 @@ def benchmark(
     rebuild: bool = typer.Option(False, "--rebuild", help="Move a damaged run store aside (kept) and start a new one, "
                                  "salvaging its readable runs."),
 ):
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                               TimeRemainingColumn)
-
     from .study import _need_study_extra
     from ..experiments import benchmark as bm
     from ..montecarlo.compare import parse_at
@@ -82,11 +79,9 @@ def benchmark(
     specs = plan.specs()
     if not specs:
         raise CliError("nothing to run")
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TextColumn("eta"), TimeRemainingColumn())
     t0 = time.time()
     counts: dict[str, int] = {}
-    with Progress(*columns, console=err, transient=False) as bar:
+    with progress_bar() as bar:
         task = None
 
         def progress(done: int, total: int) -> None:
@@ -96,14 +91,8 @@ def benchmark(
                                     completed=done)
             bar.update(task, completed=done, total=total)
 
-        def warn(line: str) -> None:
-            bar.console.print(f"warning: {line}", markup=False, highlight=False, soft_wrap=True)
-
-        try:
-            board = bm.run(plan, out_dir, workers=workers, progress=progress, rebuild=rebuild, warn=warn, tally=counts)
-        except BaseException:
-            bar.live.transient = True  # the error is the one line left on stderr
-            raise
+        board = bm.run(plan, out_dir, workers=workers, progress=progress, rebuild=rebuild,
+                       warn=lambda line: bar_print(bar, f"warning: {line}"), tally=counts)
     secs = time.time() - t0
     out.print(bm.markdown(board), markup=False, highlight=False)
     out.print(f"{len(specs)} runs ({counts.get('computed', 0)} computed, {counts.get('stored', 0)} from the store"

@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from .app import CliError, app, err, out
+from .app import CliError, app, bar_print, err, out, progress_bar
 from .inputs import _int, _output_dir, _parse_sets
 
 
@@ -30,7 +30,6 @@ def reproduce(
     """Reproduce an experiment of Section 6: CSV, markdown (ours beside the paper's) and PNG files."""
     import time
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from ..experiments import GROUPS, Config, expand, run_experiment
     from ..stats import SMALL_N
@@ -62,10 +61,8 @@ def reproduce(
 
         report_dir = Path(tempfile.mkdtemp(prefix="uavsearch-reports-"))
         notes.append(f"note: --out {out_dir} is read-only: the reports are printed only (write them with --reports DIR)")
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TextColumn("eta"), TimeRemainingColumn())
     report, t0 = [], time.time()
-    with Progress(*columns, console=err) as bar:
+    with progress_bar() as bar:
         tasks = {}
 
         def progress(exp, done, total):
@@ -73,19 +70,13 @@ def reproduce(
                 tasks[exp] = bar.add_task(f"{exp} runs", total=total)
             bar.update(tasks[exp], completed=done, total=total)
 
-        def warn(line: str) -> None:
-            bar.console.print(f"warning: {line}", markup=False, highlight=False, soft_wrap=True)
-
         cfg = Config(out=report_dir, runs=runs, steps=steps, backend=backend, workers=workers, address=address,
-                     options=options, progress=progress, store_dir=out_dir, rebuild=rebuild, warn=warn)
-        try:
-            for n in names:
-                started = time.time()
-                result = run_experiment(n, cfg)
-                report.append((n, result, time.time() - started))
-        except BaseException:
-            bar.live.transient = True  # the error is the one line left on stderr
-            raise
+                     options=options, progress=progress, store_dir=out_dir, rebuild=rebuild,
+                     warn=lambda line: bar_print(bar, f"warning: {line}"))
+        for n in names:
+            started = time.time()
+            result = run_experiment(n, cfg)
+            report.append((n, result, time.time() - started))
     for line in notes:
         err.print(line, markup=False, highlight=False, soft_wrap=True)
     for n, result, secs in report:

@@ -13,7 +13,7 @@ import typer
 
 from .. import planner_ref
 from ..provenance import code_version, run_version
-from .app import CliError, app, err, out
+from .app import CliError, app, bar_print, err, out, progress_bar
 from .inputs import _int, _output_dir, _parse_sets
 
 
@@ -59,9 +59,6 @@ def sweep(
                                  "salvaging its readable runs."),
 ):
     """Run every scenario x setting x method x seed on the run store (resumable) and write a tidy table, one row a run."""
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                               TimeRemainingColumn)
-
     from ..montecarlo import sweep as sw
     from ..montecarlo.backends import ray_runtime_env
 
@@ -84,11 +81,9 @@ def sweep(
         err.print(f"note: {len(plan.repeated)} setting(s) repeat the runs of another (the same scenario values, "
                   f"method and seed) and are counted once: {', '.join(plan.repeated[:3])}"
                   + (", ..." if len(plan.repeated) > 3 else ""), markup=False, highlight=False, soft_wrap=True)
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TextColumn("eta"), TimeRemainingColumn())
     t0 = time.time()
     counts: dict[str, int] = {}
-    with Progress(*columns, console=err, transient=False) as bar:
+    with progress_bar() as bar:
         task = None
 
         def progress(done: int, total: int) -> None:
@@ -97,16 +92,9 @@ def sweep(
                 task = bar.add_task(f"sweep ({len(specs)} runs)", total=total, completed=done)
             bar.update(task, completed=done, total=total)
 
-        def say(line: str, prefix: str = "") -> None:
-            bar.console.print(prefix + line, markup=False, highlight=False, soft_wrap=True)
-
-        try:
-            df = sw.run(plan, out_dir, backend=backend, workers=workers, address=address, runtime_env=runtime_env,
-                        progress=progress, rebuild=rebuild, warn=lambda s: say(s, "warning: "),
-                        note=lambda s: say(s, "note: "), tally=counts)
-        except BaseException:
-            bar.live.transient = True  # the error is the one line left on stderr
-            raise
+        df = sw.run(plan, out_dir, backend=backend, workers=workers, address=address, runtime_env=runtime_env,
+                    progress=progress, rebuild=rebuild, warn=lambda s: bar_print(bar, "warning: " + s),
+                    note=lambda s: bar_print(bar, "note: " + s), tally=counts)
     secs = time.time() - t0
     new, others = counts.get("computed", 0), counts.get("others", 0)
     rate = f", {new / secs:.2f} runs/s" if new and secs > 0 else ""
