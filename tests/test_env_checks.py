@@ -203,3 +203,37 @@ def test_a_good_convergence_is_kept():
     r = us.run_mission(us.Scenario.paper(), planner=P(), steps=2)
     assert r.convergence[0].tolist() == [2.0, 1.5] and r.convergence_evaluations[0].tolist() == [2, 3]
     assert r.evaluations.tolist() == [3, 3]
+
+
+def test_every_env_takes_its_option_defaults_from_the_core():
+    """Each env option's default is defined once, in the core (EnvOptions::default): the
+    keywords of every env and of PolicyPlanner show the core's values, and a core env made
+    with no options steps exactly as one made with those values written out."""
+    import inspect
+
+    from uavsearch import _core
+    from uavsearch.env import PolicyPlanner, SearchParallelEnv
+
+    d = _core.env_defaults()
+    assert d["reward"] in _core.env_choices()["reward"] and d["maps"] in _core.env_choices()["maps"]
+    for f in (SearchParallelEnv.__init__, SearchEnv.__init__, VectorSearchEnv.__init__, PolicyPlanner.__init__):
+        params = inspect.signature(f).parameters
+        shown = {k: params[k].default for k in d if k in params}
+        assert shown and shown == {k: d[k] for k in shown}, f.__qualname__
+    j = us.Scenario.paper().replace(**FAST).to_json()
+    bare, written = _core.SearchEnvCore(j, 3), _core.SearchEnvCore(j, 3, **{k: v for k, v in d.items() if k != "autoreset"})
+    for _ in range(3):
+        a = np.array([0, 1, 2], dtype=np.int64)
+        assert bare.step(a) == written.step(a)
+    assert bare.to_state() == written.to_state()
+
+
+@pytest.mark.parametrize("name", ["reward", "maps", "invalid_action", "autoreset"])
+def test_an_unknown_choice_names_the_option_and_every_name(name):
+    from uavsearch import _core
+
+    j = us.Scenario.paper().replace(**FAST).to_json()
+    with pytest.raises(us.PlannerError) as e:
+        _core.EnvBatch(j, [0], **{name: "no-such"})
+    names = _core.env_choices()[name]
+    assert str(e.value).startswith(f'{name} = "no-such" is not known') and all(f'"{n}"' in str(e.value) for n in names)

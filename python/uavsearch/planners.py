@@ -142,21 +142,22 @@ class MissionView:
         return list(self._m.legal_controls(whole(uav, "uav"),
                                            None if cells is None else [whole(c, "cells[i]") for c in cells]))
 
-    def env_observation(self, layout: str = "central", window: int | None = None, maps: str = "own") -> np.ndarray:
+    def env_observation(self, layout: str = "central", window: int | None = None, maps: str | None = None) -> np.ndarray:
         """What the learning envs observe now (:mod:`uavsearch.env.spaces`), by
         their own code: float32 (3 + N_U, N_y, N_x) for ``"central"``
         (:class:`~uavsearch.env.SearchEnv`), (N_U, C, H, W) for ``"agents"``;
         ``maps`` as the PettingZoo env's (with ``[comms]``: each agent's own
-        maps, or ``"shared"``)."""
+        maps, or ``"shared"``; None: the envs' default, own)."""
         return _readonly(self._m.observe(layout, window, maps))
 
     def env_masks(self) -> np.ndarray:
         """The envs' action masks now, int8 (N_U, 9) (a non-searching UAV's: stay alone)."""
         return _readonly(self._m.masks_i8())
 
-    def requested_controls(self, requested: Sequence[int], invalid_action: str = "stay") -> list[int]:
+    def requested_controls(self, requested: Sequence[int], invalid_action: str | None = None) -> list[int]:
         """The controls of ``searching`` from one requested control per UAV,
-        resolved UAV after UAV exactly as an env step resolves them."""
+        resolved UAV after UAV exactly as an env step resolves them
+        (``invalid_action`` as the envs'; None: their default, stay)."""
         return list(self._m.requested_controls([int(u) for u in requested], invalid_action))
 
     @property

@@ -8,60 +8,78 @@ use pyo3::prelude::*;
 use pyo3::intern;
 use pyo3::types::{PyDict, PyInt, PyString};
 use uavsearch_core::env::observe::channel_names;
-use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Maps, Reward, SearchEnv, StepOutcome};
+use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Maps, Named, Reward, SearchEnv, StepOutcome};
 use uavsearch_core::grid::N_CONTROLS;
 use uavsearch_core::Scenario;
 
-pub(crate) fn parse_layout(layout: &str) -> PyResult<Layout> {
-    match layout {
-        "agents" => Ok(Layout::Agents),
-        "central" => Ok(Layout::Central),
-        other => Err(crate::error::PlannerError::new_err(format!("layout = {other:?} is not known: must be \"agents\" or \"central\""))),
-    }
+/// A named choice ([`Named`]) from its name; the core's one-line message when unknown.
+pub(crate) fn named<T: Named>(value: &str) -> PyResult<T> {
+    T::parse(value).ok_or_else(|| crate::error::PlannerError::new_err(T::unknown(value)))
 }
 
-fn layout_name(layout: Layout) -> &'static str {
-    match layout {
-        Layout::Agents => "agents",
-        Layout::Central => "central",
-    }
+/// A named choice, or its default when None.
+pub(crate) fn choice<T: Named>(value: Option<&str>, default: T) -> PyResult<T> {
+    value.map_or(Ok(default), named)
 }
 
-fn parse_autoreset(mode: &str) -> PyResult<Autoreset> {
-    match mode {
-        "next_step" => Ok(Autoreset::NextStep),
-        "same_step" => Ok(Autoreset::SameStep),
-        other => Err(crate::error::PlannerError::new_err(format!("autoreset = {other:?} is not known: must be \"next_step\" or \"same_step\""))),
-    }
-}
-
-pub(crate) fn parse_maps(maps: &str) -> PyResult<Maps> {
-    Maps::parse(maps).ok_or_else(|| crate::error::PlannerError::new_err(format!("maps = {maps:?} is not known: must be \"own\" or \"shared\"")))
-}
-
-pub(crate) fn parse_invalid(invalid: &str) -> PyResult<InvalidAction> {
-    match invalid {
-        "stay" => Ok(InvalidAction::Stay),
-        "raise" => Ok(InvalidAction::Raise),
-        other => Err(crate::error::PlannerError::new_err(format!("invalid_action = {other:?} is not known: must be \"stay\" or \"raise\""))),
-    }
-}
-
+/// The options of an env; None is the core's default ([`EnvOptions::default`], the one place they are defined).
 #[allow(clippy::too_many_arguments)]
-fn options(steps: Option<usize>, window: Option<usize>, reward: &str, reward_found: f64, false_lock_penalty: f64, step_penalty: f64, invalid: &str, maps: &str) -> PyResult<EnvOptions> {
-    let reward = match reward {
-        "found" => Reward::Found,
-        "information" => Reward::Information,
-        other => return Err(crate::error::PlannerError::new_err(format!("reward = {other:?} is not known: must be \"found\" or \"information\""))),
-    };
-    let invalid = parse_invalid(invalid)?;
-    for (field, v) in [("reward_found", reward_found), ("false_lock_penalty", false_lock_penalty), ("step_penalty", step_penalty)] {
+fn options(
+    steps: Option<usize>,
+    window: Option<usize>,
+    reward: Option<&str>,
+    reward_found: Option<f64>,
+    false_lock_penalty: Option<f64>,
+    step_penalty: Option<f64>,
+    invalid: Option<&str>,
+    maps: Option<&str>,
+) -> PyResult<EnvOptions> {
+    let d = EnvOptions::default();
+    let mut numbers = [("reward_found", reward_found, d.reward_found), ("false_lock_penalty", false_lock_penalty, d.false_lock_penalty), ("step_penalty", step_penalty, d.step_penalty)]
+        .map(|(field, v, default)| (field, v.unwrap_or(default)));
+    for (field, v) in &mut numbers {
         if !v.is_finite() {
             return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));
         }
     }
-    let maps = parse_maps(maps)?;
-    Ok(EnvOptions { steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid, maps })
+    let [(_, reward_found), (_, false_lock_penalty), (_, step_penalty)] = numbers;
+    Ok(EnvOptions {
+        steps,
+        window,
+        reward: choice(reward, d.reward)?,
+        reward_found,
+        false_lock_penalty,
+        step_penalty,
+        invalid: choice(invalid, d.invalid)?,
+        maps: choice(maps, d.maps)?,
+    })
+}
+
+/// The env options' defaults, as the Python envs' keywords take them (`uavsearch.env.spaces.DEFAULTS`).
+#[pyfunction]
+fn env_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = EnvOptions::default();
+    let out = PyDict::new(py);
+    out.set_item("reward", d.reward.name())?;
+    out.set_item("reward_found", d.reward_found)?;
+    out.set_item("false_lock_penalty", d.false_lock_penalty)?;
+    out.set_item("step_penalty", d.step_penalty)?;
+    out.set_item("invalid_action", d.invalid.name())?;
+    out.set_item("maps", d.maps.name())?;
+    out.set_item("autoreset", Autoreset::default().name())?;
+    Ok(out)
+}
+
+/// Every named choice of the env options: {keyword: [names, in order]}.
+#[pyfunction]
+fn env_choices(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item(Reward::FIELD, Reward::names())?;
+    out.set_item(InvalidAction::FIELD, InvalidAction::names())?;
+    out.set_item(Maps::FIELD, Maps::names())?;
+    out.set_item(Layout::FIELD, Layout::names())?;
+    out.set_item(Autoreset::FIELD, Autoreset::names())?;
+    Ok(out)
 }
 
 fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
@@ -122,7 +140,7 @@ impl PyEnvCore {
 #[pymethods]
 impl PyEnvCore {
     #[new]
-    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", maps="own"))]
+    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward=None, reward_found=None, false_lock_penalty=None, step_penalty=None, invalid_action=None, maps=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -131,15 +149,15 @@ impl PyEnvCore {
         layout: &str,
         steps: Option<usize>,
         window: Option<usize>,
-        reward: &str,
-        reward_found: f64,
-        false_lock_penalty: f64,
-        step_penalty: f64,
-        invalid_action: &str,
-        maps: &str,
+        reward: Option<&str>,
+        reward_found: Option<f64>,
+        false_lock_penalty: Option<f64>,
+        step_penalty: Option<f64>,
+        invalid_action: Option<&str>,
+        maps: Option<&str>,
     ) -> PyResult<Self> {
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
-        let layout = parse_layout(layout)?;
+        let layout: Layout = named(layout)?;
         let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
         let inner = py.detach(|| SearchEnv::new(&s, o, seed)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvCore { inner, layout })
@@ -155,7 +173,7 @@ impl PyEnvCore {
     #[classmethod]
     #[pyo3(signature = (state, layout="agents"))]
     fn from_state(_cls: &Bound<'_, pyo3::types::PyType>, py: Python<'_>, state: &str, layout: &str) -> PyResult<Self> {
-        let layout = parse_layout(layout)?;
+        let layout: Layout = named(layout)?;
         let inner = py.detach(|| SearchEnv::from_state(state)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvCore { inner, layout })
     }
@@ -164,7 +182,7 @@ impl PyEnvCore {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
         let this = slf.borrow();
         let state = this.to_state(slf.py());
-        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, layout_name(this.layout))))
+        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, this.layout.name())))
     }
 
     fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
@@ -186,7 +204,7 @@ impl PyEnvCore {
     #[pyo3(signature = (layout=None))]
     fn observe<'py>(&self, py: Python<'py>, layout: Option<&str>) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
         let layout = match layout {
-            Some(l) => parse_layout(l)?,
+            Some(l) => named(l)?,
             None => self.layout,
         };
         let e = &self.inner;
@@ -387,7 +405,7 @@ pub struct PyEnvBatch {
 #[pymethods]
 impl PyEnvBatch {
     #[new]
-    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward="found", reward_found=1.0, false_lock_penalty=0.0, step_penalty=0.0, invalid_action="stay", autoreset="next_step", maps="own"))]
+    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward=None, reward_found=None, false_lock_penalty=None, step_penalty=None, invalid_action=None, autoreset=None, maps=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -396,21 +414,21 @@ impl PyEnvBatch {
         layout: &str,
         steps: Option<usize>,
         window: Option<usize>,
-        reward: &str,
-        reward_found: f64,
-        false_lock_penalty: f64,
-        step_penalty: f64,
-        invalid_action: &str,
-        autoreset: &str,
-        maps: &str,
+        reward: Option<&str>,
+        reward_found: Option<f64>,
+        false_lock_penalty: Option<f64>,
+        step_penalty: Option<f64>,
+        invalid_action: Option<&str>,
+        autoreset: Option<&str>,
+        maps: Option<&str>,
     ) -> PyResult<Self> {
         if seeds.is_empty() {
             return Err(crate::error::PlannerError::new_err("seeds: expected at least one env (one seed per env), got none"));
         }
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
-        let layout = parse_layout(layout)?;
+        let layout: Layout = named(layout)?;
         let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
-        let mode = parse_autoreset(autoreset)?;
+        let mode = choice(autoreset, Autoreset::default())?;
         let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?.with_autoreset(mode);
         Ok(PyEnvBatch { inner, layout })
     }
@@ -424,7 +442,7 @@ impl PyEnvBatch {
     #[classmethod]
     #[pyo3(signature = (state, layout="central"))]
     fn from_state(_cls: &Bound<'_, pyo3::types::PyType>, py: Python<'_>, state: &str, layout: &str) -> PyResult<Self> {
-        let layout = parse_layout(layout)?;
+        let layout: Layout = named(layout)?;
         let inner = py.detach(|| EnvBatch::from_state(state)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvBatch { inner, layout })
     }
@@ -432,7 +450,7 @@ impl PyEnvBatch {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
         let this = slf.borrow();
         let state = this.to_state(slf.py());
-        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, layout_name(this.layout))))
+        Ok((slf.get_type().getattr(intern!(slf.py(), "from_state"))?, (state, this.layout.name())))
     }
 
     /// "next_step" or "same_step".
@@ -566,6 +584,8 @@ fn batch_outcomes<'py>(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(env_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(env_choices, m)?)?;
     m.add_class::<PyEnvCore>()?;
     m.add_class::<PyEnvBatch>()?;
     Ok(())

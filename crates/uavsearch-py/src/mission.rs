@@ -196,11 +196,11 @@ impl PyMission {
     /// The envs' observation of the mission as it stands (`uavsearch.env.spaces`):
     /// float32 (C, H, W) ("central") or (N_U, C, H, W) ("agents", `window` its half-width;
     /// `maps`: each agent's own maps with [comms], or the shared ones).
-    #[pyo3(signature = (layout="central", window=None, maps="own"))]
-    fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>, maps: &str) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
+    #[pyo3(signature = (layout="central", window=None, maps=None))]
+    fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>, maps: Option<&str>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
         use uavsearch_core::env::observe;
-        let layout = crate::env::parse_layout(layout)?;
-        let maps = crate::env::parse_maps(maps)?;
+        let layout: observe::Layout = crate::env::named(layout)?;
+        let maps = crate::env::choice(maps, observe::Maps::default())?;
         let m = &self.inner;
         let (c, h, w) = observe::obs_shape(m, layout, window);
         let mut out = vec![0f32; observe::obs_len(m, layout, window)];
@@ -219,9 +219,9 @@ impl PyMission {
 
     /// The searching UAVs' controls (in `searching` order) from one requested
     /// control per UAV, checked and resolved in UAV order as an env step does.
-    #[pyo3(signature = (requested, invalid_action="stay"))]
-    fn requested_controls(&self, requested: Vec<i64>, invalid_action: &str) -> PyResult<Vec<i64>> {
-        let invalid = crate::env::parse_invalid(invalid_action)?;
+    #[pyo3(signature = (requested, invalid_action=None))]
+    fn requested_controls(&self, requested: Vec<i64>, invalid_action: Option<&str>) -> PyResult<Vec<i64>> {
+        let invalid = crate::env::choice(invalid_action, uavsearch_core::env::InvalidAction::default())?;
         Ok(uavsearch_core::env::requested_controls(&self.inner, invalid, &requested).map_err(PyUavSearchErr::from)?)
     }
 

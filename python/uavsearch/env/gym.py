@@ -12,7 +12,7 @@ from .. import _core
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
 from .render import free_cells, render_world
-from .spaces import (RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
+from .spaces import (DEFAULTS, RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
                      core_kwargs, no_bools, observation_box, scenario_of, to_image)
 
 
@@ -33,8 +33,8 @@ class SearchEnv(gym.Env):
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 5}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
-                 observation: str = "box", reward: str = "found", reward_found: float = 1.0,
-                 false_lock_penalty: float = 0.0, step_penalty: float = 0.0, invalid_action: str = "stay",
+                 observation: str = "box", reward: str = DEFAULTS["reward"], reward_found: float = DEFAULTS["reward_found"],
+                 false_lock_penalty: float = DEFAULTS["false_lock_penalty"], step_penalty: float = DEFAULTS["step_penalty"], invalid_action: str = DEFAULTS["invalid_action"],
                  render_mode: str | None = None):
         check_options(steps, None, render_mode, invalid_action)
         check_observation(observation)

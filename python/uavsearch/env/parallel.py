@@ -13,7 +13,7 @@ from pettingzoo import ParallelEnv
 from .. import _core
 from ..scenario import Scenario
 from .render import free_cells, render_world
-from .spaces import (RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
+from .spaces import (DEFAULTS, RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
                      check_window, core_kwargs, observation_box, scenario_of, to_image)
 
 _SEED_BOUND = 2**63
@@ -50,9 +50,9 @@ class SearchParallelEnv(ParallelEnv):
     metadata = {"name": "uavsearch_v0", "render_modes": list(RENDER_MODES), "render_fps": 5, "is_parallelizable": True}
 
     def __init__(self, scenario: str | Scenario | None = "paper", *, options: dict | None = None, steps: int | None = None,
-                 window: int | None = None, observation: str = "dict", reward: str = "found",
-                 reward_found: float = 1.0, false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
-                 invalid_action: str = "stay", render_mode: str | None = None, maps: str = "own"):
+                 window: int | None = None, observation: str = "dict", reward: str = DEFAULTS["reward"],
+                 reward_found: float = DEFAULTS["reward_found"], false_lock_penalty: float = DEFAULTS["false_lock_penalty"], step_penalty: float = DEFAULTS["step_penalty"],
+                 invalid_action: str = DEFAULTS["invalid_action"], render_mode: str | None = None, maps: str = DEFAULTS["maps"]):
         check_options(steps, window, render_mode, invalid_action)
         check_observation(observation)
         #: The form of an observation: "dict", "box" or "image".

@@ -47,10 +47,10 @@ import numpy as np
 from .._core import PlannerError
 from ..planners import MissionView
 from ..scenario import Scenario
-from .spaces import check_window
+from .spaces import CHOICES, DEFAULTS, check_window
 
-LAYOUTS = ("central", "agents")
-INVALID_ACTIONS = ("stay", "raise")
+LAYOUTS = ("central", "agents")  # the order of the message below; the core's CHOICES["layout"] has the same names
+INVALID_ACTIONS = CHOICES["invalid_action"]
 
 
 def checkpoint_fingerprint(path: str | Path) -> str:
@@ -85,17 +85,17 @@ class PolicyPlanner:
     """
 
     def __init__(self, policy: Any, observation: str = "central", *, window: int | None = None,
-                 deterministic: bool = True, invalid_action: str = "stay", name: str | None = None,
-                 fingerprint: str | None = None, maps: str = "own"):
+                 deterministic: bool = True, invalid_action: str = DEFAULTS["invalid_action"], name: str | None = None,
+                 fingerprint: str | None = None, maps: str = DEFAULTS["maps"]):
         if observation not in LAYOUTS:
             raise PlannerError(f"observation = {observation!r}: must be \"central\" (SearchEnv) or \"agents\" "
                                "(the PettingZoo env)")
         if window is not None and (observation != "agents" or isinstance(window, bool)
                                    or not isinstance(window, numbers.Integral) or window < 0):
             raise PlannerError(f"window = {window!r}: a local view is an integer >= 0, for observation=\"agents\" only")
-        if maps not in ("own", "shared"):
+        if maps not in CHOICES["maps"]:
             raise PlannerError(f"maps = {maps!r}: must be \"own\" (each agent's own maps with [comms]) or \"shared\"")
-        if maps != "own" and observation != "agents":
+        if maps != DEFAULTS["maps"] and observation != "agents":
             raise PlannerError(f"maps = {maps!r}: whose maps an agent sees, for observation=\"agents\" only")
         if invalid_action not in INVALID_ACTIONS:
             raise PlannerError(f"invalid_action = {invalid_action!r}: must be \"stay\" or \"raise\"")
@@ -124,7 +124,7 @@ class PolicyPlanner:
         """What, besides this module's source, decides the runs: the wrapper's
         settings and the policy's own fingerprint (its checkpoint's hash)."""
         own = f" {self._fingerprint}" if self._fingerprint else ""
-        maps = f", maps={self.maps}" if self.maps != "own" else ""  # the default leaves earlier runs' keys as they were
+        maps = f", maps={self.maps}" if self.maps != DEFAULTS["maps"] else ""  # the default leaves earlier runs' keys as they were
         return (f"PolicyPlanner(observation={self.observation}, window={self.window}, "
                 f"deterministic={self.deterministic}, invalid_action={self.invalid_action}{maps}){own}")
 

@@ -70,6 +70,8 @@ import numpy as np
 
 from gymnasium import spaces
 
+from .. import _core
+from .._core import UavSearchError
 from ..scenario import Scenario, load_scenario
 
 AGENT_CHANNELS = ("existence", "certainty", "response", "self", "others")
@@ -96,22 +98,31 @@ def _number(name: str, v: Any) -> float:
     return float(v)
 
 
-#: What the reward counts (``reward=``): targets found, or the information gained.
-REWARDS = ("found", "information")
+#: The env options' defaults, defined once in the core (``EnvOptions::default``):
+#: the envs' keywords take them from here.
+DEFAULTS: dict[str, Any] = _core.env_defaults()
+
+#: Every named choice of the env options, {keyword: names} (the core's ``env::names``):
+#: ``reward`` (targets found, or the information gained), ``maps`` (whose maps an
+#: agent observes with [comms]), ``invalid_action``, ``layout``, ``autoreset``.
+CHOICES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _core.env_choices().items()}
+REWARDS = CHOICES["reward"]
+MAPS = CHOICES["maps"]
 
 
-#: Whose maps an agent observes with [comms] (``maps=``).
-MAPS = ("own", "shared")
+def _choice(name: str, v: Any) -> str:
+    if not isinstance(v, str) or v not in CHOICES[name]:
+        allowed = " or ".join('"' + c + '"' for c in CHOICES[name])
+        raise EnvError(f"{name} = {v!r} is not known: must be {allowed}")
+    return v
 
 
-def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward="found",
-                maps="own") -> dict:
-    if not isinstance(maps, str) or maps not in MAPS:
-        raise EnvError(f"maps = {maps!r} is not known: must be \"own\" or \"shared\"")
-    if not isinstance(reward, str) or reward not in REWARDS:
-        raise EnvError(f"reward = {reward!r} is not known: must be \"found\" or \"information\"")
+def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action,
+                reward=DEFAULTS["reward"], maps=DEFAULTS["maps"]) -> dict:
+    _choice("maps", maps)
+    _choice("reward", reward)
     reward_found = _number("reward_found", reward_found)
-    if reward != "found" and reward_found != 1.0:
+    if reward != "found" and reward_found != DEFAULTS["reward_found"]:
         raise EnvError(f"reward_found = {reward_found} applies to reward=\"found\" only; with reward={reward!r} "
                        "the reward is the drop of the existence map's entropy, in nats")
     return dict(steps=steps, window=window, reward=reward, reward_found=reward_found,
@@ -174,8 +185,6 @@ def check_window(scenario: Scenario, window: int | None, n_agents: int) -> None:
     about 14 bytes a cell) within ``UAVSEARCH_MEMORY_BUDGET``."""
     if window is None:
         return
-    from .. import _core
-
     a = scenario.area
     side = max(int(round(a.width / a.l_u)), int(round(a.height / a.l_u)))
     if window > side:
@@ -186,9 +195,6 @@ def check_window(scenario: Scenario, window: int | None, n_agents: int) -> None:
     if need > budget:
         raise EnvError(f"window = {window}: the agents' observations need about {need / 1e9:.1f} GB, more than the "
                        f"memory budget of {budget / 1e9:.1f} GB (use a smaller window, or raise UAVSEARCH_MEMORY_BUDGET)")
-
-
-from .._core import UavSearchError  # noqa: E402
 
 
 class EnvError(UavSearchError, ValueError):
@@ -206,9 +212,7 @@ def check_seed(seed) -> int:
 RENDER_MODES = ("rgb_array",)
 
 
-def check_options(steps, window, render_mode=None, invalid_action="stay") -> None:
-    from .. import _core
-
+def check_options(steps, window, render_mode=None, invalid_action=DEFAULTS["invalid_action"]) -> None:
     for name, v, lo in (("steps", steps, 0), ("window", window, 0)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
             raise EnvError(f"{name} = {v!r} is out of range: must be an integer >= {lo} or None")

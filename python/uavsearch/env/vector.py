@@ -14,7 +14,7 @@ from .. import _core
 
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND
-from .spaces import (EnvError, check_observation, check_options, check_reset_options, check_seed, core_kwargs, no_bools,
+from .spaces import (DEFAULTS, EnvError, check_observation, check_options, check_reset_options, check_seed, core_kwargs, no_bools,
                      observation_box, scenario_of, to_image)
 
 #: The autoreset modes a :class:`VectorSearchEnv` offers, and the core's name of each.
@@ -40,8 +40,8 @@ class VectorSearchEnv(VectorEnv):
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 16, scenario: str | Scenario | None = "paper", *, options: dict | None = None,
-                 steps: int | None = None, observation: str = "box", reward: str = "found", reward_found: float = 1.0,
-                 false_lock_penalty: float = 0.0, step_penalty: float = 0.0,
+                 steps: int | None = None, observation: str = "box", reward: str = DEFAULTS["reward"], reward_found: float = DEFAULTS["reward_found"],
+                 false_lock_penalty: float = DEFAULTS["false_lock_penalty"], step_penalty: float = DEFAULTS["step_penalty"],
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP):
         try:  # the core's range (limits.rs); the memory budget is checked when the batch is made
             num_envs = int(_core.check_int("num_envs", num_envs))

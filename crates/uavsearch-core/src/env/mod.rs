@@ -5,6 +5,7 @@
 //! built-in missions' code (`mission/lock.rs`).
 
 pub mod batch;
+pub mod names;
 pub mod observe;
 mod state;
 
@@ -16,6 +17,7 @@ use crate::world::CreateError;
 use crate::Scenario;
 
 pub use batch::{Autoreset, EnvBatch};
+pub use names::Named;
 pub use observe::{Layout, Maps};
 
 /// What to do with a requested control that its mask forbids.

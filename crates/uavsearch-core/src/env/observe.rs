@@ -48,25 +48,6 @@ pub enum Maps {
     Shared,
 }
 
-impl Maps {
-    /// From its name, "own" or "shared".
-    pub fn parse(name: &str) -> Option<Maps> {
-        match name {
-            "own" => Some(Maps::Own),
-            "shared" => Some(Maps::Shared),
-            _ => None,
-        }
-    }
-
-    /// Its name, "own" or "shared".
-    pub fn name(self) -> &'static str {
-        match self {
-            Maps::Own => "own",
-            Maps::Shared => "shared",
-        }
-    }
-}
-
 /// The names of the channels, in order.
 pub fn channel_names(layout: Layout, n_uavs: usize, window: Option<usize>) -> Vec<String> {
     let mut names: Vec<String> = ["existence", "certainty", "response"].iter().map(|s| s.to_string()).collect();

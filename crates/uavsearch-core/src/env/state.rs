@@ -5,7 +5,7 @@
 //! a restored env steps exactly as the original.
 
 use super::batch::{Autoreset, EnvBatch};
-use super::{EnvOptions, InvalidAction, Maps, Reward, SearchEnv};
+use super::{EnvOptions, InvalidAction, Maps, Named, Reward, SearchEnv};
 use crate::error::WorldError;
 use crate::mission::Mission;
 use crate::world::CreateError;
@@ -26,7 +26,7 @@ struct Options {
 }
 
 fn own() -> String {
-    "own".into()
+    Maps::Own.name().into()
 }
 
 #[derive(Serialize, Deserialize)]
@@ -47,6 +47,11 @@ fn bad(why: String) -> CreateError {
     WorldError::OutOfRange { field: "state".into(), value: "the given text".into(), allowed: why }.into()
 }
 
+/// A named choice of a state's text.
+fn state_choice<T: Named>(name: &str) -> Result<T, CreateError> {
+    T::parse(name).ok_or_else(|| bad(format!("a state whose {} is {}", T::FIELD, T::allowed())))
+}
+
 impl SearchEnv {
     /// The whole state as JSON ([`SearchEnv::from_state`] restores it).
     pub fn to_state(&self) -> String {
@@ -54,19 +59,11 @@ impl SearchEnv {
         let options = Options {
             steps: o.steps,
             window: o.window,
-            reward: match o.reward {
-                Reward::Found => "found",
-                Reward::Information => "information",
-            }
-            .into(),
+            reward: o.reward.name().into(),
             reward_found: o.reward_found.to_bits(),
             false_lock_penalty: o.false_lock_penalty.to_bits(),
             step_penalty: o.step_penalty.to_bits(),
-            invalid: match o.invalid {
-                InvalidAction::Stay => "stay",
-                InvalidAction::Raise => "raise",
-            }
-            .into(),
+            invalid: o.invalid.name().into(),
             maps: o.maps.name().into(),
         };
         let mission = self.mission.to_state().expect("an env's mission has no planner and records nothing");
@@ -77,17 +74,9 @@ impl SearchEnv {
     pub fn from_state(text: &str) -> Result<SearchEnv, CreateError> {
         let s: EnvState = serde_json::from_str(text).map_err(|e| bad(format!("an env state written by to_state ({e})")))?;
         let o = s.options;
-        let reward = match o.reward.as_str() {
-            "found" => Reward::Found,
-            "information" => Reward::Information,
-            _ => return Err(bad("an env state whose reward is \"found\" or \"information\"".into())),
-        };
-        let invalid = match o.invalid.as_str() {
-            "stay" => InvalidAction::Stay,
-            "raise" => InvalidAction::Raise,
-            _ => return Err(bad("an env state whose invalid action is \"stay\" or \"raise\"".into())),
-        };
-        let maps = Maps::parse(&o.maps).ok_or_else(|| bad("an env state whose maps are \"own\" or \"shared\"".into()))?;
+        let reward = state_choice::<Reward>(&o.reward)?;
+        let invalid = state_choice::<InvalidAction>(&o.invalid)?;
+        let maps = state_choice::<Maps>(&o.maps)?;
         let options = EnvOptions {
             maps,
             steps: o.steps,
@@ -109,11 +98,8 @@ impl SearchEnv {
 impl EnvBatch {
     /// The whole state of the batch as JSON ([`EnvBatch::from_state`] restores it).
     pub fn to_state(&self) -> String {
-        let autoreset = match self.autoreset {
-            Autoreset::NextStep => "next_step",
-            Autoreset::SameStep => "same_step",
-        };
-        let s = BatchState { envs: self.envs.iter().map(SearchEnv::to_state).collect(), pending: self.pending.clone(), autoreset: autoreset.into() };
+        let autoreset = self.autoreset.name().into();
+        let s = BatchState { envs: self.envs.iter().map(SearchEnv::to_state).collect(), pending: self.pending.clone(), autoreset };
         serde_json::to_string(&s).expect("a batch's state serialises")
     }
 
@@ -121,11 +107,7 @@ impl EnvBatch {
     pub fn from_state(text: &str) -> Result<EnvBatch, CreateError> {
         use rayon::prelude::*;
         let s: BatchState = serde_json::from_str(text).map_err(|e| bad(format!("a batch state written by to_state ({e})")))?;
-        let autoreset = match s.autoreset.as_str() {
-            "next_step" => Autoreset::NextStep,
-            "same_step" => Autoreset::SameStep,
-            _ => return Err(bad("a batch state whose autoreset is \"next_step\" or \"same_step\"".into())),
-        };
+        let autoreset = state_choice::<Autoreset>(&s.autoreset)?;
         if s.envs.is_empty() || s.pending.len() != s.envs.len() {
             return Err(bad("a batch state with one pending flag per env".into()));
         }
