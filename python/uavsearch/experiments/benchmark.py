@@ -431,21 +431,13 @@ def csv_rows(board: Leaderboard) -> list[dict[str, Any]]:
 
 def write(board: Leaderboard, out: Path, dpi: int = 110) -> list[Path]:
     """``leaderboard.md``, ``.csv`` and ``.png`` in ``out``: all made first, then each written atomically."""
-    import io
-
-    import matplotlib.pyplot as plt
-
     from ..files import write_bytes, write_text
+    from ..plots import png_bytes
     from ..plots.benchmark import plot_benchmark
     from .common import write_csv
 
     text = "# Leaderboard\n\n" + markdown(board)
-    fig = plot_benchmark(board)
-    try:
-        png = io.BytesIO()
-        fig.savefig(png, format="png", dpi=dpi)
-    finally:
-        plt.close(fig)
+    png = png_bytes(plot_benchmark(board), dpi)
     out = Path(out)
     return [write_text(out / BOARD_MD, text), write_csv(out / BOARD_CSV, csv_rows(board)),
-            write_bytes(out / BOARD_PNG, png.getvalue())]
+            write_bytes(out / BOARD_PNG, png)]

@@ -197,24 +197,16 @@ def write(cmp: Comparison, out: Path, dpi: int = 110) -> list[Path]:
     ``compare.json``): every file is made first (the picture too), then each is
     written atomically, so that a failure leaves none of them half-made or
     out of step with the others."""
-    import io
-
-    import matplotlib.pyplot as plt
-
     from ..experiments.common import write_csv
     from ..files import write_bytes, write_text
+    from ..plots import png_bytes
     from ..plots.compare import plot_comparison
 
-    fig = plot_comparison(cmp)
-    try:
-        png = io.BytesIO()
-        fig.savefig(png, format="png", dpi=dpi)
-    finally:
-        plt.close(fig)
+    png = png_bytes(plot_comparison(cmp), dpi)
     text = "# Comparison\n\n" + cmp.markdown + ("\n" + "\n".join(f"- {n}" for n in cmp.notes) + "\n"
                                                  if cmp.notes else "")
     md = write_text(out / "compare.md", text)
     csv = write_csv(out / "compare.csv", cmp.rows)
-    pic = write_bytes(out / "compare.png", png.getvalue())
+    pic = write_bytes(out / "compare.png", png)
     write_text(out / "compare.json", json.dumps({"baseline": cmp.baseline, "at": cmp.at, "notes": cmp.notes}))
     return [md, csv, pic]

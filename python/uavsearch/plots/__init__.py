@@ -17,3 +17,18 @@ def literal_text(draw):
             return draw(*args, **kwargs)
 
     return drawn
+
+
+def png_bytes(fig, dpi: int = 110) -> bytes:
+    """The figure as PNG bytes, made in memory (so that every output of a
+    command can be made before any is written), and the figure closed."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    try:
+        png = io.BytesIO()
+        fig.savefig(png, format="png", dpi=dpi)
+        return png.getvalue()
+    finally:
+        plt.close(fig)
