@@ -65,6 +65,16 @@ def _words(text: str) -> set[str]:
     return set(re.findall(r"[\w.:-]+", text.replace("│", " ")))
 
 
+def test_the_command_line_starts_without_the_heavy_libraries():
+    """uavsearch.cli imports each command's work inside the command (cli/__init__.py says why):
+    the app and its --help need none of these."""
+    heavy = ["matplotlib", "pandas", "scipy", "ray", "optuna", "torch", "gymnasium", "pettingzoo", "pyarrow"]
+    code = f"import sys, uavsearch.cli; print([m for m in {heavy!r} if m in sys.modules])"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "[]"
+
+
 def test_help_lists_the_choices():
     from uavsearch.experiments.registry import EXPERIMENTS, GROUPS
 

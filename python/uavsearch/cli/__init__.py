@@ -6,6 +6,13 @@ the one place that maps exceptions to one-line messages and exit codes: 2 for
 a usage or input error, 1 for a runtime failure) and one module per command
 group, each registering its commands on that app. Numbers are checked against
 the core's ranges and output paths before any long work starts (:mod:`.inputs`).
+
+Each command imports the modules that do its work (experiments, sweeps,
+plots, replay) inside its own function, so that ``uavsearch --help`` and a
+one-line error need none of matplotlib, pandas, scipy or the optional extras
+(``tests/test_packaging.py`` checks it). None of these imports dodges a
+cycle: nothing below this package imports it. Importing every command's
+modules at the top measured 3.7 s against 1.6 s here (Dec 2026, the machine busy).
 """
 
 from __future__ import annotations
