@@ -17,6 +17,7 @@ pub mod optim;
 pub mod planner;
 pub mod rng;
 pub mod scenario;
+pub mod threads;
 pub mod world;
 
 pub use error::{ModelError, PlannerError, ScenarioError, WorldError};

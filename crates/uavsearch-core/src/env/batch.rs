@@ -70,10 +70,7 @@ pub fn check_batch_memory(s: &Scenario, n: usize) -> Result<(), crate::error::Sc
 impl EnvBatch {
     pub fn new(scenario: &Scenario, options: super::EnvOptions, seeds: &[u64]) -> Result<Self, CreateError> {
         check_batch_memory(scenario, seeds.len())?;
-        let envs = seeds
-            .par_iter()
-            .map(|&s| SearchEnv::new(scenario, options.clone(), s))
-            .collect::<Result<Vec<_>, _>>()?;
+        let envs = crate::threads::install(|| seeds.par_iter().map(|&s| SearchEnv::new(scenario, options.clone(), s)).collect::<Result<Vec<_>, _>>())?;
         Ok(Self::of(envs, Autoreset::NextStep))
     }
 
@@ -107,7 +104,8 @@ impl EnvBatch {
 
     /// Reset every env, env i on `seeds[i]`.
     pub fn reset(&mut self, seeds: &[u64]) -> Result<(), CreateError> {
-        self.envs.par_iter_mut().zip(seeds).try_for_each(|(e, &s)| e.reset(s))?;
+        let envs = &mut self.envs;
+        crate::threads::install(|| envs.par_iter_mut().zip(seeds).try_for_each(|(e, &s)| e.reset(s)))?;
         self.pending.fill(false);
         self.finals.fill(None);
         Ok(())
@@ -173,11 +171,14 @@ impl EnvBatch {
             (r, last)
         };
         let per = self.envs.first().map_or(1, |e| layout.map_or(1, |l| e.obs_len(l))).max(1);
-        let work = self.envs.par_iter_mut().zip(self.pending.par_iter()).zip(actions.par_chunks(n_u.max(1)));
-        let out: Vec<((StepOutcome, bool), Option<Vec<f32>>)> = match observe {
-            None => work.map(|((e, &p), a)| one(e, p, a, None)).collect(),
-            Some((_, obs)) => work.zip(obs.par_chunks_mut(per)).map(|(((e, &p), a), o)| one(e, p, a, Some(o))).collect(),
-        };
+        let (envs, pending) = (&mut self.envs, &self.pending);
+        let out: Vec<((StepOutcome, bool), Option<Vec<f32>>)> = crate::threads::install(|| {
+            let work = envs.par_iter_mut().zip(pending.par_iter()).zip(actions.par_chunks(n_u.max(1)));
+            match observe {
+                None => work.map(|((e, &p), a)| one(e, p, a, None)).collect(),
+                Some((_, obs)) => work.zip(obs.par_chunks_mut(per)).map(|(((e, &p), a), o)| one(e, p, a, Some(o))).collect(),
+            }
+        });
         let (out, finals): (Vec<_>, Vec<_>) = out.into_iter().unzip();
         self.finals = finals;
         for (p, (o, reset)) in self.pending.iter_mut().zip(&out) {
@@ -192,7 +193,8 @@ impl EnvBatch {
         if per == 0 {
             return;
         }
-        self.envs.par_iter().zip(out.par_chunks_mut(per)).for_each(|(e, o)| e.observe(layout, o));
+        let envs = &self.envs;
+        crate::threads::install(|| envs.par_iter().zip(out.par_chunks_mut(per)).for_each(|(e, o)| e.observe(layout, o)));
     }
 
     /// Every env's action masks, env after env (`N_U * 9` each).

@@ -111,7 +111,7 @@ impl EnvBatch {
         if s.envs.is_empty() || s.pending.len() != s.envs.len() {
             return Err(bad("a batch state with one pending flag per env".into()));
         }
-        let envs = s.envs.par_iter().map(|t| SearchEnv::from_state(t)).collect::<Result<Vec<_>, _>>()?;
+        let envs = crate::threads::install(|| s.envs.par_iter().map(|t| SearchEnv::from_state(t)).collect::<Result<Vec<_>, _>>())?;
         let mut b = EnvBatch::of(envs, autoreset);
         b.pending = s.pending;
         Ok(b)

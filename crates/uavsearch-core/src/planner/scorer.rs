@@ -14,7 +14,7 @@
 use crate::objective::{EvalScratch, PlanProblem};
 use rayon::prelude::*;
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 
 /// A fast hash for the plans (short byte strings; FxHash's multiply and
 /// rotate): the cache is only looked up, never iterated, so the hash does
@@ -62,14 +62,9 @@ enum Workers {
     Global,
 }
 
-/// The pool of `threads` threads, built once per process.
+/// The pool of `threads` threads, built once per process (and again in a forked child).
 fn shared_pool(threads: usize) -> Arc<rayon::ThreadPool> {
-    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
-    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
-    let mut p = pools.lock().unwrap_or_else(|e| e.into_inner());
-    p.entry(threads)
-        .or_insert_with(|| Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool")))
-        .clone()
+    crate::threads::pool(threads)
 }
 
 /// Scores batches of plans for one planning step and keeps the best.
@@ -133,7 +128,7 @@ impl BatchScorer {
                 todo.iter().map(|c| pb.evaluate(c, sc)).collect()
             }
             Workers::Pool(p) => p.install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
-            Workers::Global => todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect(),
+            Workers::Global => crate::threads::install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
         };
         self.objective_calls += todo.len();
         for (c, v) in todo.into_iter().zip(values) {
