@@ -221,7 +221,8 @@ def test_every_env_takes_its_option_defaults_from_the_core():
         shown = {k: params[k].default for k in d if k in params}
         assert shown and shown == {k: d[k] for k in shown}, f.__qualname__
     j = us.Scenario.paper().replace(**FAST).to_json()
-    bare, written = _core.SearchEnvCore(j, 3), _core.SearchEnvCore(j, 3, **{k: v for k, v in d.items() if k != "autoreset"})
+    written = _core.EnvOptions(**{k: v for k, v in d.items() if k != "autoreset"})
+    bare, written = _core.SearchEnvCore(j, 3), _core.SearchEnvCore(j, 3, options=written)
     for _ in range(3):
         a = np.array([0, 1, 2], dtype=np.int64)
         assert bare.step(a) == written.step(a)
@@ -234,6 +235,9 @@ def test_an_unknown_choice_names_the_option_and_every_name(name):
 
     j = us.Scenario.paper().replace(**FAST).to_json()
     with pytest.raises(us.PlannerError) as e:
-        _core.EnvBatch(j, [0], **{name: "no-such"})
+        if name == "autoreset":
+            _core.EnvBatch(j, [0], autoreset="no-such")
+        else:
+            _core.EnvOptions(**{name: "no-such"})
     names = _core.env_choices()[name]
     assert str(e.value).startswith(f'{name} = "no-such" is not known') and all(f'"{n}"' in str(e.value) for n in names)

@@ -13,7 +13,7 @@ __all__ = [
     "alarm_likelihood", "certainty_visit", "response_visit", "cell_existence", "certainty_decay", "response_decay",
     "influence", "gene_location", "shift_cell", "World", "default_scenario_json", "paper_scenario_json", "free_mask", "normalize_scenario", "int_ranges",
     "check_int", "check_resources", "memory_budget", "bench_predict", "bench_plan", "Mission", "methods", "SearchEnvCore", "EnvBatch",
-    "env_defaults", "env_choices",
+    "env_defaults", "env_choices", "EnvOptions",
     "BridgeProblem", "evaluation_budget",
 ]
 
@@ -146,14 +146,20 @@ def env_defaults() -> dict[str, Any]: ...
 def env_choices() -> dict[str, list[str]]: ...
 
 @final
+class EnvOptions:
+    """An env's options; None is the core's default (env_defaults())."""
+
+    def __new__(cls, *, steps: int | None = None, window: int | None = None, reward: str | None = None,
+                reward_found: float | None = None, false_lock_penalty: float | None = None,
+                step_penalty: float | None = None, invalid_action: str | None = None,
+                maps: str | None = None) -> EnvOptions: ...
+
+@final
 class SearchEnvCore:
     """One env (uavsearch.env): Table 2 with outside controls, observations, masks and rewards."""
 
-    # The options' None is the core's default (env_defaults()).
-    def __new__(cls, scenario_json: str, seed: int, layout: str = "agents", steps: int | None = None,
-                window: int | None = None, reward: str | None = None, reward_found: float | None = None,
-                false_lock_penalty: float | None = None, step_penalty: float | None = None,
-                invalid_action: str | None = None, maps: str | None = None) -> SearchEnvCore: ...
+    def __new__(cls, scenario_json: str, seed: int, layout: str = "agents",
+                options: EnvOptions | None = None) -> SearchEnvCore: ...
     def to_state(self) -> str: ...
     @classmethod
     def from_state(cls, state: str, layout: str = "agents") -> SearchEnvCore: ...
@@ -204,11 +210,8 @@ _BatchOutcome = tuple[_F, NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_
 class EnvBatch:
     """Many envs stepped in one parallel pass (uavsearch.env.vector)."""
 
-    def __new__(cls, scenario_json: str, seeds: list[int], layout: str = "central", steps: int | None = None,
-                window: int | None = None, reward: str | None = None, reward_found: float | None = None,
-                false_lock_penalty: float | None = None, step_penalty: float | None = None,
-                invalid_action: str | None = None, autoreset: str | None = None,
-                maps: str | None = None) -> EnvBatch: ...
+    def __new__(cls, scenario_json: str, seeds: list[int], layout: str = "central",
+                options: EnvOptions | None = None, autoreset: str | None = None) -> EnvBatch: ...
     def to_state(self) -> str: ...
     @classmethod
     def from_state(cls, state: str, layout: str = "central") -> EnvBatch: ...

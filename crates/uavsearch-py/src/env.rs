@@ -2,85 +2,16 @@
 //! per step, the GIL released around the core's work.
 
 use crate::convert::vecn;
+use crate::env_options::{choice, named, PyEnvOptions};
 use crate::error::PyUavSearchErr;
 use numpy::{PyArray1, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::intern;
 use pyo3::types::{PyDict, PyInt, PyString};
 use uavsearch_core::env::observe::channel_names;
-use uavsearch_core::env::{Autoreset, EnvBatch, EnvOptions, InvalidAction, Layout, Maps, Named, Reward, SearchEnv, StepOutcome};
+use uavsearch_core::env::{Autoreset, EnvBatch, Layout, Named, SearchEnv, StepOutcome};
 use uavsearch_core::grid::N_CONTROLS;
 use uavsearch_core::Scenario;
-
-/// A named choice ([`Named`]) from its name; the core's one-line message when unknown.
-pub(crate) fn named<T: Named>(value: &str) -> PyResult<T> {
-    T::parse(value).ok_or_else(|| crate::error::PlannerError::new_err(T::unknown(value)))
-}
-
-/// A named choice, or its default when None.
-pub(crate) fn choice<T: Named>(value: Option<&str>, default: T) -> PyResult<T> {
-    value.map_or(Ok(default), named)
-}
-
-/// The options of an env; None is the core's default ([`EnvOptions::default`], the one place they are defined).
-#[allow(clippy::too_many_arguments)]
-fn options(
-    steps: Option<usize>,
-    window: Option<usize>,
-    reward: Option<&str>,
-    reward_found: Option<f64>,
-    false_lock_penalty: Option<f64>,
-    step_penalty: Option<f64>,
-    invalid: Option<&str>,
-    maps: Option<&str>,
-) -> PyResult<EnvOptions> {
-    let d = EnvOptions::default();
-    let mut numbers = [("reward_found", reward_found, d.reward_found), ("false_lock_penalty", false_lock_penalty, d.false_lock_penalty), ("step_penalty", step_penalty, d.step_penalty)]
-        .map(|(field, v, default)| (field, v.unwrap_or(default)));
-    for (field, v) in &mut numbers {
-        if !v.is_finite() {
-            return Err(crate::error::PlannerError::new_err(format!("{field} = {v} is out of range: must be a finite number")));
-        }
-    }
-    let [(_, reward_found), (_, false_lock_penalty), (_, step_penalty)] = numbers;
-    Ok(EnvOptions {
-        steps,
-        window,
-        reward: choice(reward, d.reward)?,
-        reward_found,
-        false_lock_penalty,
-        step_penalty,
-        invalid: choice(invalid, d.invalid)?,
-        maps: choice(maps, d.maps)?,
-    })
-}
-
-/// The env options' defaults, as the Python envs' keywords take them (`uavsearch.env.spaces.DEFAULTS`).
-#[pyfunction]
-fn env_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = EnvOptions::default();
-    let out = PyDict::new(py);
-    out.set_item("reward", d.reward.name())?;
-    out.set_item("reward_found", d.reward_found)?;
-    out.set_item("false_lock_penalty", d.false_lock_penalty)?;
-    out.set_item("step_penalty", d.step_penalty)?;
-    out.set_item("invalid_action", d.invalid.name())?;
-    out.set_item("maps", d.maps.name())?;
-    out.set_item("autoreset", Autoreset::default().name())?;
-    Ok(out)
-}
-
-/// Every named choice of the env options: {keyword: [names, in order]}.
-#[pyfunction]
-fn env_choices(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let out = PyDict::new(py);
-    out.set_item(Reward::FIELD, Reward::names())?;
-    out.set_item(InvalidAction::FIELD, InvalidAction::names())?;
-    out.set_item(Maps::FIELD, Maps::names())?;
-    out.set_item(Layout::FIELD, Layout::names())?;
-    out.set_item(Autoreset::FIELD, Autoreset::names())?;
-    Ok(out)
-}
 
 fn outcome(o: &StepOutcome) -> (f64, usize, usize, usize, usize, bool, bool) {
     (o.reward, o.new_found, o.found, o.new_false_locks, o.false_locks, o.terminated, o.truncated)
@@ -140,25 +71,11 @@ impl PyEnvCore {
 #[pymethods]
 impl PyEnvCore {
     #[new]
-    #[pyo3(signature = (scenario_json, seed, layout="agents", steps=None, window=None, reward=None, reward_found=None, false_lock_penalty=None, step_penalty=None, invalid_action=None, maps=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        scenario_json: &str,
-        seed: u64,
-        layout: &str,
-        steps: Option<usize>,
-        window: Option<usize>,
-        reward: Option<&str>,
-        reward_found: Option<f64>,
-        false_lock_penalty: Option<f64>,
-        step_penalty: Option<f64>,
-        invalid_action: Option<&str>,
-        maps: Option<&str>,
-    ) -> PyResult<Self> {
+    #[pyo3(signature = (scenario_json, seed, layout="agents", options=None))]
+    fn new(py: Python<'_>, scenario_json: &str, seed: u64, layout: &str, options: Option<PyRef<'_, PyEnvOptions>>) -> PyResult<Self> {
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout: Layout = named(layout)?;
-        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
+        let o = options.map(|o| o.inner.clone()).unwrap_or_default();
         let inner = py.detach(|| SearchEnv::new(&s, o, seed)).map_err(PyUavSearchErr::from)?;
         Ok(PyEnvCore { inner, layout })
     }
@@ -405,29 +322,21 @@ pub struct PyEnvBatch {
 #[pymethods]
 impl PyEnvBatch {
     #[new]
-    #[pyo3(signature = (scenario_json, seeds, layout="central", steps=None, window=None, reward=None, reward_found=None, false_lock_penalty=None, step_penalty=None, invalid_action=None, autoreset=None, maps=None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (scenario_json, seeds, layout="central", options=None, autoreset=None))]
     fn new(
         py: Python<'_>,
         scenario_json: &str,
         seeds: Vec<u64>,
         layout: &str,
-        steps: Option<usize>,
-        window: Option<usize>,
-        reward: Option<&str>,
-        reward_found: Option<f64>,
-        false_lock_penalty: Option<f64>,
-        step_penalty: Option<f64>,
-        invalid_action: Option<&str>,
+        options: Option<PyRef<'_, PyEnvOptions>>,
         autoreset: Option<&str>,
-        maps: Option<&str>,
     ) -> PyResult<Self> {
         if seeds.is_empty() {
             return Err(crate::error::PlannerError::new_err("seeds: expected at least one env (one seed per env), got none"));
         }
         let s = Scenario::from_json(scenario_json).map_err(PyUavSearchErr::from)?;
         let layout: Layout = named(layout)?;
-        let o = options(steps, window, reward, reward_found, false_lock_penalty, step_penalty, invalid_action, maps)?;
+        let o = options.map(|o| o.inner.clone()).unwrap_or_default();
         let mode = choice(autoreset, Autoreset::default())?;
         let inner = py.detach(|| EnvBatch::new(&s, o, &seeds)).map_err(PyUavSearchErr::from)?.with_autoreset(mode);
         Ok(PyEnvBatch { inner, layout })
@@ -584,8 +493,6 @@ fn batch_outcomes<'py>(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(env_defaults, m)?)?;
-    m.add_function(wrap_pyfunction!(env_choices, m)?)?;
     m.add_class::<PyEnvCore>()?;
     m.add_class::<PyEnvBatch>()?;
     Ok(())

@@ -4,6 +4,7 @@
 mod bench;
 mod convert;
 mod env;
+mod env_options;
 mod error;
 mod mission;
 mod planning;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     bench::register(m)?;
     mission::register(m)?;
     env::register(m)?;
+    env_options::register(m)?;
     planning::register(m)?;
     Ok(())
 }

@@ -199,8 +199,8 @@ impl PyMission {
     #[pyo3(signature = (layout="central", window=None, maps=None))]
     fn observe<'py>(&self, py: Python<'py>, layout: &str, window: Option<usize>, maps: Option<&str>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f32>>> {
         use uavsearch_core::env::observe;
-        let layout: observe::Layout = crate::env::named(layout)?;
-        let maps = crate::env::choice(maps, observe::Maps::default())?;
+        let layout: observe::Layout = crate::env_options::named(layout)?;
+        let maps = crate::env_options::choice(maps, observe::Maps::default())?;
         let m = &self.inner;
         let (c, h, w) = observe::obs_shape(m, layout, window);
         let mut out = vec![0f32; observe::obs_len(m, layout, window)];
@@ -221,7 +221,7 @@ impl PyMission {
     /// control per UAV, checked and resolved in UAV order as an env step does.
     #[pyo3(signature = (requested, invalid_action=None))]
     fn requested_controls(&self, requested: Vec<i64>, invalid_action: Option<&str>) -> PyResult<Vec<i64>> {
-        let invalid = crate::env::choice(invalid_action, uavsearch_core::env::InvalidAction::default())?;
+        let invalid = crate::env_options::choice(invalid_action, uavsearch_core::env::InvalidAction::default())?;
         Ok(uavsearch_core::env::requested_controls(&self.inner, invalid, &requested).map_err(PyUavSearchErr::from)?)
     }
 

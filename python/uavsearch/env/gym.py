@@ -13,7 +13,7 @@ from ..scenario import Scenario
 from .parallel import _SEED_BOUND, action_value
 from .render import free_cells, render_world
 from .spaces import (DEFAULTS, RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
-                     core_kwargs, no_bools, observation_box, scenario_of, to_image)
+                     core_options, no_bools, observation_box, scenario_of, to_image)
 
 
 def central_observation(core) -> np.ndarray:
@@ -44,8 +44,8 @@ class SearchEnv(gym.Env):
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
-        kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action, reward)
-        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "central", **kw)
+        opts = core_options(steps, None, reward_found, false_lock_penalty, step_penalty, invalid_action, reward)
+        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "central", opts)
         n = self._core.n_uavs
         self.n_uavs = n
         self.channels = tuple(self._core.channels)

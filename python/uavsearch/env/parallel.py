@@ -14,7 +14,7 @@ from .. import _core
 from ..scenario import Scenario
 from .render import free_cells, render_world
 from .spaces import (DEFAULTS, RENDER_MODES, EnvError, check_observation, check_options, check_reset_options, check_seed,
-                     check_window, core_kwargs, observation_box, scenario_of, to_image)
+                     check_window, core_options, observation_box, scenario_of, to_image)
 
 _SEED_BOUND = 2**63
 
@@ -62,10 +62,10 @@ class SearchParallelEnv(ParallelEnv):
         self._free = free_cells(self.scenario)
         self.render_mode = render_mode
         self.invalid_action = invalid_action
-        kw = core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward, maps)
+        opts = core_options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action, reward, maps)
         #: Whose maps each agent observes with [comms]: "own" or "shared".
         self.maps = maps
-        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "agents", **kw)
+        self._core = _core.SearchEnvCore(self.scenario.to_json(), 0, "agents", opts)
         n = self._core.n_uavs
         self.possible_agents = [f"uav_{i}" for i in range(n)]
         self.agents: list[str] = []

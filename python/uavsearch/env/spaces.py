@@ -117,17 +117,19 @@ def _choice(name: str, v: Any) -> str:
     return v
 
 
-def core_kwargs(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action,
-                reward=DEFAULTS["reward"], maps=DEFAULTS["maps"]) -> dict:
+def core_options(steps, window, reward_found, false_lock_penalty, step_penalty, invalid_action,
+                 reward=DEFAULTS["reward"], maps=DEFAULTS["maps"]) -> _core.EnvOptions:
+    """The core's options of an env, each checked here first (an :class:`EnvError` naming it)."""
     _choice("maps", maps)
     _choice("reward", reward)
     reward_found = _number("reward_found", reward_found)
     if reward != "found" and reward_found != DEFAULTS["reward_found"]:
         raise EnvError(f"reward_found = {reward_found} applies to reward=\"found\" only; with reward={reward!r} "
                        "the reward is the drop of the existence map's entropy, in nats")
-    return dict(steps=steps, window=window, reward=reward, reward_found=reward_found,
-                false_lock_penalty=_number("false_lock_penalty", false_lock_penalty),
-                step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action, maps=maps)
+    return _core.EnvOptions(steps=steps, window=window, reward=reward, reward_found=reward_found,
+                            false_lock_penalty=_number("false_lock_penalty", false_lock_penalty),
+                            step_penalty=_number("step_penalty", step_penalty), invalid_action=invalid_action,
+                            maps=maps)
 
 
 #: The forms of an observation (``observation=``): a Dict of the array and the

@@ -14,7 +14,7 @@ from .. import _core
 
 from ..scenario import Scenario
 from .parallel import _SEED_BOUND
-from .spaces import (DEFAULTS, EnvError, check_observation, check_options, check_reset_options, check_seed, core_kwargs, no_bools,
+from .spaces import (DEFAULTS, EnvError, check_observation, check_options, check_reset_options, check_seed, core_options, no_bools,
                      observation_box, scenario_of, to_image)
 
 #: The autoreset modes a :class:`VectorSearchEnv` offers, and the core's name of each.
@@ -59,8 +59,8 @@ class VectorSearchEnv(VectorEnv):
         self.autoreset_mode = mode
         self.observation = observation
         self.scenario = scenario_of(scenario, options)
-        kw = core_kwargs(steps, None, reward_found, false_lock_penalty, step_penalty, "stay", reward)
-        self._batch = _core.EnvBatch(self.scenario.to_json(), list(range(num_envs)), "central", **kw,
+        opts = core_options(steps, None, reward_found, false_lock_penalty, step_penalty, "stay", reward)
+        self._batch = _core.EnvBatch(self.scenario.to_json(), list(range(num_envs)), "central", opts,
                                      autoreset=AUTORESET[mode])
         self.num_envs = num_envs
         self.n_uavs = self._batch.n_uavs
