@@ -26,19 +26,11 @@ import numpy as np
 import pytest
 
 import uavsearch as us
+from uavsearch.legacy import old_defaults
 
 DATA = Path(__file__).parent / "data"
 PRESETS = ("paper", "6v3-noprior")
 STEPS = 12
-
-
-def old_defaults(preset: str) -> dict:
-    """The options that give a preset's missions as they were before issue 17."""
-    opts = {"sensing.likelihood": "consistent", "sensing.p_false": 0.01, "mission.false_lock": "resume"}
-    if preset.endswith("-noprior"):
-        n = us.load_scenario(preset).n_targets
-        opts.update({"maps.prior": "targets", "targets": [{"kind": "uniform"}] * n})
-    return opts
 
 
 def digest(preset: str, method: str, seed: int, options: dict | None = None) -> str:

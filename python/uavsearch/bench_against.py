@@ -7,7 +7,10 @@ of wall and CPU seconds per step and their ratios (older / this, > 1 is
 faster), and whether both builds give the very same missions (digests).
 
 The child processes run with one BLAS thread each (OPENBLAS_NUM_THREADS and
-friends), as every process of uavsearch does."""
+friends), as every process of uavsearch does. This build loads each preset with
+the options that give the older commit's missions (:mod:`uavsearch.legacy`:
+the defaults that moved since), so that both time the very same problems and
+the digests can agree."""
 
 from __future__ import annotations
 
@@ -18,7 +21,9 @@ import sys
 from pathlib import Path
 from statistics import median
 
-from .bench_base import base_python, resolve
+from .bench_base import base_python, repo_root, resolve
+from .bench_side import PRESETS
+from .legacy import options_as_of
 
 SIDE = Path(__file__).with_name("bench_side.py")
 
@@ -33,9 +38,12 @@ CASES = (
 )
 
 
-def _run(python: Path, args: list[str]) -> dict:
+def _run(python: Path, args: list[str], options: dict | None = None) -> dict:
     env = dict(os.environ)
     env.pop("VIRTUAL_ENV", None)
+    env.pop("UAVSEARCH_BENCH_OPTIONS", None)
+    if options:
+        env["UAVSEARCH_BENCH_OPTIONS"] = json.dumps(options)
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(var, "1")
     out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True, env=env, timeout=1800,
@@ -59,6 +67,8 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
     sha = resolve(commit)
     old = base_python(commit, log=log)
     new = Path(sys.executable)
+    like = options_as_of(sha, PRESETS, repo_root())  # this build, on the older commit's problems
+    opts = {"old": None, "new": like}
     rows = []
     for label, args, unit in cases:
         wall: dict[str, list[float]] = {"old": [], "new": []}
@@ -67,7 +77,7 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
             # Alternate which build goes first, so that neither always runs on a warmer machine.
             order = (("old", old), ("new", new)) if r % 2 == 0 else (("new", new), ("old", old))
             for side, py in order:
-                w, c = _per_step(_run(py, args), unit)
+                w, c = _per_step(_run(py, args, opts[side]), unit)
                 wall[side].append(w)
                 if c is not None:
                     cpu[side].append(c)
@@ -85,7 +95,7 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
         })
     same = None
     if check_missions:
-        a, b = _run(old, ["digests", "100"]), _run(new, ["digests", "100"])
+        a, b = _run(old, ["digests", "100"]), _run(new, ["digests", "100"], like)
         same = {"identical": a == b, "compared": len(a), "differ": sorted(k for k in a if a[k] != b.get(k))}
-    return {"against": sha, "rows": rows, "missions": same}
+    return {"against": sha, "rows": rows, "missions": same, "options": like}
 

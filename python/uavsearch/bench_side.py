@@ -12,14 +12,32 @@ line. Cases:
   and target trajectories, and every recorded map, byte for byte), of env
   observations and of Eq 10 on random maps, to show that two builds give the
   very same results.
+
+``UAVSEARCH_BENCH_OPTIONS`` (JSON, {preset: options}) gives the options a
+preset is loaded with (``paper`` for the paper scenario): ``bench --against``
+sets it in this build's process only, to the options that give the older
+commit's missions (:mod:`uavsearch.legacy`), so that both builds time the very
+same problems.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 import time
+
+#: {preset: options} this process loads each preset with (see above).
+OPTIONS: dict = json.loads(os.environ.get("UAVSEARCH_BENCH_OPTIONS") or "{}")
+
+
+def _preset(name: str):
+    """A preset as this process is to time it ("paper": the paper scenario)."""
+    from uavsearch.scenario import Scenario, load_scenario
+
+    s = Scenario.paper() if name == "paper" else load_scenario(name)
+    return s.replace(**OPTIONS[name]) if OPTIONS.get(name) else s
 
 # The paper UAVs' pattern of legal moves: five steps east, north, west, south.
 MOVES = ([0, 0, 0], [6, 6, 6], [4, 4, 4], [2, 2, 2])
@@ -27,9 +45,8 @@ MOVES = ([0, 0, 0], [6, 6, 6], [4, 4, 4], [2, 2, 2])
 
 def world(steps: int) -> dict:
     from uavsearch import _core
-    from uavsearch.scenario import Scenario
 
-    w = _core.World(Scenario.paper().to_json(), 0)
+    w = _core.World(_preset("paper").to_json(), 0)
     for k in range(20):  # warm-up (tables, caches)
         w.step(list(MOVES[(k // 5) % 4]))
     t, c = time.perf_counter(), time.thread_time()
@@ -40,9 +57,8 @@ def world(steps: int) -> dict:
 
 def plan(preset: str, nk: int, mode: str, repeats: int) -> dict:
     from uavsearch import _core
-    from uavsearch.scenario import load_scenario
 
-    s = load_scenario(preset).replace(**{"planner.horizon": nk, "planner.mode": mode})
+    s = _preset(preset).replace(**{"planner.horizon": nk, "planner.mode": mode})
     r = _core.bench_plan(s.to_json(), "csmtpe", repeats)
     return {"seconds": list(r["seconds"]), "objective_calls": r["objective_calls"], "evaluations": r["evaluations"]}
 
@@ -51,9 +67,8 @@ def env(steps: int) -> dict:
     import numpy as np
 
     from uavsearch.env import parallel_env
-    from uavsearch.scenario import Scenario
 
-    s = Scenario.paper()
+    s = _preset("paper")
     e = parallel_env(s)
     agents = e.possible_agents
     actions = np.random.default_rng(0).integers(0, 9, size=(steps + 50, s.n_uavs)).tolist()
@@ -75,9 +90,8 @@ def batched(steps: int, n: int = 16) -> dict:
     import numpy as np
 
     from uavsearch.env import VectorSearchEnv
-    from uavsearch.scenario import Scenario
 
-    s = Scenario.paper()
+    s = _preset("paper")
     v = VectorSearchEnv(n, s)
     rounds = max(steps // n, 10)
     actions = np.random.default_rng(0).integers(0, 9, size=(rounds + 3, n, s.n_uavs))
@@ -116,17 +130,17 @@ def digests(steps: int) -> dict:
 
     out = {}
     for preset, method, seed in MISSIONS:
-        r = us.run_mission(us.load_scenario(preset), method, seed, steps=steps, record=True)
+        r = us.run_mission(_preset(preset), method, seed, steps=steps, record=True)
         maps = [np.concatenate([np.ravel(rec[k]) for k in ("prob", "certainty", "response")]) for rec in r.records]
         out[f"mission {preset}/{method}/{seed}"] = _sha(r.found_per_step, r.trajectories, r.target_trajectories, *maps)
         out[f"found {preset}/{method}/{seed}"] = np.asarray(r.found_per_step).tolist()
     for preset, method, seed in ROLLOUT:
-        r = us.run_mission(us.load_scenario(preset), method, seed, steps=min(steps, 8), record=True,
+        r = us.run_mission(_preset(preset), method, seed, steps=min(steps, 8), record=True,
                            options={"planner.mode": "rollout"})
         maps = [np.concatenate([np.ravel(rec[k]) for k in ("prob", "certainty", "response")]) for rec in r.records]
         out[f"rollout {preset}/{method}/{seed}"] = _sha(r.found_per_step, r.trajectories, r.target_trajectories, *maps)
     # Env observations over random actions, one env and a batch.
-    s = us.Scenario.paper()
+    s = _preset("paper")
     e = parallel_env(s)
     obs, _ = e.reset(seed=3)
     acts = np.random.default_rng(1).integers(0, 9, size=(150, s.n_uavs)).tolist()
@@ -156,14 +170,18 @@ def digests(steps: int) -> dict:
             parts.append(us.model.predict(p, uavs, h))
     out["predict"] = _sha(*parts)
     # The world path of Eq 10 on a masked area, through World.step.
-    w = us.World(us.load_scenario("coast"), 7)
+    coast = _preset("coast")
+    w = us.World(coast, 7)
+    free = np.asarray(us._core.free_mask(coast.to_json())).ravel()
+    n_x = int(round(coast.area.width / coast.area.l_u))
+    step = {0: 1, 1: 1 + n_x, 2: n_x, 3: n_x - 1, 4: -1, 5: -1 - n_x, 6: -n_x, 7: 1 - n_x, 8: 0}  # E, NE, ... stay
     parts = []
     for k in range(60):
         n = len(w.uav_cells)
         ctrl = []
-        for i in range(n):  # a legal move each (the earlier UAVs' moves are not seen: stay on a clash)
-            legal = w.legal_controls(i)
-            ctrl.append(next(u for u in ((k // 7) % 8, 0, 6, 4, 2, 8) if u in legal))
+        for i in range(n):  # a legal move each onto a free cell (the earlier UAVs' moves are not seen: stay on a clash)
+            legal, at = w.legal_controls(i), int(w.uav_cells[i])  # (builds before issue 18 did not mask no-fly cells here)
+            ctrl.append(next(u for u in ((k // 7) % 8, 0, 6, 4, 2, 8) if u in legal and free[at + step[u]]))
         try:
             w.step(ctrl)
         except Exception:
@@ -172,6 +190,9 @@ def digests(steps: int) -> dict:
     out["coast world"] = _sha(*parts)
     return out
 
+
+#: Every preset a case loads.
+PRESETS = sorted({"paper", "3v2", "6v2", "coast"} | {p for p, _, _ in MISSIONS + ROLLOUT})
 
 CASES = {"world": world, "plan": plan, "env": env, "batched": batched, "digests": digests}
 

@@ -1,0 +1,44 @@
+"""uavsearch.legacy: the options that give an older commit's missions, which
+tests/test_golden.py checks against the missions main gave before issue 17,
+and which `bench --against` gives this build so that both builds time the
+same problems."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from uavsearch import bench_side
+from uavsearch.legacy import DEFAULTS_MOVED, old_defaults, options_as_of
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _has(commit: str) -> bool:
+    return subprocess.run(["git", "-C", str(ROOT), "cat-file", "-e", f"{commit}^{{commit}}"]).returncode == 0
+
+
+@pytest.mark.skipif(not (ROOT / ".git").exists(), reason="needs the git checkout")
+def test_a_base_before_issue_17_gets_the_old_defaults_and_a_later_one_none():
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    assert _has(DEFAULTS_MOVED)
+    assert options_as_of(head, ["paper"], ROOT) == {}
+    assert options_as_of(DEFAULTS_MOVED, ["paper"], ROOT) == {}
+    parent = subprocess.run(["git", "-C", str(ROOT), "rev-parse", f"{DEFAULTS_MOVED}^"], capture_output=True,
+                            text=True).stdout.strip()
+    got = options_as_of(parent, ["paper", "6v3-noprior"], ROOT)
+    assert got == {"paper": old_defaults("paper"), "6v3-noprior": old_defaults("6v3-noprior")}
+    assert got["6v3-noprior"]["maps.prior"] == "targets" and "maps.prior" not in got["paper"]
+
+
+def test_the_side_script_loads_each_preset_with_its_options():
+    code = ("import json; from uavsearch import bench_side as b; "
+            "print(json.dumps([b._preset('3v2').sensing.p_false, b._preset('paper').sensing.p_false]))")
+    env = {"UAVSEARCH_BENCH_OPTIONS": json.dumps({"3v2": {"sensing.p_false": 0.01}}), "PATH": "/usr/bin:/bin"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    p3, paper = json.loads(out.stdout)
+    assert p3 == 0.01 and paper == bench_side._preset("paper").sensing.p_false != 0.01
+    assert set(bench_side.PRESETS) >= {"paper", "3v2", "6v2", "6v4", "coast", "6v3-noprior"}
