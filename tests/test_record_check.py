@@ -5,6 +5,7 @@ all load; a record that would unpack beyond the memory budget is refused
 before it is unpacked."""
 
 import json
+import tomllib
 import zipfile
 
 import numpy as np
@@ -13,6 +14,7 @@ from hypothesis import given, settings, strategies as st
 
 import uavsearch as us
 from uavsearch.cli import main
+from uavsearch.provenance import scenario_hash
 from uavsearch.replay import Record, RecordError
 
 FAST = {"planner.horizon": 3, "igafa.n_p": 4, "igafa.n_it": 1}
@@ -197,3 +199,26 @@ def test_every_method_s_records_load(tmp_path, method):
     s = us.load_scenario("coast").replace(**{**FAST, "planner.horizon": 4, "sensing.p_false": 0.2})
     r = us.run_mission(s, method, 1, steps=12, record_to=tmp_path / "r.npz")
     assert Record.load(r.record_path).steps_run == r.steps_run
+
+
+def test_a_no_prior_mission_records_and_checks_at_its_own_horizon(tmp_path):
+    """Issue 20: a user scenario without a prior plans at planner.horizon_flat = 5 (Scenario.horizon, the
+    core's rule); its record holds whole 5-step plans (no -1 padding, none cut), loads, and converts from the
+    result alike; a record whose scenario says another N_K is refused."""
+    s = us.Scenario.from_dict({"targets": [{"kind": "uniform"}] * 2, "igafa": {"n_p": 4, "n_it": 1}})
+    assert s.planner.horizon is None and s.horizon == 5
+    r = us.run_mission(s, "csmtpe", 1, steps=4, record_to=tmp_path / "flat.npz")
+    rec = Record.load(r.record_path)
+    planned = rec.arrays["planned"][1:]  # frame 0 is the start, before any plan
+    assert planned.shape[1:] == (s.n_uavs, 5) and (planned >= 0).all()
+    kept = us.run_mission(s, "csmtpe", 1, steps=4, record=True)
+    assert [len(p) for x in kept.records for p in x["planned"]] == [5] * (4 * s.n_uavs)
+    assert np.array_equal(Record.from_result(kept).arrays["planned"], rec.arrays["planned"])
+    with np.load(r.record_path) as z:
+        arrays = {k: z[k] for k in z.files}
+    m = _meta(arrays)
+    m["scenario_toml"] = m["scenario_toml"].replace("[planner]\n", "[planner]\nhorizon = 10\n", 1)
+    assert "horizon = 10" in m["scenario_toml"]
+    m["scenario_hash"] = scenario_hash(tomllib.loads(m["scenario_toml"]))  # a consistent forgery: only N_K differs
+    with pytest.raises(RecordError, match="planned"):
+        Record.load(_write(tmp_path / "other.npz", arrays, m))

@@ -224,10 +224,14 @@ class MissionParams(_Frozen):
 class PlannerParams(_OmitsUnset):
     """The MPC objective (Eq 19-25), how candidates are evaluated and who plans."""
 
-    _omitted = ("coordination",)
+    _omitted = ("coordination", "horizon")
 
-    horizon: Int = Field(_default("planner", "horizon"),
-                         description="N_K (the paper's 20 in Scenario.paper() and its presets; 10 otherwise)")
+    horizon: Optional[Int] = Field(
+        None, description="N_K (the paper's 20 in Scenario.paper() and its presets); unset: horizon_flat if the "
+                          "initial map is flat (no prior), else 10; read it as Scenario.horizon")
+    horizon_flat: Int = Field(_default("planner", "horizon_flat"),
+                              description="N_K of a scenario without planner.horizon whose initial map is flat "
+                                          "(maps.prior = \"uniform\" or every target uniform; beyond the paper)")
     lambda_e: Num = _default("planner", "lambda_e")
     lambda_h: Num = _default("planner", "lambda_h")
     lambda_r: Num = _default("planner", "lambda_r")
@@ -351,9 +355,11 @@ def _default_targets() -> tuple:
 class Scenario(_Frozen):
     """A complete scenario. ``Scenario()`` is the paper's (3 UAVs, 2 targets)
     with the extensions beyond the paper at their recommended values (the
-    guidance term, ``planner.lambda_g``, and the horizon N_K = 10,
-    ``planner.horizon``); ``Scenario.paper()`` is the paper's method exactly
-    (lambda_g = 0, N_K = 20), as are the presets ``paper``, ``3v1`` ... ``6v4``."""
+    guidance term, ``planner.lambda_g``, and the horizon N_K = 10, or
+    ``planner.horizon_flat`` = 5 without a prior: :attr:`horizon`);
+    ``Scenario.paper()`` is the paper's method exactly (lambda_g = 0,
+    N_K = 20), as are the presets ``paper``, ``3v1`` ... ``6v4`` and their
+    ``-noprior`` versions."""
 
     name: str = _DEFAULTS["name"]
     area: AreaParams = AreaParams()
@@ -440,6 +446,15 @@ class Scenario(_Frozen):
     def to_toml(self) -> str:
         """Every value as TOML (a file a user can copy and edit)."""
         return toml_text(self.model_dump())
+
+    @property
+    def horizon(self) -> int:
+        """N_K, the horizon the planners plan over, as the core decides it
+        (``Scenario::horizon``): ``planner.horizon`` if set, else
+        ``planner.horizon_flat`` if the initial map is flat (no prior), else
+        10. Records, replays and checks read N_K here, never from
+        ``planner.horizon``."""
+        return _core.scenario_horizon(self.to_json())
 
     @property
     def n_uavs(self) -> int:

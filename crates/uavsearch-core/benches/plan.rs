@@ -15,7 +15,7 @@ fn case(n_u: usize, nk: i64) -> Scenario {
             s.uavs.push(p.into());
         }
     }
-    s.planner.horizon = nk;
+    s.planner.horizon = Some(nk);
     s
 }
 

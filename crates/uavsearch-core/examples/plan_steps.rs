@@ -18,7 +18,7 @@ fn main() {
             s.uavs.push(p.into());
         }
     }
-    s.planner.horizon = nk as i64;
+    s.planner.horizon = Some(nk as i64);
     let w = World::new(s.clone(), 0).unwrap();
     let searching: Vec<usize> = (0..w.n_uavs()).collect();
     let (mut evals, mut calls, mut digest) = (0usize, 0usize, 0xcbf2_9ce4_8422_2325u64);

@@ -32,7 +32,7 @@ impl Optimizer for TwoShots {
 
 fn small() -> Scenario {
     let mut s = Scenario::paper();
-    s.planner.horizon = 10;
+    s.planner.horizon = Some(10);
     s.igafa.n_p = 10;
     s.igafa.n_it = 4;
     s

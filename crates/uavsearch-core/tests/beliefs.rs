@@ -15,7 +15,7 @@ use rand::RngExt;
 
 fn small() -> Scenario {
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.igafa.n_it = 6;
     s
 }

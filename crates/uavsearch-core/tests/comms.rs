@@ -72,7 +72,7 @@ proptest! {
 #[test]
 fn the_comms_stream_moves_no_other_and_restored_worlds_draw_the_same_links() {
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.igafa.n_it = 6;
     let mut with = s.clone();
     with.comms = Some(CommsParams { range: 1e5, p_loss: 0.2, delay: 2, hops: Some(2), topology: Topology::Range });

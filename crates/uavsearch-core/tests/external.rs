@@ -11,7 +11,7 @@ use uavsearch_core::{PlannerError, Scenario};
 
 fn fast() -> Scenario {
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.igafa.n_p = 12;
     s.igafa.n_it = 4;
     s

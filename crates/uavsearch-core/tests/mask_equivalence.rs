@@ -26,7 +26,7 @@ fn same(a: &MissionResult, b: &MissionResult, what: &str) {
 
 fn small_paper(lambda_g: f64) -> Scenario {
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.planner.lambda_g = lambda_g;
     s.igafa.n_p = 12;
     s.igafa.n_it = 6;

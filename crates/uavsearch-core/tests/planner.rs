@@ -16,7 +16,7 @@ fn plan_with(s: &Scenario, seed: u64, make: impl Fn(&Scenario) -> Box<dyn Optimi
 #[test]
 fn igafa_improves_on_its_start_and_beats_random_search() {
     let mut s = Scenario::paper();
-    s.planner.horizon = 10;
+    s.planner.horizon = Some(10);
     let (mut igafa, mut random) = (0.0, 0.0);
     let seeds = 6;
     for seed in 0..seeds {
@@ -37,7 +37,7 @@ fn igafa_improves_on_its_start_and_beats_random_search() {
 fn missions_are_deterministic_for_any_thread_count() {
     let run = |threads: i64| {
         let mut s = Scenario::paper();
-        s.planner.horizon = 8;
+        s.planner.horizon = Some(8);
         s.planner.threads = threads;
         let p = build("csmtpe", &s).unwrap();
         run_mission(&s, p, 3, &MissionOptions { steps: Some(12), record: true }).unwrap()

@@ -223,7 +223,7 @@ mod properties {
             }
             // J of a plan that includes it (in or out of the mission) is finite in both modes.
             for mode in [EvalMode::Shared, EvalMode::Rollout] {
-                let nk = s.planner.horizon as usize;
+                let nk = s.horizon() as usize;
                 let j = objective(&w, &[0, 1], &vec![8u8; 2 * nk], mode, None).unwrap();
                 prop_assert!(j.is_finite());
             }

@@ -48,7 +48,7 @@ fn igafa(s: &Scenario) -> Box<dyn Optimizer> {
 fn the_next_steps_first_batch_is_no_worse_than_the_previous_best() {
     for (seed, mode) in [(0, WarmStart::Shifted), (1, WarmStart::Both), (2, WarmStart::Shifted)] {
         let mut s = Scenario::paper();
-        s.planner.horizon = 8;
+        s.planner.horizon = Some(8);
         s.igafa.n_it = 4;
         s.planner.warm_start = mode;
         let mut w = World::new(s.clone(), seed).unwrap();
@@ -82,7 +82,7 @@ fn the_next_steps_first_batch_is_no_worse_than_the_previous_best() {
 fn off_is_the_paper_and_every_mode_is_deterministic() {
     let run = |mode: WarmStart| {
         let mut s = Scenario::paper();
-        s.planner.horizon = 6;
+        s.planner.horizon = Some(6);
         s.igafa.n_it = 3;
         s.planner.warm_start = mode;
         let p = build("csmtpe", &s).unwrap();
@@ -92,7 +92,7 @@ fn off_is_the_paper_and_every_mode_is_deterministic() {
         assert_eq!(run(mode), run(mode));
     }
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.igafa.n_it = 3;
     let p = build("csmtpe", &s).unwrap();
     let paper = run_mission(&s, p, 5, &MissionOptions { steps: Some(8), record: false }).unwrap().trajectories;
@@ -103,7 +103,7 @@ fn off_is_the_paper_and_every_mode_is_deterministic() {
 fn decentralised_a_warm_start_keeps_each_uavs_own_previous_best() {
     use uavsearch_core::scenario::{CommsParams, Coordination, Topology};
     let mut s = Scenario::paper();
-    s.planner.horizon = 6;
+    s.planner.horizon = Some(6);
     s.igafa.n_it = 3;
     s.planner.warm_start = WarmStart::Both;
     let opts = MissionOptions { steps: Some(10), record: false };

@@ -304,12 +304,21 @@ pub fn normalize_scenario(json: &str) -> PyResult<String> {
     Ok(Scenario::from_json(json).map_err(PyUavSearchErr::from)?.to_json())
 }
 
+/// N_K a scenario's planners plan over (the core's `Scenario::horizon`):
+/// `planner.horizon` if set, else `planner.horizon_flat` on a flat initial
+/// map, else the default.
+#[pyfunction]
+pub fn scenario_horizon(json: &str) -> PyResult<i64> {
+    Ok(Scenario::from_json(json).map_err(PyUavSearchErr::from)?.horizon())
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_function(wrap_pyfunction!(default_scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(paper_scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(free_mask, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_horizon, m)?)?;
     m.add_function(wrap_pyfunction!(int_ranges, m)?)?;
     m.add_function(wrap_pyfunction!(check_int, m)?)?;
     m.add_function(wrap_pyfunction!(check_resources, m)?)?;

@@ -33,6 +33,9 @@ def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .
 
     s = load_scenario(name)
     check_resources(s.to_json())  # what a run would refuse (memory, a prior with no mass in the free cells) is refused here
+    if s.planner.horizon is None:  # unset, so not among the values: say what it resolves to
+        sys.stdout.write(f"# N_K = {s.horizon}: planner.horizon is unset (planner.horizon_flat on a flat initial map, "
+                         "10 otherwise); set it to choose N_K\n")
     sys.stdout.write(s.to_toml())
 
 

@@ -50,7 +50,7 @@ def situation(scenario, seed: int, step: int, driver: str = "greedy"):
 
 def greedy_horizon_plan(world: World, searching: Sequence[int], seed: int, step: int) -> np.ndarray:
     """Greedy's moves over the horizon, flown in a copy of the world: shape (N_S, N_K)."""
-    nk = world.scenario.planner.horizon
+    nk = world.scenario.horizon
     w = world.clone()
     plan = np.full((len(searching), nk), 8, dtype=np.int64)
     n = len(world.scenario.uavs)
@@ -71,7 +71,7 @@ def measure(world: World, searching: Sequence[int], seed: int, step: int, repeat
         return (float(world.objective(plan, searching=searching, mode="shared")),
                 float(world.objective(plan, searching=searching, mode="rollout")))
 
-    nk = world.scenario.planner.horizon
+    nk = world.scenario.horizon
     out: dict[str, Any] = {"stay": both(np.full((len(searching), nk), 8))}
     t = time.perf_counter()
     plans = [world.plan_once("csmtpe", seed=r, step=step, searching=list(searching))["plan"] for r in range(repeats)]

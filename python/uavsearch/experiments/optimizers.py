@@ -40,7 +40,7 @@ def stay_objective(cfg: Config, seed: int) -> float:
     from ..world import STAY, World
 
     s = cfg.scenario("3v2")
-    return float(World(s, seed=seed).objective(np.full((s.n_uavs, s.planner.horizon), STAY)))
+    return float(World(s, seed=seed).objective(np.full((s.n_uavs, s.horizon), STAY)))
 
 
 def reference(cfg: Config) -> dict[int, float]:

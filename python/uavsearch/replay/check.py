@@ -102,7 +102,7 @@ def check_meta(meta: dict[str, Any], bad) -> dict[str, Any]:
         raise bad(f"metadata: found_step must be {scenario.n_targets} steps in [1, steps_run = {meta['steps_run']}] "
                   "or null")
     return {"nx": grid["nx"], "ny": grid["ny"], "mx": grid["mx"], "my": grid["my"], "n_u": scenario.n_uavs,
-            "n_t": scenario.n_targets, "n_k": max(1, int(scenario.planner.horizon)), "window": scenario.max_window,
+            "n_t": scenario.n_targets, "n_k": scenario.horizon, "window": scenario.max_window,
             "halves": np.array([scenario.uav_gamma_d(i) // 2 for i in range(scenario.n_uavs)]),
             "width": grid["width"], "height": grid["height"], "masked": set(grid.get("masked", ())),
             "l_tmax": float(scenario.motion.l_tmax)}

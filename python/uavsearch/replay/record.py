@@ -144,7 +144,7 @@ class RecordWriter:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit, made)
-        self.n_k = max(1, int(scenario.planner.horizon))
+        self.n_k = scenario.horizon
         self.window = scenario.max_window  # UAVs that differ: the largest window
         from ..files import temp_dir
 
@@ -283,7 +283,7 @@ class Record:
         if not result.records or result.start_record is None:
             raise ValueError("a record needs a recorded mission (run_mission(..., record=True))")
         s = result.scenario
-        n_k, window = max(1, int(s.planner.horizon)), s.max_window
+        n_k, window = s.horizon, s.max_window
         recs = [result.start_record, *result.records]
         frames = [frame_arrays(r, n_k, window, int(result.found_per_step[int(r["step"])])) for r in recs]
         arrays = {k: np.stack([f[k] for f in frames]) for k in frames[0]}

@@ -29,7 +29,7 @@ impl BridgeProblem {
     /// shifts it into the driving plan, as the built-in MPC does).
     pub fn new(world: &World, searching: &[usize], previous: &HashMap<usize, Vec<u8>>) -> Result<Self, PlannerError> {
         let s = &world.scenario;
-        let nk = s.planner.horizon as usize;
+        let nk = s.horizon() as usize;
         let driving = match s.planner.mode {
             EvalMode::Shared => shifted_plan(previous, searching, nk),
             EvalMode::Rollout => None,

@@ -26,7 +26,7 @@ pub fn problem(world: &World, searching: &[usize], mode: EvalMode, driving: Opti
     check_searching(world, searching)?;
     let mut s = world.scenario.clone();
     s.planner.mode = mode;
-    let nk = s.planner.horizon as usize;
+    let nk = s.horizon() as usize;
     if let Some(d) = driving {
         check_controls(world, searching, nk, d, "driving")?;
     }
@@ -72,7 +72,7 @@ pub fn decode(world: &World, searching: &[usize], genes: &[u32]) -> Result<Vec<u
         });
     }
     let mut out = Vec::new();
-    decode_priority(&world.grid, &world.uav_cells, searching, world.scenario.planner.horizon as usize, genes, &mut out);
+    decode_priority(&world.grid, &world.uav_cells, searching, world.scenario.horizon() as usize, genes, &mut out);
     Ok(out)
 }
 

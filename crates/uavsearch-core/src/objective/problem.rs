@@ -73,7 +73,7 @@ impl PlanProblem {
         driving: Option<&[u8]>,
     ) -> Self {
         let pp = &scenario.planner;
-        let horizon = pp.horizon as usize;
+        let horizon = scenario.horizon() as usize;
         let sensors = (0..uavs.len())
             .map(|i| {
                 let s = if i < scenario.uavs.len() { scenario.uav_sensing(i) } else { scenario.sensing.clone() };

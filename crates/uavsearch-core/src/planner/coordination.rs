@@ -98,7 +98,7 @@ pub fn view_of(world: &World, uav: usize, horizon: usize) -> UavView<'_> {
 /// Evaluations and the best J are summed over the UAVs; the convergence curve
 /// is the sum of theirs point by point (the last value held).
 pub fn plan_each(planner: &mut dyn Planner, world: &World, searching: &[usize], step: usize, seed: u64) -> PlanOutput {
-    let horizon = world.scenario.planner.horizon as usize;
+    let horizon = world.scenario.horizon() as usize;
     let mut out = PlanOutput::default();
     for &uav in searching {
         let view = view_of(world, uav, horizon);

@@ -15,7 +15,7 @@ impl Greedy {
     /// J at N_K = 1, faithful (rollout) evaluation: Eq 10 from each move.
     pub fn new(scenario: &Scenario) -> Self {
         let mut s = scenario.clone();
-        s.planner.horizon = 1;
+        s.planner.horizon = Some(1);
         s.planner.mode = EvalMode::Rollout;
         Greedy { scenario: s }
     }

@@ -148,7 +148,7 @@ impl Planner for MpcPlanner {
 
     fn plan(&mut self, req: &PlanRequest<'_>) -> PlanOutput {
         let s = &self.scenario;
-        let nk = s.planner.horizon as usize;
+        let nk = s.horizon() as usize;
         let w = req.world;
         let shared = s.planner.mode == EvalMode::Shared;
         let (pb, fixed, cells, others, mut rng) = match req.view {

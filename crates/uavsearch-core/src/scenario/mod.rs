@@ -12,7 +12,7 @@ mod validate;
 pub use baseline_params::BaselineParams;
 pub use comms_params::{CommsParams, Topology};
 pub use optimizer_params::IgafaParams;
-pub use planner_params::{Coordination, EvalMode, PlannerParams, WarmStart, DEFAULT_HORIZON, PAPER_HORIZON};
+pub use planner_params::{Coordination, EvalMode, PlannerParams, WarmStart, DEFAULT_HORIZON, DEFAULT_HORIZON_FLAT, PAPER_HORIZON};
 pub use uav::{UavParams, UavSpec};
 pub use params::{
     paper_targets, paper_uavs, AreaParams, FalseAlarmEdge, FalseAlarmModel, FalseLock, GeoRef, LikelihoodModel, MapParams, MapPrior,
@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 
 /// Everything that defines a search world. The defaults are the paper's
 /// (Section 6), with the extensions beyond the paper at their recommended
-/// values (two of them change the planner: `planner.lambda_g` and
-/// `planner.horizon`); [`Scenario::paper`] is the paper's method exactly.
+/// values (two of them change the planner: `planner.lambda_g` and the
+/// horizon, [`Scenario::horizon`]); [`Scenario::paper`] is the paper's method exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
@@ -89,7 +89,7 @@ impl Scenario {
     pub fn paper() -> Self {
         let mut s = Scenario { name: "paper".to_string(), ..Scenario::default() };
         s.planner.lambda_g = 0.0;
-        s.planner.horizon = PAPER_HORIZON;
+        s.planner.horizon = Some(PAPER_HORIZON);
         s
     }
 
@@ -130,7 +130,6 @@ impl Scenario {
         self.uavs[i].sensing(&self.sensing)
     }
 
-    /// Whether every UAV is a plain position (the paper's identical UAVs).
     /// Whether each UAV keeps its own maps (`[comms]`, or decentralised planning).
     pub fn beliefs_per_uav(&self) -> bool {
         self.comms.is_some() || self.coordination() == Coordination::Decentralised
@@ -142,6 +141,27 @@ impl Scenario {
         self.planner.coordination.unwrap_or(if self.comms.is_some() { Coordination::Decentralised } else { Coordination::Central })
     }
 
+    /// N_K, the horizon every planner plans over: `planner.horizon` if the
+    /// scenario sets it (the paper's scenario and presets set 20), else
+    /// `planner.horizon_flat` if the initial map is flat
+    /// ([`Scenario::map_is_flat`]), else [`DEFAULT_HORIZON`] (issue 20;
+    /// docs/assumptions.md, "The horizon of a user scenario"). The one place
+    /// N_K is decided: the planners, the mission, the API and the Python
+    /// records read it here.
+    pub fn horizon(&self) -> i64 {
+        self.planner.horizon.unwrap_or(if self.map_is_flat() { self.planner.horizon_flat } else { DEFAULT_HORIZON })
+    }
+
+    /// Whether the probability map the UAVs start from (Table 2, line 1) is
+    /// flat, uniform over the free cells: no prior information, either
+    /// because `maps.prior` is "uniform" or because every target's prior is
+    /// uniform (`kind = "uniform"`). Decided by the scenario, once: a map
+    /// that the search has made uneven does not change it.
+    pub fn map_is_flat(&self) -> bool {
+        self.maps.prior == MapPrior::Uniform || self.targets.iter().all(|t| matches!(t, Prior::Uniform))
+    }
+
+    /// Whether every UAV is a plain position (the paper's identical UAVs).
     pub fn uavs_identical(&self) -> bool {
         self.uavs.iter().all(|u| matches!(u, UavSpec::At(_)))
     }

@@ -44,11 +44,17 @@ pub enum WarmStart {
     Both,
 }
 
-/// N_K of a scenario that does not set `planner.horizon` (beyond the paper;
-/// issue 20): over the 11 suite scenarios measured it was not worse than the
-/// paper's 20 on any, better on the one without a prior, and plans 2 to 14
-/// times faster (docs/benchmark.md).
+/// N_K of a scenario that does not set `planner.horizon` and whose initial
+/// probability map has a prior (beyond the paper; issue 20): over the 11
+/// suite scenarios measured it was not worse than the paper's 20 on any,
+/// better on the one without a prior, and plans 2 to 14 times faster
+/// (docs/benchmark.md). [`crate::Scenario::horizon`] applies it.
 pub const DEFAULT_HORIZON: i64 = 10;
+
+/// The default of `planner.horizon_flat`: N_K of a scenario that does not set
+/// `planner.horizon` and whose initial map is flat (beyond the paper; issue
+/// 20, docs/assumptions.md "The horizon of a user scenario").
+pub const DEFAULT_HORIZON_FLAT: i64 = 5;
 
 /// N_K of the paper (Section 6.2): [`crate::Scenario::paper`] and the paper's presets.
 pub const PAPER_HORIZON: i64 = 20;
@@ -57,10 +63,18 @@ pub const PAPER_HORIZON: i64 = 20;
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
     /// N_K: the horizon, in steps. Section 6.2 uses 20, which
-    /// [`crate::Scenario::paper`] and the paper's presets set; the default for
-    /// other scenarios is 10, measured on the benchmark suite (issue 20:
-    /// docs/benchmark.md, docs/assumptions.md "The horizon of a user scenario").
-    pub horizon: i64,
+    /// [`crate::Scenario::paper`] and the paper's presets set. Unset (the
+    /// default): `horizon_flat` if the initial map is flat, else
+    /// [`DEFAULT_HORIZON`], measured on the benchmark suite (issue 20:
+    /// docs/benchmark.md, docs/assumptions.md "The horizon of a user
+    /// scenario"). Read it only through [`crate::Scenario::horizon`]. Left
+    /// out of the JSON when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<i64>,
+    /// N_K of a scenario that leaves `horizon` unset and whose initial
+    /// probability map is flat: no target prior, [`crate::Scenario::map_is_flat`]
+    /// (beyond the paper). Ignored when `horizon` is set.
+    pub horizon_flat: i64,
     /// lambda_E, lambda_H, lambda_R, lambda_C (Eq 25, Section 6.2).
     pub lambda_e: f64,
     pub lambda_h: f64,
@@ -99,7 +113,8 @@ pub struct PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         PlannerParams {
-            horizon: DEFAULT_HORIZON,
+            horizon: None,
+            horizon_flat: DEFAULT_HORIZON_FLAT,
             lambda_e: 1.0,
             lambda_h: 0.5,
             lambda_r: 0.8,

@@ -314,8 +314,13 @@ fn validate_baselines(b: &super::BaselineParams) -> Result<(), ScenarioError> {
 }
 
 fn validate_planner(p: &super::PlannerParams) -> Result<(), ScenarioError> {
-    if p.horizon < 1 || p.horizon > 200 {
-        return Err(ScenarioError::range("planner.horizon", p.horizon, "an integer in [1, 200]"));
+    if let Some(h) = p.horizon {
+        if !(1..=200).contains(&h) {
+            return Err(ScenarioError::range("planner.horizon", h, "an integer in [1, 200]"));
+        }
+    }
+    if p.horizon_flat < 1 || p.horizon_flat > 200 {
+        return Err(ScenarioError::range("planner.horizon_flat", p.horizon_flat, "an integer in [1, 200]"));
     }
     for (field, v) in [
         ("planner.lambda_e", p.lambda_e),

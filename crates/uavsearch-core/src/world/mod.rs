@@ -106,7 +106,7 @@ pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
     let masked = !s.area.boundary.is_empty() || !s.no_fly.is_empty();
     let mask = if masked { crate::grid::mask::bytes_needed(g.n_cells(), g.n_fine()) } else { 0.0 };
     let world = 640.0 * fine + 64.0 * cells + mask;
-    let planner = 32.0 * s.planner.horizon as f64 * fine + 64.0 * threads * fine;
+    let planner = 32.0 * s.horizon() as f64 * fine + 64.0 * threads * fine;
     // Each UAV's own maps, settled and current (`[comms]`, maps/beliefs.rs), and in each record.
     let own = if s.beliefs_per_uav() { s.uavs.len() as f64 * (8.0 * fine + 16.0 * cells) } else { 0.0 };
     let records = record_steps.map_or(0.0, |n| n as f64 * (8.0 * fine + 40.0 * cells + own));
@@ -122,7 +122,7 @@ pub fn memory_needed(s: &Scenario, record_steps: Option<usize>) -> f64 {
 pub fn optimizer_memory(s: &Scenario) -> f64 {
     let g = Grid::new(&s.area);
     let (n_p, n_l) = (s.igafa.n_p as f64, s.igafa.n_l as f64);
-    let reach = (2.0 * s.planner.horizon as f64 + 1.0).powi(2) * s.uavs.len().max(1) as f64;
+    let reach = (2.0 * s.horizon() as f64 + 1.0).powi(2) * s.uavs.len().max(1) as f64;
     80.0 * n_p * n_l + 16.0 * n_l * reach.min(g.n_cells() as f64)
 }
 
