@@ -44,3 +44,15 @@ def test_scenario_show_round_trips(tmp_path, capsys):
     f = tmp_path / "copy.toml"
     f.write_text(capsys.readouterr().out)
     assert main(["scenario", "show", str(f)]) == 0
+
+
+def test_scenario_show_says_which_horizon_an_unset_one_resolves_to(tmp_path, capsys):
+    """Issue 20: planner.horizon unset is left out of the TOML; show says the N_K it resolves to (the core's)."""
+    f = tmp_path / "flat.toml"
+    f.write_text('[[targets]]\nkind = "uniform"\n')
+    assert main(["scenario", "show", str(f)]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# N_K = 5:") and "\nhorizon =" not in text and "horizon_flat = 5" in text
+    assert main(["scenario", "show", "paper"]) == 0
+    text = capsys.readouterr().out
+    assert "# N_K" not in text and "\nhorizon = 20" in text
