@@ -144,7 +144,7 @@ def test_a_shifted_plan_the_uavs_can_no_longer_follow_drives_as_in_the_built_in_
     class Probe(OptimizerPlanner):
         def plan(self, view):
             if self._previous:
-                shifted = np.full((len(view.searching), s.planner.horizon), 8)
+                shifted = np.full((len(view.searching), s.horizon), 8)
                 for i, uav in enumerate(view.searching):
                     shifted[i, :-1] = self._previous[uav][1:]
                 try:

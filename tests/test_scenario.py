@@ -26,20 +26,25 @@ def test_paper_defaults():
 def test_python_fields_mirror_the_core():
     """The Python models name exactly the fields the core defines (no drift)."""
     core = json.loads(_core.default_scenario_json())
-    py = Scenario.paper().model_dump()
+    py = Scenario().model_dump()
     # [comms] is absent by default (None, left out of the core's JSON): compare it set.
     assert set(core) | {"comms"} == set(py) and py["comms"] is None
     core["comms"] = json.loads(_core.normalize_scenario('{"comms": {"hops": 3}}'))["comms"]
-    py["comms"] = Scenario.paper().replace(comms={"hops": 3}).model_dump()["comms"]
+    py["comms"] = Scenario().replace(comms={"hops": 3}).model_dump()["comms"]
     for section, values in core.items():
         if isinstance(values, dict):
             assert set(values) == set(py[section]), section
     assert core["comms"] == py["comms"]
     # planner.coordination is left out unset (both sides); set, both name it.
     core_set = json.loads(_core.normalize_scenario('{"planner": {"coordination": "decentralised"}}'))["planner"]
-    py_set = Scenario.paper().replace(**{"planner.coordination": "decentralised"}).model_dump()["planner"]
+    py_set = Scenario().replace(**{"planner.coordination": "decentralised"}).model_dump()["planner"]
     assert "coordination" not in py["planner"] and set(core_set) == set(py_set)
     assert core_set["coordination"] == py_set["coordination"] == "decentralised"
+    # So is planner.horizon (unset by default; the paper's scenario sets 20).
+    core_paper = json.loads(_core.paper_scenario_json())["planner"]
+    py_paper = Scenario.paper().model_dump()["planner"]
+    assert "horizon" not in py["planner"] and "horizon" not in core["planner"]
+    assert set(core_paper) == set(py_paper) and core_paper["horizon"] == py_paper["horizon"] == 20
 
 
 def test_round_trip_json_and_toml(tmp_path):
