@@ -240,7 +240,8 @@ def test_names_print_as_themselves(tmp_path, capsys):
     f = tmp_path / "e.toml"
     f.write_text('name = "😀 ünï \\"q\\""\n')
     assert main(["scenario", "show", str(f)]) == 0
-    assert capsys.readouterr().out.splitlines()[0] == 'name = "😀 ünï \\"q\\""'
+    values = [line for line in capsys.readouterr().out.splitlines() if not line.startswith("#")]  # not the N_K comment
+    assert values[0] == 'name = "😀 ünï \\"q\\""'
 
 
 def test_htm_is_a_viewer_file(tmp_path, capsys):
