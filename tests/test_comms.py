@@ -93,6 +93,55 @@ def test_records_keep_each_uavs_maps_and_the_links(tmp_path):
         Record.load(tmp_path / "broken.npz")
 
 
+def test_records_keep_where_each_uav_last_heard_of_the_others(tmp_path):
+    from uavsearch.replay import Record, RecordError
+
+    base = Scenario.paper().replace(**FAST)
+    diag = [0, 1, 2]
+    # Full links, no delay: every UAV hears every other at once (its true cell, this step).
+    a = run_mission(base.replace(comms={"topology": "full"}), "greedy", 2, steps=6, record=True).record()
+    steps = a["step"][:, None, None]
+    assert a["heard_cell"].shape == a["heard_step"].shape == (7, 3, 3)
+    np.testing.assert_array_equal(a["heard_cell"], np.broadcast_to(a["uav_cells"][:, None, :], (7, 3, 3)))
+    np.testing.assert_array_equal(a["heard_step"][1:], np.broadcast_to(steps[1:], (6, 3, 3)))
+    # A delay of 2: the news is the cell of two steps before (none yet up to step 2: the start cell).
+    d = run_mission(base.replace(comms={"topology": "full", "delay": 2}), "greedy", 2, steps=6, record=True).record()
+    off = ~np.eye(3, dtype=bool)
+    for k in range(7):
+        want_cell = d["uav_cells"][k - 2] if k >= 3 else d["uav_cells"][0]
+        assert (d["heard_cell"][k][off] == np.broadcast_to(want_cell, (3, 3))[off]).all(), k
+        assert (d["heard_step"][k][off] == (k - 2 if k >= 3 else -1)).all(), k
+    np.testing.assert_array_equal(d["heard_cell"][:, diag, diag], d["uav_cells"])
+    # Every message lost: nobody hears anybody; each other UAV stays at its start cell, step -1.
+    deaf = run_mission(base.replace(comms={"topology": "full", "p_loss": 1.0}), "greedy", 2, steps=6,
+                       record=True).record()
+    assert (deaf["heard_step"][:, off] == -1).all()
+    assert (deaf["heard_cell"][:, off] == np.broadcast_to(deaf["uav_cells"][0], (3, 3))[off]).all()
+    assert (deaf["uav_cells"][-1] != deaf["uav_cells"][0]).any(), "the UAVs moved, so the start cells are stale"
+    # Range-limited, no delay: i heard j this step exactly when j's message reached i over the links
+    # (relays included): the links of the step closed over paths.
+    r = run_mission(base.replace(comms={"range": 1500.0}), "greedy", 2, steps=12, record=True).record()
+    for k in range(1, 13):
+        reach = r["links"][k].copy()
+        for _ in range(3):
+            reach = reach | (reach.astype(int) @ reach.astype(int) > 0)
+        heard_now = r["heard_step"][k] == k  # [i, j]: i's news of j is of this step
+        assert (heard_now[off] == reach.T[off]).all(), k
+    # Without [comms] none; a record with only one of the two, or with them but without [comms], is refused.
+    plain = run_mission(base, "greedy", 2, steps=3, record=True).record()
+    assert not {"heard_cell", "heard_step"} & set(plain.arrays)
+    a.save(tmp_path / "a.npz")
+    Record(a.meta, {k: v for k, v in a.arrays.items() if k not in ("heard_cell", "heard_step")}).save(tmp_path / "old.npz")
+    Record.load(tmp_path / "old.npz")  # a record made before them still opens
+    Record(a.meta, {k: v for k, v in a.arrays.items() if k != "heard_step"}).save(tmp_path / "half.npz")
+    with pytest.raises(RecordError, match="heard_step is missing"):
+        Record.load(tmp_path / "half.npz")
+    bad = dict(a.arrays, heard_step=a["heard_step"] + 100)
+    Record(a.meta, bad).save(tmp_path / "late.npz")
+    with pytest.raises(RecordError, match="heard_step"):
+        Record.load(tmp_path / "late.npz")
+
+
 def test_a_world_shows_each_uavs_own_maps():
     from uavsearch import WorldError
 

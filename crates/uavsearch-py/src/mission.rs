@@ -310,6 +310,14 @@ fn record_dict<'py>(py: Python<'py>, rec: &StepRecord, fine: (usize, usize), cel
         let rows: Vec<Vec<bool>> = rec.links.chunks(n).map(<[bool]>::to_vec).collect();
         e.set_item("links", rows)?;
     }
+    if !rec.heard.is_empty() {
+        // Where each UAV last heard of each other ([comms]): (N_U, N_U) cells and steps, -1 never heard.
+        let n = rec.uav_cells.len();
+        let cells: Vec<Vec<i64>> = rec.heard.chunks(n).map(|r| r.iter().map(|h| h.0 as i64).collect()).collect();
+        let steps: Vec<Vec<i64>> = rec.heard.chunks(n).map(|r| r.iter().map(|h| h.1.map_or(-1, |s| s as i64)).collect()).collect();
+        e.set_item("heard_cell", cells)?;
+        e.set_item("heard_step", steps)?;
+    }
     Ok(e)
 }
 

@@ -35,6 +35,8 @@ COMMS_ARRAYS = {
     "own_prob": ("f", ("n_u", "my", "mx")), "own_certainty": ("f", ("n_u", "ny", "nx")),
     "own_response": ("f", ("n_u", "ny", "nx")), "links": ("b", ("n_u", "n_u")),
 }
+#: Where each UAV last heard of the others (both or none; only with COMMS_ARRAYS; older comms records lack them).
+HEARD_ARRAYS = {"heard_cell": ("i", ("n_u", "n_u")), "heard_step": ("i", ("n_u", "n_u"))}
 META_TYPES = {"format": str, "method": str, "scenario_name": str, "scenario_toml": str, "grid": dict,
               "options": dict, "seed": int, "step_limit": int, "steps_run": int, "n_uavs": int, "n_targets": int,
               "found_step": list, "false_locks": int}
@@ -120,7 +122,13 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
     if comms and len(comms) != len(COMMS_ARRAYS):
         raise bad(f"array {next(k for k in COMMS_ARRAYS if k not in arrays)} is missing (a record with "
                   f"{comms[0]} holds {', '.join(COMMS_ARRAYS)})")
-    expected = {**ARRAYS, **(COMMS_ARRAYS if comms else {})}
+    heard = [k for k in HEARD_ARRAYS if k in arrays]
+    if heard and not comms:
+        raise bad(f"array {heard[0]}: only a record with [comms] ({', '.join(COMMS_ARRAYS)}) holds it")
+    if heard and len(heard) != len(HEARD_ARRAYS):
+        raise bad(f"array {next(k for k in HEARD_ARRAYS if k not in arrays)} is missing (a record with "
+                  f"{heard[0]} holds {', '.join(HEARD_ARRAYS)})")
+    expected = {**ARRAYS, **(COMMS_ARRAYS if comms else {}), **(HEARD_ARRAYS if heard else {})}
     for name, (kind, per) in expected.items():
         a = arrays[name]
         want = (frames, *(sizes[d] if isinstance(d, str) else d for d in per))
@@ -148,6 +156,14 @@ def check_arrays(meta: dict[str, Any], arrays: dict[str, np.ndarray], sizes: dic
     if comms and arrays["links"][:, np.arange(sizes["n_u"]), np.arange(sizes["n_u"])].any():
         raise bad("array links: a UAV linked to itself (the diagonal must be false)")
     cells = sizes["nx"] * sizes["ny"]
+    if heard:
+        _in(arrays["heard_cell"], 0, cells - 1, "heard_cell", f"mission cells in [0, {cells - 1}]", bad)
+        hs = arrays["heard_step"]
+        if hs.size and ((hs < -1) | (hs > arrays["step"][:, None, None])).any():
+            raise bad("array heard_step: values must be -1 (not heard yet) or a step no later than the frame's")
+        diag = np.arange(sizes["n_u"])
+        if not np.array_equal(arrays["heard_cell"][:, diag, diag], arrays["uav_cells"]):
+            raise bad("array heard_cell: the diagonal must be each UAV's own cell (uav_cells)")
     _in(arrays["uav_cells"], 0, cells - 1, "uav_cells", f"mission cells in [0, {cells - 1}]", bad)
     for name in ("planned", "alarms", "false_locks"):
         _in(arrays[name], -1, cells - 1, name, f"mission cells in [0, {cells - 1}] or -1", bad)

@@ -35,7 +35,13 @@ With ``[comms]`` (each UAV keeps its own maps) a record also holds
 ``own_prob`` (S, N_U, M_y, M_x), ``own_certainty`` and ``own_response``
 (S, N_U, N_y, N_x), each UAV's own maps, and ``links`` (S, N_U, N_U) bool,
 the step's direct links (``links[k, i, j]``: UAV i's message reached j
-directly; all false at the start).
+directly; all false at the start). A record made since the viewer draws
+the others where a UAV last heard of them also holds ``heard_cell`` and
+``heard_step`` (S, N_U, N_U) int64: ``heard_cell[k, i, j]`` is the cell of
+UAV j's last message that reached i by step k (as of i's settled step, so
+``delay`` steps behind), ``heard_step[k, i, j]`` the step of that message
+(-1: none yet, the cell is j's start); the diagonal is the UAV's own cell at
+step k. An older record without them still opens.
 """
 
 from __future__ import annotations
@@ -57,6 +63,8 @@ FORMAT_VERSION = 1
 MAPS = ("prob", "certainty", "response")
 #: Each UAV's own maps, with [comms].
 OWN = ("own_prob", "own_certainty", "own_response")
+#: Where each UAV last heard of the others, with [comms].
+HEARD = ("heard_cell", "heard_step")
 
 
 class RecordError(ValueError):
@@ -111,6 +119,7 @@ def frame_arrays(rec: dict, n_k: int, window: int, found: int) -> dict[str, np.n
         "found": np.array(found, dtype=np.int64),
         **{k: np.asarray(rec[k], dtype=np.float64) for k in OWN if k in rec},
         **({"links": np.asarray(rec["links"], dtype=bool)} if "links" in rec else {}),
+        **{k: np.asarray(rec[k], dtype=np.int64) for k in HEARD if k in rec},
     }
 
 

@@ -49,6 +49,13 @@ pub struct StepRecord {
     /// With `[comms]`: the step's direct links, `links[i * N_U + j]` (all
     /// false before the first step); empty without.
     pub links: Vec<bool>,
+    /// With `[comms]`: where each UAV last heard of each other,
+    /// `heard[i * N_U + j]` = (the cell of j's last message that reached i,
+    /// the record step after which that message was sent; None before any:
+    /// j's start cell), as of i's settled step (maps/beliefs.rs,
+    /// `Beliefs::known`); the diagonal is the UAV's own cell at this step.
+    /// Empty without.
+    pub heard: Vec<(usize, Option<usize>)>,
 }
 
 /// The result of one mission.
@@ -252,6 +259,21 @@ impl Mission {
                 (Some(_), Some(l)) => l.up.clone(),
                 (Some(_), None) => vec![false; w.n_uavs() * w.n_uavs()],
             },
+            heard: w.beliefs.as_ref().map_or_else(Vec::new, |b| {
+                let n = w.n_uavs();
+                (0..n * n)
+                    .map(|k| {
+                        let (i, j) = (k / n, k % n);
+                        if i == j {
+                            (w.uav_cells[i], Some(self.result.steps_run))
+                        } else {
+                            // The world counts its steps from 0 as it takes them: its step t ends at record step t + 1.
+                            let known = &b.known(i)[j];
+                            (known.pose.cell, known.step.map(|t| t + 1))
+                        }
+                    })
+                    .collect()
+            }),
         }
     }
 
