@@ -480,3 +480,46 @@ def test_the_viewer_shows_one_uavs_own_maps_with_comms(browser, tmp_path):
     plain = us.run_mission(us.Scenario.paper(), "greedy", 1, steps=3, record_to=tmp_path / "p.npz").record_path
     open_viewer(browser, write_html(plain, tmp_path / "p.html"))
     assert not browser.find_element(By.ID, "maps-of").is_displayed() and not _errors(browser)
+
+
+def test_with_one_uavs_maps_the_others_are_drawn_where_it_last_heard_of_them(browser, tmp_path):
+    s = us.Scenario.paper().replace(comms={"range": 1500.0, "p_loss": 0.3, "delay": 1})
+    path = us.run_mission(s, "greedy", 1, steps=12, record_to=tmp_path / "c.npz").record_path
+    rec = Record.load(path)
+    cells, heard, when = rec["uav_cells"], rec["heard_cell"], rec["heard_step"]
+    n = cells.shape[1]
+    # A step and a UAV v whose news of another is stale and elsewhere than that UAV is.
+    stale = [(k, v, u) for k in range(1, cells.shape[0]) for v in range(n) for u in range(n)
+             if u != v and heard[k, v, u] != cells[k, u]]
+    assert stale, "the scenario loses and delays messages"
+    k, v, _ = stale[-1]
+    set_viewport(browser, W, H)
+    open_viewer(browser, write_html(path, tmp_path / "c.html"))
+    browser.get_log("browser")
+    browser.execute_script(f"window.uavViewer.setStep({k})")
+    marks = lambda: browser.execute_script(f"return window.uavViewer.uavMarkers(0, {k})")  # noqa: E731
+    # The shared maps: every UAV at its true cell.
+    assert [(m["uav"], m["cell"], m["age"]) for m in marks()] == [(u, int(cells[k, u]), 0) for u in range(n)]
+    canvas = browser.find_element(By.ID, "map-0-certainty")
+    Select(browser.find_element(By.ID, "maps-of")).select_by_value(str(v))
+    want = [(u, int(cells[k, u]), 0) if u == v else
+            (u, int(heard[k, v, u]), -1 if when[k, v, u] < 0 else int(k - when[k, v, u])) for u in range(n)]
+    assert [(m["uav"], m["cell"], m["age"]) for m in marks()] == want
+    # Its path is drawn up to that news: the frame whose true cell is the cell heard.
+    assert all(int(cells[m["frame"], m["uav"]]) == m["cell"] for m in marks() if m["age"] > 0)
+    assert all(a >= 1 for u, _, a in want if u != v and a != -1), "a delay of 1: the news is a step old at least"
+    shown = _png(canvas)
+    shown.save(SHOTS / "heard.png")
+    # The "heard" toggle puts them back at their true cells; only the markers change.
+    browser.find_element(By.ID, "layer-heard").click()
+    assert [(m["uav"], m["cell"], m["age"]) for m in marks()] == [(u, int(cells[k, u]), 0) for u in range(n)]
+    assert _changed_pixels(shown, _png(canvas)) > 30, "the faded markers and their ages are drawn"
+    browser.find_element(By.ID, "layer-heard").click()
+    assert not _errors(browser)
+    # A record made before heard_cell: the true cells, no toggle, no error.
+    old = Record(rec.meta, {k: a for k, a in rec.arrays.items() if k not in ("heard_cell", "heard_step")})
+    old.save(tmp_path / "old.npz")
+    open_viewer(browser, write_html(tmp_path / "old.npz", tmp_path / "old.html"))
+    browser.execute_script(f"window.uavViewer.showMapsOf({v}); window.uavViewer.setStep({k})")
+    assert [m["cell"] for m in marks()] == [int(c) for c in cells[k]]
+    assert not browser.find_elements(By.ID, "layer-heard") and not _errors(browser)

@@ -78,6 +78,9 @@ def _run(rec, label: str, scales) -> dict:
         "maps": {key: encode_map(rec[key], scales[key].hi) for key, _ in MAPS},
         # With [comms]: the step's direct links, frame by frame, links[(i * N_U + a) * N_U + b] (a reached b).
         "links": _ints(rec["links"]) if "links" in rec.arrays else [],
+        # With [comms] (records since the viewer draws it): where each UAV last heard of each other,
+        # heard_cell / heard_step[(i * N_U + a) * N_U + b] (a's news of b; step -1: not heard yet).
+        **{k: (_ints(rec[k]) if k in rec.arrays else []) for k in ("heard_cell", "heard_step")},
         # With [comms]: each UAV's own maps, own[key][u] (S, rows, cols) encoded as the shared maps, on their scales.
         "own": ({key: [encode_map(rec[f"own_{key}"][:, u], scales[key].hi) for u in range(rec["own_prob"].shape[1])]
                  for key, _ in MAPS} if "own_prob" in rec.arrays else None),

@@ -13,7 +13,7 @@ const MAPS = Object.fromEntries(DATA.maps.map(m => [m.key, m]));
 const RUN_COLOURS = ["#1f5fbf", "#1e8f3a", "#8e44ad", "#222222", "#b8860b", "#0a8a8a"];
 const state = { step: 0, mapsOf: -1, maxStep: 0, playing: false, speed: 5, last: 0, hover: null, layout: "auto",
                 layers: { prob: true, certainty: true, response: true, paths: true, planned: true,
-                          targets: true, alarms: true, links: true },
+                          targets: true, alarms: true, links: true, heard: true },
                 scale: Object.fromEntries(DATA.maps.map(m => [m.key, DATA.scale || "all"])) };
 const stats = { frames: 0, drawMs: 0, playFrames: 0, playStart: 0, playMs: 0 };
 const panels = [];
@@ -83,6 +83,21 @@ function showMapsOf(u) {
 
 /** Whose maps record `run` shows: "shared" or "UAV u's own". */
 function mapsOfText(run) { return state.mapsOf >= 0 && run.sets[state.mapsOf + 1] ? `UAV ${state.mapsOf}'s own maps` : "shared maps"; }
+
+/** The UAV markers of frame i: each UAV at its true cell (age 0, frame i), unless one UAV's own maps are
+ *  shown, the record says where it last heard of the others ([comms]) and the "heard" layer is on: then
+ *  each other UAV at the cell of its last message heard, age = the frame's step minus that message's step
+ *  (-1: never heard, its start cell), frame = the frame of that news (its path is drawn up to it). */
+function uavMarkers(run, i) {
+  const nU = run.n_uavs, v = state.mapsOf, out = [];
+  const heard = state.layers.heard && v >= 0 && v < nU && run.heard_cell.length > 0;
+  for (let u = 0; u < nU; u++) {
+    if (!heard || u === v) { out.push({ uav: u, cell: run.uav_cells[i * nU + u], age: 0, frame: i }); continue; }
+    const at = (i * nU + v) * nU + u, when = run.heard_step[at];
+    out.push({ uav: u, cell: run.heard_cell[at], age: when < 0 ? -1 : run.step[i] - when, frame: Math.max(0, when) });
+  }
+  return out;
+}
 
 /** The value of a map at a frame and cell (row, col), as the viewer holds it. */
 function value(r, key, frame, row, col) {

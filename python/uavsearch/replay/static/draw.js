@@ -68,6 +68,21 @@ function cross(ctx, x, y, s) {
   ctx.lineCap = "butt";
 }
 
+/** Where the UAV whose maps are shown last heard of another: its triangle faded, a dashed outline, and
+ *  the age of the news beside it ("5 ago": its message of 5 steps before; "not heard": its start cell). */
+function heardMarker(ctx, x, y, s, fill, text) {
+  ctx.save();
+  ctx.globalAlpha = 0.45;
+  triangle(ctx, x, y, s, fill);
+  ctx.restore();
+  ctx.beginPath();
+  ctx.moveTo(x, y - s); ctx.lineTo(x + s * 0.9, y + s * 0.7); ctx.lineTo(x - s * 0.9, y + s * 0.7); ctx.closePath();
+  ctx.setLineDash([2, 2]); ctx.lineWidth = 1.2; ctx.strokeStyle = fill; ctx.stroke(); ctx.setLineDash([]);
+  ctx.font = `600 ${Math.round(s * 1.4)}px system-ui, sans-serif`; ctx.textBaseline = "middle";
+  ctx.lineWidth = 3; ctx.strokeStyle = "rgba(0,0,0,0.7)"; ctx.strokeText(text, x + s + 2, y);
+  ctx.fillStyle = "#fff"; ctx.fillText(text, x + s + 2, y);
+}
+
 /** A link between two UAVs ([comms]): white, solid when messages went both ways, dotted when one way. */
 function linkLine(ctx, x0, y0, x1, y1, both, k = 1) {
   ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1);
@@ -80,14 +95,16 @@ function overlays(p, ctx, X, Y, pw, i) {
   const { run } = p, L = state.layers, nU = run.n_uavs, cellPx = G.l_u / G.width * pw;
   const k = Math.max(0.75, Math.min(1.6, pw / 300)); // markers grow a little with the map
   const uav = (j, u) => cellXY(run.uav_cells[j * nU + u]);
+  // With one UAV's own maps, the others as it last heard of them: their paths up to that news, no plans.
+  const marks = uavMarkers(run, i);
   for (let u = 0; u < nU; u++) {
-    const colour = uavColour(u);
-    if (L.paths && i > 0) {
+    const colour = uavColour(u), end = marks[u].frame;
+    if (L.paths && end > 0) {
       ctx.beginPath();
-      for (let j = 0; j <= i; j++) { const [x, y] = uav(j, u); ctx.lineTo(X(x), Y(y)); }
+      for (let j = 0; j <= end; j++) { const [x, y] = uav(j, u); ctx.lineTo(X(x), Y(y)); }
       ctx.lineWidth = 2 * k; ctx.strokeStyle = colour; ctx.stroke();
     }
-    if (L.planned && i > 0) {
+    if (L.planned && i > 0 && marks[u].age === 0) {
       const [x0, y0] = uav(i - 1, u);
       ctx.beginPath(); ctx.moveTo(X(x0), Y(y0));
       let any = false;
@@ -133,9 +150,10 @@ function overlays(p, ctx, X, Y, pw, i) {
       }
     }
   }
-  for (let u = 0; u < nU; u++) {
-    const [x, y] = uav(i, u);
-    triangle(ctx, X(x), Y(y), 7 * k, uavColour(u));
+  for (const m of marks) {
+    const [x, y] = cellXY(m.cell);
+    if (m.age === 0) { triangle(ctx, X(x), Y(y), 7 * k, uavColour(m.uav)); continue; }
+    heardMarker(ctx, X(x), Y(y), 7 * k, uavColour(m.uav), m.age < 0 ? "not heard" : `${m.age} ago`);
   }
   if (state.hover) {
     const { mrow, mcol } = state.hover;

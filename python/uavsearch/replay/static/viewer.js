@@ -1,7 +1,8 @@
 // --- the page: controls, side panel, text; this file starts the viewer ------------
 const api = { ready: false, state, stats, data: DATA, setStep, value, play, pause, drawBench, frameBound,
               savePng, renderView, layout: () => current, scaleAt, lonLat: DATA.geo ? lonLat : null,
-              marks: () => timeline.marks.map(({ el, ...m }) => m) };
+              marks: () => timeline.marks.map(({ el, ...m }) => m),
+              uavMarkers: (r, step) => uavMarkers(DATA.runs[r], frameOf(DATA.runs[r], step)) };
 api.showMapsOf = u => { $("maps-of").value = String(u); showMapsOf(u); drawAll(); };
 window.uavViewer = api;
 
@@ -276,6 +277,10 @@ function legend() {
   if (DATA.runs.some(r => r.links.length)) {
     item("links", (ctx, w, h) => { dark(ctx, w, h); linkLine(ctx, 2, h / 2 - 3, w / 2 - 1, h / 2 - 3, true);
       linkLine(ctx, w / 2 + 1, h / 2 + 4, w - 2, h / 2 + 4, false); }, "links this step: both ways, one way");
+  }
+  if (DATA.runs.some(r => r.heard_cell.length)) {
+    item("heard", (ctx, w, h) => { dark(ctx, w, h); heardMarker(ctx, 8, h / 2 + 1, 5, uavColour(1), ""); },
+      "with one UAV's own maps: the others where it last heard of them (faded; \"5 ago\": its news is 5 steps old)");
   }
 }
 
