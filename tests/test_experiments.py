@@ -72,3 +72,10 @@ def test_comms_writes_its_summary_and_pictures(tmp_path):
     assert (tmp_path / "comms-links" / "comms-links-range.png").stat().st_size > 10_000
     rows = (tmp_path / "comms-links" / "comms-links.csv").read_text().splitlines()
     assert len(rows) == 1 + 2 * 9 * 2  # 3:2 and 6:4, nine settings, two seeds
+    # The range curve on 6:4 (ideal links and five ranges) and the loss axis (250 m, 1 km and full links, with
+    # and without loss), each with its table of paired differences and its slope.
+    for name, settings in (("comms-range", 6), ("comms-range-loss", 6)):
+        assert len((tmp_path / name / f"{name}.csv").read_text().splitlines()) == 1 + settings * 2
+        curve = (tmp_path / name / f"{name}-curve.md").read_text()
+        assert "minus ideal links (paired)" in curve and "slope of found at step 3" in curve
+    assert "decentralised, range 100 m" in (tmp_path / "comms-range" / "comms-range-curve.md").read_text()

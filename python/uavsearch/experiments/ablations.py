@@ -26,11 +26,16 @@ def legacy_motion_cost() -> list[list[float]]:
 
 
 def _ablation(cfg: Config, name: str, title: str, variants: dict[str, tuple[str, dict]], baseline: str | dict,
-              presets: tuple[str, ...] = ("3v2",), note: str = "") -> Outputs:
+              presets: tuple[str, ...] = ("3v2",), note: str = "", by_seed=False) -> Outputs:
     """Missions of each variant (method, options) on each preset and seed, compared with `baseline` (a
-    variant, or per variant the variant it is compared with). The options may be a function of the preset's name."""
+    variant, or per variant the variant it is compared with). The options may be a function of the preset's name.
+    by_seed: run seed by seed (every setting of seed 0, then of seed 1, ...), so that a sweep stopped part way
+    leaves whole paired seeds in the store; a function of (variant, seed) gives the order instead."""
     specs = {(p, v, seed): cfg.spec(p, m, seed, options=opts(p) if callable(opts) else opts) for p in presets
              for v, (m, opts) in variants.items() for seed in cfg.seeds}
+    if by_seed:
+        order = by_seed if callable(by_seed) else (lambda v, seed: seed)
+        specs = dict(sorted(specs.items(), key=lambda kv: order(kv[0][1], kv[0][2])))
     res = cfg.sweep(name, list(specs.values()))
     out = Outputs(name)
     rows = _rows(cfg, res, specs, ("preset", "variant", "seed"))

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..plots.experiments import plot_comms, plot_series, save
+from ..plots.experiments import plot_comms, plot_comms_range, plot_series, save
 from ..stats import mean_interval, paired_difference
 from .ablations import _ablation, _rows_of
 from .common import Config, Outputs, markdown_table, small_n_note, write_csv, write_markdown
@@ -75,6 +75,101 @@ def comms_links(cfg: Config) -> Outputs:
     return out
 
 
+#: The range curve on 6:4 (``comms-range``): the direct-link ranges, metres, down to one cell (l_U = 100 m).
+CURVE = (100.0, 250.0, 500.0, 1000.0, 2000.0)
+#: The loss axis (``comms-range-loss``): this loss per message at these ranges (None: full links).
+CURVE_LOSS = 0.3
+LOSS_AT = (250.0, 1000.0, None)
+REFERENCE = "decentralised, ideal links"
+
+
+def _curve_name(r: float | None, loss: float = 0.0) -> str:
+    where = "ideal links" if r is None else f"range {_label(r)}"
+    return f"decentralised, {where}" + (f", p_loss {loss:g}" if loss else "")
+
+
+def _curve_variant(r: float | None, loss: float = 0.0) -> tuple[str, dict]:
+    comms = FULL if r is None else {"range": r}
+    return "csmtpe", {"comms": {**comms, **({"p_loss": loss} if loss else {})}}
+
+
+def range_variants() -> dict[str, tuple[str, dict]]:
+    """The range curve: decentralised planning at each range of CURVE and on full links (the reference)."""
+    return {_curve_name(r): _curve_variant(r) for r in (None, *CURVE)}
+
+
+def loss_variants() -> dict[str, tuple[str, dict]]:
+    """The loss axis: CURVE_LOSS at each range of LOSS_AT, beside the same ranges without loss."""
+    v = {_curve_name(None): _curve_variant(None)}
+    for r in LOSS_AT:
+        v[_curve_name(r)] = _curve_variant(r)
+        v[_curve_name(r, CURVE_LOSS)] = _curve_variant(r, CURVE_LOSS)
+    return v
+
+
+def _slope(per_range: list[list[float]], xs: list[float]) -> list[float]:
+    """Per seed, the least-squares slope of a measure against log10 of the range (per decade of range)."""
+    x = np.log10(np.asarray(xs))
+    y = np.asarray(per_range, dtype=float)  # (ranges, seeds)
+    xc = x - x.mean()
+    return [float(v) for v in (xc[:, None] * (y - y.mean(axis=0))).sum(axis=0) / (xc**2).sum()]
+
+
+NOTE = ("Decentralised planning throughout, each UAV on its own maps; paired with decentralised planning on ideal "
+        "links (full links, no loss, no delay), whose maps are the shared ones, so each difference is what the "
+        "range (and the loss) costs. Ranges are direct links, cell centre to cell centre (cells 100 m, the area 4 km "
+        "square), relays unlimited; p_loss per message.")
+
+
+def _curves(cfg: Config, name: str, title: str, variants: dict, axes: dict[str, list[tuple[float, str]]]) -> Outputs:
+    """Run `variants` on 6:4 seed by seed; per axis (name -> [(x, variant)]), found at the last step and the
+    paired differences from REFERENCE in found and in time to find; a table and a picture."""
+    out = _ablation(cfg, name, title, variants, REFERENCE, ("6v4",), NOTE, by_seed=True)
+    rows = _rows_of(cfg, out)
+    last, limit, nt = _steps(cfg)[-1], _limit(cfg), cfg.scenario("6v4").n_targets
+    sel = lambda v, key: [float(x[key]) for x in _select(rows, preset="6v4", variant=v)]  # noqa: E731
+    ref_f, ref_t = sel(REFERENCE, f"found_{last}"), sel(REFERENCE, "time_to_find")
+    found, d_found, d_time, body = {}, {}, {}, []
+    for tag, points in axes.items():
+        vs = [v for _, v in points]
+        found[tag] = [mean_interval(sel(v, f"found_{last}"), 0, nt, warn=False) for v in vs]
+        d_found[tag] = [paired_difference(sel(v, f"found_{last}"), ref_f, 0, nt, warn=False) for v in vs]
+        d_time[tag] = [paired_difference(sel(v, "time_to_find"), ref_t, 0, limit, warn=False) for v in vs]
+        for v, f, df, dt in zip(vs, found[tag], d_found[tag], d_time[tag]):
+            body.append([v, f.fmt(), df.fmt(), dt.fmt(1)])
+        ranged = [(x, v) for x, v in points if v != REFERENCE and "ideal" not in v]
+        per_seed = [sel(v, f"found_{last}") for _, v in ranged]
+        slope = mean_interval(_slope(per_seed, [x for x, _ in ranged]), warn=False)
+        body.append([f"{tag}: slope of found at step {last} against log10(range), per seed, mean", slope.fmt(), "",
+                     ""])
+    out.markdown += "\n" + markdown_table(["setting", f"found at step {last}", "minus ideal links (paired)",
+                                           "time to find minus ideal links (paired, steps)"], body)
+    out.files.append(write_markdown(
+        cfg.out / name / f"{name}-curve.md", f"{title}, {cfg.runs} runs", small_n_note(cfg) + out.markdown,
+        f"Paired differences from '{REFERENCE}' on the same seeds (95% t interval of the mean difference). The "
+        f"slope: per seed, the least-squares slope of found at step {last} against log10(range) over the axis's "
+        "ranges (per decade; positive: fewer found at shorter ranges), then its mean over seeds with its t interval."))
+    xs = [x for x, _ in next(iter(axes.values()))]
+    labels = [_label(x) if x < 4000 else "ideal" for x in xs]
+    band = mean_interval(ref_f, 0, nt, warn=False)
+    fig = plot_comms_range(xs, labels, axes, found, d_found, d_time, band, last, cfg.runs)
+    out.files.append(save(fig, cfg.out / name / f"{name}.png"))
+    return out
+
+
+def comms_range(cfg: Config) -> Outputs:
+    """Found at step 100 and time to find on 6:4 against the direct-link range (CURVE, down to one cell)."""
+    return _curves(cfg, "comms-range", "The range curve on 6:4: CSMTPE decentralised against the direct-link range",
+                   range_variants(), {"no loss": [*((r, _curve_name(r)) for r in CURVE), (4000.0, REFERENCE)]})
+
+
+def comms_range_loss(cfg: Config) -> Outputs:
+    """The loss axis on 6:4: CURVE_LOSS at the ranges of LOSS_AT, beside the same ranges without loss."""
+    pts = lambda loss: [(r or 4000.0, _curve_name(r, loss)) for r in LOSS_AT]  # noqa: E731
+    return _curves(cfg, "comms-range-loss", f"Range and loss on 6:4: CSMTPE decentralised, p_loss 0 and {CURVE_LOSS:g}",
+                   loss_variants(), {"p_loss 0": pts(0.0), f"p_loss {CURVE_LOSS:g}": pts(CURVE_LOSS)})
+
+
 #: The swarm sizes of the timing benchmark.
 N_U = (3, 6, 12, 24)
 
@@ -129,5 +224,7 @@ def comms_timing(cfg: Config) -> Outputs:
 
 COMMS = {
     "comms-links": (comms_links, "limited communication: decentralised CSMTPE under loss, delay and range"),
+    "comms-range": (comms_range, "the range curve on 6:4 down to 100 m (decentralised)"),
+    "comms-range-loss": (comms_range_loss, "range and loss on 6:4: p_loss 0.3 at 250 m, 1 km and full links"),
     "comms-timing": (comms_timing, "planning time against N_U up to 24, central and decentralised"),
 }

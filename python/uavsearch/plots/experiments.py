@@ -263,3 +263,36 @@ def plot_comms(xs, labels, found, band, time_d, other, last: int, runs: int) -> 
     c.legend(fontsize=8)
     c.grid(alpha=0.3)
     return fig
+
+
+def plot_comms_range(xs, labels, axes, found, d_found, d_time, band: Interval, last: int, runs: int) -> Figure:
+    """A range curve on 6:4 (docs/comms.md): per axis (a loss setting), targets found at step `last` against
+    the direct-link range (left; decentralised planning on ideal links as a band, its 95% interval); the
+    paired differences from it in found at step `last` (middle) and in mean time to find (right); 95%
+    intervals."""
+    fig, panes = plt.subplots(1, 3, figsize=(15, 4.4), constrained_layout=True)
+    a, b, c = panes
+    a.axhspan(band.low, band.high, color="grey", alpha=0.15, label="decentralised, ideal links (95%)")
+    a.axhline(band.estimate, color="grey", lw=1, ls="--")
+    for i, tag in enumerate(axes):
+        px = [x for x, _ in axes[tag]]
+        dodged = [x * 1.06**i for x in px]  # the axes side by side (a log axis: a factor)
+        for ax, ivs in ((a, found[tag]), (b, d_found[tag]), (c, d_time[tag])):
+            ax.errorbar(dodged, [v.estimate for v in ivs], yerr=_yerr(ivs), fmt="o-", capsize=3, color=f"C{i}",
+                        label=tag)
+    for ax in panes:
+        ax.set_xscale("log")
+        ax.set_xticks(xs, labels)
+        ax.minorticks_off()
+        ax.set_xlabel("direct-link range (ideal: full links)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    for ax in (b, c):
+        ax.axhline(0, color="black", lw=0.8)
+    a.set_ylabel(f"targets found at step {last}")
+    _title(a, f"6:4, found at step {last} ({runs} runs)")
+    b.set_ylabel("found minus ideal links' (paired)")
+    _title(b, f"Found at step {last}, paired with ideal links")
+    c.set_ylabel("time to find minus ideal links', steps (paired)")
+    _title(c, "Time to find, paired with ideal links")
+    return fig
