@@ -78,4 +78,5 @@ def test_comms_writes_its_summary_and_pictures(tmp_path):
         assert len((tmp_path / name / f"{name}.csv").read_text().splitlines()) == 1 + settings * 2
         curve = (tmp_path / name / f"{name}-curve.md").read_text()
         assert "minus ideal links (paired)" in curve and "slope of found at step 3" in curve
+        assert (tmp_path / name / f"{name}-curve.png").stat().st_size > 10_000
     assert "decentralised, range 100 m" in (tmp_path / "comms-range" / "comms-range-curve.md").read_text()

@@ -153,7 +153,7 @@ def _curves(cfg: Config, name: str, title: str, variants: dict, axes: dict[str, 
     labels = [_label(x) if x < 4000 else "ideal" for x in xs]
     band = mean_interval(ref_f, 0, nt, warn=False)
     fig = plot_comms_range(xs, labels, axes, found, d_found, d_time, band, last, cfg.runs)
-    out.files.append(save(fig, cfg.out / name / f"{name}.png"))
+    out.files.append(save(fig, cfg.out / name / f"{name}-curve.png"))  # {name}.png: the ablation's bars
     return out
 
 
