@@ -49,9 +49,9 @@ pub struct PlanProblem {
     pub pow_r2: Vec<f64>,
     /// Shared mode: the predicted map at t_{k+q}, q = 1..=N_K, at index q - 1.
     pub base: Vec<Vec<f64>>,
-    /// Shared mode: per step, for each mission cell, its fine cells' values of
-    /// `base` and then their odds p / (1 - p), side by side (one cache line).
-    pub packed: Vec<Vec<f64>>,
+    /// Shared mode: `base` packed by mission cell and step, each fine
+    /// value beside its odds p / (1 - p) ([`super::shared::Packed`]).
+    pub packed: super::shared::Packed,
 }
 
 impl PlanProblem {
@@ -106,11 +106,11 @@ impl PlanProblem {
             pow_h: (0..=horizon).map(|j| scenario.maps.eta_h.powi(j as i32)).collect(),
             pow_r2: (0..=horizon).map(|j| scenario.maps.eta_r2.powi(j as i32)).collect(),
             base: Vec::new(),
-            packed: Vec::new(),
+            packed: Default::default(),
         };
         if prob.mode == EvalMode::Shared {
             prob.base = super::shared::base_sequence(&prob, driving);
-            prob.packed = prob.base.iter().map(|b| super::shared::pack(&prob.grid, b)).collect();
+            prob.packed = super::shared::Packed::new(&prob.grid, &prob.base);
         }
         if prob.lambda_g > 0.0 {
             // The predicted map at t_{k+N_K}: the shared one, or (rollout) with the UAVs holding their cells.

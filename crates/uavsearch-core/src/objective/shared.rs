@@ -63,23 +63,62 @@ pub(crate) struct CellState {
     stamp: u32,
 }
 
-/// A step's shared map packed by mission cell: for cell c, its g = gamma_T^2
-/// fine values at `[2 g c, 2 g c + g)` and their odds at `[2 g c + g, 2 g (c + 1))`.
-pub(super) fn pack(grid: &crate::grid::Grid, base: &[f64]) -> Vec<f64> {
-    let (gt, mx) = (grid.gamma_t, grid.mx);
-    let g = gt * gt;
-    let mut out = vec![0.0; 2 * g * grid.n_cells()];
-    for c in 0..grid.n_cells() {
-        let (row, col) = grid.row_col(c);
-        for i in 0..gt {
-            for j in 0..gt {
-                let p = base[(row * gt + i) * mx + col * gt + j];
-                out[2 * g * c + i * gt + j] = p;
-                out[2 * g * c + g + i * gt + j] = p / (1.0 - p);
+/// 64 bytes on a cache line's boundary (the unit of [`Packed`]'s storage).
+#[repr(C, align(64))]
+#[derive(Clone, Copy, Debug, Default)]
+struct Line([f64; 8]);
+
+/// The shared maps of the horizon packed by mission cell, then step: for
+/// cell c and step q (0-based), its g = gamma_T^2 fine values of `base[q]`
+/// and then their odds p / (1 - p), at `[(c N_K + q) 2 g, (c N_K + q + 1) 2 g)`.
+/// A window reads a cell at step after step, so its next read is the next
+/// 2 g values (one cache line for gamma_T = 2, the storage aligned to lines).
+#[derive(Clone, Debug, Default)]
+pub struct Packed {
+    lines: Vec<Line>,
+    len: usize,
+    nk: usize,
+}
+
+impl Packed {
+    pub(super) fn new(grid: &crate::grid::Grid, base: &[Vec<f64>]) -> Self {
+        let (gt, mx, nk) = (grid.gamma_t, grid.mx, base.len());
+        let g = gt * gt;
+        let len = 2 * g * grid.n_cells() * nk;
+        let mut out = Packed { lines: vec![Line::default(); len.div_ceil(8)], len, nk };
+        let flat = out.flat_mut();
+        for c in 0..grid.n_cells() {
+            let (row, col) = grid.row_col(c);
+            for (q, b) in base.iter().enumerate() {
+                let at = (c * nk + q) * 2 * g;
+                for i in 0..gt {
+                    for j in 0..gt {
+                        let p = b[(row * gt + i) * mx + col * gt + j];
+                        flat[at + i * gt + j] = p;
+                        flat[at + g + i * gt + j] = p / (1.0 - p);
+                    }
+                }
             }
         }
+        out
     }
-    out
+
+    /// The values, as one slice.
+    #[inline(always)]
+    pub(super) fn flat(&self) -> &[f64] {
+        // SAFETY: `lines` holds 8 len.div_ceil(8) >= len f64 values, contiguous (repr(C)).
+        unsafe { std::slice::from_raw_parts(self.lines.as_ptr() as *const f64, self.len) }
+    }
+
+    fn flat_mut(&mut self) -> &mut [f64] {
+        // SAFETY: as in `flat`.
+        unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr() as *mut f64, self.len) }
+    }
+
+    /// Steps held (N_K).
+    pub(super) fn steps(&self) -> usize {
+        self.nk
+    }
 }
 
 /// Eq 20 and 22's products over a mission cell's fine cells (`cell`: the
@@ -122,17 +161,47 @@ fn cell_products<const G: usize>(cell: &[f64], k: f64, p_d: f64, x: f64) -> (f64
 }
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if lanes::available() {
+            // SAFETY: the features were just detected.
+            return unsafe { evaluate_avx2(pb, controls, s) };
+        }
+    }
+    evaluate_portable(pb, controls, s)
+}
+
+/// The evaluation without vector instructions (and, in the tests, the
+/// reference the AVX2 build is checked against bit for bit).
+pub(super) fn evaluate_portable(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     // Specialised for the common gamma_T, so that the fine-cell loops unroll.
     match pb.grid.gamma_t {
-        1 => evaluate_with::<1>(pb, controls, s),
-        2 => evaluate_with::<4>(pb, controls, s),
-        3 => evaluate_with::<9>(pb, controls, s),
-        _ => evaluate_with::<0>(pb, controls, s),
+        1 => evaluate_with::<1, false>(pb, controls, s),
+        2 => evaluate_with::<4, false>(pb, controls, s),
+        3 => evaluate_with::<9, false>(pb, controls, s),
+        _ => evaluate_with::<0, false>(pb, controls, s),
     }
 }
 
-/// The shared evaluation with G = gamma_T^2 fine cells per mission cell (0: any).
-fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+/// The same evaluation, compiled for AVX2 with the products of a window
+/// cell in vector lanes ([`lanes`]): the same operations on the same values
+/// in the same order, so bit for bit the same J.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    match pb.grid.gamma_t {
+        1 => evaluate_with::<1, true>(pb, controls, s),
+        2 => evaluate_with::<4, true>(pb, controls, s),
+        3 => evaluate_with::<9, true>(pb, controls, s),
+        _ => evaluate_with::<0, true>(pb, controls, s),
+    }
+}
+
+/// The shared evaluation with G = gamma_T^2 fine cells per mission cell (0:
+/// any); with `SIMD` (only inside [`evaluate_avx2`]) a window cell's three
+/// factors are formed in the lanes of one vector ([`lanes::window_cell`]).
+#[inline(always)]
+fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
     let nk = pb.horizon;
     if s.cells.len() != g.n_cells() {
@@ -158,6 +227,8 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
             (r as i64, c as i64)
         })
         .collect();
+    let packed = pb.packed.flat();
+    assert!(pb.packed.steps() == nk && packed.len() == n_cells * nk * if G > 0 { 2 * G } else { 2 * gt * gt });
     let (mut j_e, mut j_h, mut j_r) = (0.0, 0.0, 0.0);
     for q in 1..=nk {
         for (si, p) in rc.iter_mut().enumerate() {
@@ -165,9 +236,7 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
             *p = (p.0 + dr as i64, p.1 + dc as i64);
             debug_assert!(p.0 >= 0 && p.1 >= 0 && p.0 < g.ny as i64 && p.1 < g.nx as i64, "candidate controls are legal");
         }
-        let packed = &pb.packed[q - 1];
         let g2 = if G > 0 { 2 * G } else { 2 * gt * gt };
-        assert_eq!(packed.len(), g2 * n_cells);
         let (dh, dr2) = (pb.pow_h[q - 1], pb.pow_r2[q - 1]);
         let w = pb.omega[q];
         // Windows of different UAVs that overlap this step must all read the
@@ -182,6 +251,9 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
                 let sn = sensors[si];
                 let (half, side, p_ds) = (halves[si], sn.window.side(), &sn.window_p_d);
                 let (mut e, mut h, mut r) = (1.0, 1.0, 1.0);
+                // SAFETY (here and below): lanes is only used with SIMD, inside evaluate_avx2.
+                #[cfg(target_arch = "x86_64")]
+                let mut acc = unsafe { lanes::Acc::ones() };
                 // The window's rows and columns inside the grid.
                 let (r0, r1) = ((ur as i64 - half).max(0) as usize, ((ur as i64 + half) as usize).min(g.ny - 1));
                 let (c0, c1) = ((uc as i64 - half).max(0) as usize, ((uc as i64 + half) as usize).min(g.nx - 1));
@@ -215,12 +287,27 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
                             (st.chi * pb.pow_h[q - 1 - t], st.psi * pb.pow_r2[q - 1 - t])
                         };
                         if read {
-                            // SAFETY: packed holds g2 values per cell for n_cells cells.
-                            let cell = unsafe { packed.get_unchecked(g2 * c..g2 * (c + 1)) };
-                            let (ce, ch) = cell_products::<G>(cell, st.factor, p_d, x);
-                            e *= ce;
-                            h *= ch;
-                            r *= 1.0 - y * p_d; // Eq 23
+                            // SAFETY: packed holds g2 values per cell and step for n_cells cells and nk steps.
+                            let at = (c * nk + q - 1) * g2;
+                            let cell = unsafe { packed.get_unchecked(at..at + g2) };
+                            #[cfg(target_arch = "x86_64")]
+                            if SIMD {
+                                // The same cell's values of the next step: a window
+                                // that moves one cell keeps most of its cells.
+                                // SAFETY: a prefetch reads nothing and cannot fault.
+                                unsafe { lanes::prefetch(packed.as_ptr().wrapping_add(at + g2)) };
+                            }
+                            #[cfg(target_arch = "x86_64")]
+                            if SIMD {
+                                // SAFETY: SIMD is only set inside evaluate_avx2 (AVX2 detected).
+                                unsafe { acc.mul(lanes::window_cell::<G>(cell, st.factor, p_d, x, 1.0 - y * p_d)) };
+                            }
+                            if !SIMD {
+                                let (ce, ch) = cell_products::<G>(cell, st.factor, p_d, x);
+                                e *= ce;
+                                h *= ch;
+                                r *= 1.0 - y * p_d; // Eq 23
+                            }
                         }
                         if write {
                             // No detection: Eq 12 as an odds factor, Eq 14, Eq 17.
@@ -233,6 +320,10 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
                             st.stamp = q as u32;
                         }
                     }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if SIMD {
+                    (e, h, r) = unsafe { acc.get() };
                 }
                 if read {
                     j_e += w * e;
@@ -248,4 +339,139 @@ fn evaluate_with<const G: usize>(pb: &PlanProblem, controls: &[u8], s: &mut Eval
     s.touched.clear();
     let j_g = pb.guidance_term(&rc);
     pb.combine(j_e, j_h, j_r, j_g, controls)
+}
+
+/// The AVX2 form of a window cell's factors: the lanes of one vector hold
+/// Eq 20's, Eq 22's and (k != 1) the odds' denominator product, each formed
+/// with the operations of [`cell_products`] in the same order (a product
+/// starts at its first factor: 1 x f is f exactly; `o k` is `k o`, `1 + a`
+/// is `a + 1`, and `a 1` is `a`, exactly), so the values are its bit for bit.
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    use std::arch::x86_64::*;
+
+    /// Prefetch the cache line at `p` into every level.
+    #[inline(always)]
+    pub(super) unsafe fn prefetch(p: *const f64) {
+        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+    }
+
+    #[inline]
+    pub(super) fn available() -> bool {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+
+    /// The running products (e, h, r) of Eq 20, 22 and 23 over a window, in lanes 0-2.
+    #[derive(Clone, Copy)]
+    pub(super) struct Acc(__m256d);
+
+    impl Acc {
+        #[inline(always)]
+        pub(super) unsafe fn ones() -> Self {
+            Acc(_mm256_set1_pd(1.0))
+        }
+
+        #[inline(always)]
+        pub(super) unsafe fn mul(&mut self, f: __m256d) {
+            self.0 = _mm256_mul_pd(self.0, f);
+        }
+
+        #[inline(always)]
+        pub(super) unsafe fn get(self) -> (f64, f64, f64) {
+            let mut out = [0.0; 4];
+            _mm256_storeu_pd(out.as_mut_ptr(), self.0);
+            (out[0], out[1], out[2])
+        }
+    }
+
+    /// [ce, ch, rf, 1] for a window cell: [`super::cell_products`] of its
+    /// packed values (odds factor `k`, p^D, chi^-) and Eq 23's factor `rf`.
+    #[inline(always)]
+    pub(super) unsafe fn window_cell<const G: usize>(cell: &[f64], k: f64, p_d: f64, x: f64, rf: f64) -> __m256d {
+        let g = if G > 0 { G } else { cell.len() / 2 };
+        let (values, odds) = (&cell[..g], &cell[g..2 * g]);
+        let one = _mm256_set1_pd(1.0);
+        let tail = _mm256_set_pd(1.0, rf, 0.0, 0.0);
+        if k == 1.0 {
+            // 1 - v p^D (Eq 20) and 1 - v (1 - chi) (Eq 22).
+            let m = _mm256_set_pd(0.0, 0.0, 1.0 - x, p_d);
+            let f = |v: &f64| _mm256_sub_pd(one, _mm256_mul_pd(_mm256_broadcast_sd(v), m));
+            let mut p = f(&values[0]);
+            for v in &values[1..] {
+                p = _mm256_mul_pd(p, f(v));
+            }
+            return _mm256_blend_pd::<0b1100>(p, tail);
+        }
+        // 1 + K O (1 - p^D), 1 + K O chi and 1 + K O.
+        let (kv, m) = (_mm256_set1_pd(k), _mm256_set_pd(1.0, 1.0, x, 1.0 - p_d));
+        let f = |o: &f64| _mm256_add_pd(one, _mm256_mul_pd(_mm256_mul_pd(_mm256_broadcast_sd(o), kv), m));
+        let mut p = f(&odds[0]);
+        for o in &odds[1..] {
+            p = _mm256_mul_pd(p, f(o));
+        }
+        let den = _mm_cvtsd_f64(_mm256_extractf128_pd::<1>(p));
+        if den.is_finite() {
+            let inv = 1.0 / den;
+            return _mm256_blend_pd::<0b1100>(_mm256_mul_pd(p, _mm256_set1_pd(inv)), tail);
+        }
+        let (ce, ch) = super::cell_products::<G>(cell, k, p_d, x);
+        _mm256_set_pd(1.0, rf, ch, ce)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The dispatched evaluation (AVX2 where the CPU has it) against the
+    //! portable one, bit for bit, over grids of every gamma_T the fast paths
+    //! specialise (and one they do not), overlapping windows, maps with
+    //! certainty and response after a few steps, and cells at p = 1.
+    use super::*;
+    use crate::encoding::decode_priority;
+    use crate::scenario::{AreaParams, Scenario};
+    use crate::World;
+    use proptest::prelude::*;
+    use rand::RngExt;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn the_vector_evaluation_is_the_portable_one_bit_for_bit(
+            gt in 1usize..5, six in any::<bool>(), steps in 0usize..4, nk in 1i64..9, seed in 0u64..1000, ones in any::<bool>(),
+        ) {
+            let mut s = Scenario::paper();
+            s.area = AreaParams { width: 2000.0, height: 2000.0, l_u: 100.0, l_t: 100.0 / gt as f64, ..AreaParams::default() };
+            s.uavs = vec![[250.0, 250.0].into(), [550.0, 350.0].into(), [1450.0, 1650.0].into()];
+            if six {
+                // Close enough that windows overlap (the two-pass path).
+                for p in [[450.0, 450.0], [1650.0, 1450.0], [950.0, 1050.0]] {
+                    s.uavs.push(p.into());
+                }
+            }
+            s.planner.horizon = nk;
+            s.motion.l_tmax = s.motion.l_tmax.min(0.8 * s.area.l_t);
+            let mut w = World::new(s.clone(), seed).unwrap();
+            for k in 0..steps {
+                let u: Vec<i64> = (0..w.n_uavs()).map(|i| [0, 1, 2, 7, 8][(k + i) % 5]).collect();
+                w.step(&u).unwrap();
+            }
+            if ones {
+                // A few fine cells at p = 1 (infinite odds: the fallback path).
+                for i in (0..w.maps.prob.len()).step_by(37) {
+                    w.maps.prob[i] = 1.0;
+                }
+            }
+            let searching: Vec<usize> = (0..w.n_uavs()).collect();
+            let pb = PlanProblem::new(&s, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.clone(), &w.active(), None);
+            let mut rng = crate::rng::from_seed(seed);
+            let (mut sa, mut sb) = (EvalScratch::default(), EvalScratch::default());
+            for _ in 0..20 {
+                let genes: Vec<u32> = (0..12).map(|_| rng.random_range(0..w.grid.n_cells() as u32)).collect();
+                let mut plan = Vec::new();
+                decode_priority(&w.grid, &w.uav_cells, &searching, nk as usize, &genes, &mut plan);
+                let (a, b) = (evaluate(&pb, &plan, &mut sa), evaluate_portable(&pb, &plan, &mut sb));
+                prop_assert_eq!(a.to_bits(), b.to_bits(), "{} vs {}", a, b);
+            }
+        }
+    }
 }
