@@ -160,6 +160,13 @@ fn cell_products<const G: usize>(cell: &[f64], k: f64, p_d: f64, x: f64) -> (f64
     (e, h)
 }
 
+/// `a` if `c`, else `b`, by their bits (no branch).
+#[inline(always)]
+fn pick(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
@@ -227,6 +234,14 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
             (r as i64, c as i64)
         })
         .collect();
+    if s.touched.len() != n_cells + 1 {
+        s.touched = vec![0; n_cells + 1];
+    }
+    let mut n_touched = 0;
+    // decay[j]: 1 for j = 0, eta^(j - 1) for j = 1..=N_K (Eq 15, 18 lazily).
+    let decay_h: Vec<f64> = std::iter::once(1.0).chain(pb.pow_h[..nk].iter().copied()).collect();
+    let decay_r: Vec<f64> = std::iter::once(1.0).chain(pb.pow_r2[..nk].iter().copied()).collect();
+    assert!(decay_h.len() == nk + 1 && decay_r.len() == nk + 1);
     let packed = pb.packed.flat();
     assert!(pb.packed.steps() == nk && packed.len() == n_cells * nk * if G > 0 { 2 * G } else { 2 * gt * gt });
     let (mut j_e, mut j_h, mut j_r) = (0.0, 0.0, 0.0);
@@ -237,7 +252,6 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
             debug_assert!(p.0 >= 0 && p.1 >= 0 && p.0 < g.ny as i64 && p.1 < g.nx as i64, "candidate controls are legal");
         }
         let g2 = if G > 0 { 2 * G } else { 2 * gt * gt };
-        let (dh, dr2) = (pb.pow_h[q - 1], pb.pow_r2[q - 1]);
         let w = pb.omega[q];
         // Windows of different UAVs that overlap this step must all read the
         // maps before any of this step's updates: then two passes; else one.
@@ -278,14 +292,16 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                         };
                         let t = st.stamp as usize;
                         // chi^- and psi^- of step q: the state after step q - 1
-                        // (or already updated this step by another UAV, pass 2).
-                        let (x, y) = if t == q {
-                            (st.chi, st.psi)
-                        } else if t == 0 {
-                            (chi_0 * dh, psi_0 * dr2)
-                        } else {
-                            (st.chi * pb.pow_h[q - 1 - t], st.psi * pb.pow_r2[q - 1 - t])
-                        };
+                        // (or already updated this step by another UAV, pass 2),
+                        // decayed since: by eta^(q - 1 - t) after step t, by 1 if
+                        // t = q, and from t_k (eta^(q - 1)) if never covered
+                        // (t = 0). Selected without a branch (exactly those values).
+                        debug_assert!(t <= q);
+                        let fresh = t == 0;
+                        // SAFETY: t <= q <= nk and decay_* hold nk + 1 values (checked above).
+                        let (kh, kr) = unsafe { (*decay_h.get_unchecked(q - t), *decay_r.get_unchecked(q - t)) };
+                        let x = pick(fresh, chi_0, st.chi) * kh;
+                        let y = pick(fresh, psi_0, st.psi) * kr;
                         if read {
                             // SAFETY: packed holds g2 values per cell and step for n_cells cells and nk steps.
                             let at = (c * nk + q - 1) * g2;
@@ -311,9 +327,10 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                         }
                         if write {
                             // No detection: Eq 12 as an odds factor, Eq 14, Eq 17.
-                            if t == 0 {
-                                s.touched.push(c);
-                            }
+                            // SAFETY: touched holds n_cells + 1 places, and each cell is
+                            // fresh once per candidate (its stamp is then q >= 1).
+                            unsafe { *s.touched.get_unchecked_mut(n_touched) = c };
+                            n_touched += fresh as usize;
                             st.factor *= miss_odds;
                             st.chi = certainty_visit(x, p_d);
                             st.psi = y * miss_psi;
@@ -333,10 +350,9 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
             }
         }
     }
-    for &c in &s.touched {
+    for &c in &s.touched[..n_touched] {
         s.cells[c] = CellState { factor: 1.0, ..CellState::default() };
     }
-    s.touched.clear();
     let j_g = pb.guidance_term(&rc);
     pb.combine(j_e, j_h, j_r, j_g, controls)
 }
