@@ -19,27 +19,36 @@ export RAY_AUTH_MODE := disabled
 # that is impossible, the tests that need them skip with one line saying why.
 SYSTEM_DEPS := chromium:chromium chromedriver:chromium-driver ffmpeg:ffmpeg
 
+# The venv with pip, maturin and uv, which installs everything else (the test
+# extras took 82 s with pip in a fresh clone, user CPU 33 s; see the commit log).
+# A venv made before uv was part of it gets uv from the second rule.
+UV := $(VENV)/bin/uv
 $(PY):
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "maturin>=1.16,<2"
+	$(PY) -m pip install -q --upgrade pip "maturin>=1.16,<2" "uv>=0.5"
+
+$(UV): | $(PY)
+	$(PY) -m pip install -q "uv>=0.5"
 
 # The release build of the extension, installed (editable) into .venv with the
 # package's own dependencies only: all that `make demo` needs. It runs again
 # only when a Rust source, a manifest or pyproject.toml changed (the stamp).
 CORE_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock pyproject.toml
-$(BUILD)/.built: $(PY) $(CORE_SRC)
+$(BUILD)/.built: $(UV) $(CORE_SRC)
 	@mkdir -p $(BUILD)/mpl
-	$(VENV)/bin/maturin develop --release -q
+	$(VENV)/bin/maturin develop --release -q --uv
 	@touch $@
 
 build: $(BUILD)/.built
 
 # What the tests add: the extras $(EXTRAS) of pyproject.toml, read from it.
-$(BUILD)/.test-deps-$(EXTRAS): $(BUILD)/.built pyproject.toml
+# It needs only the venv, so `make test` runs it while the extension compiles
+# (uv locks the venv, so two installs never interleave).
+$(BUILD)/.test-deps-$(EXTRAS): $(UV) pyproject.toml
+	@mkdir -p $(BUILD)
 	$(PY) -c "import sys, tomllib; x = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']; \
 	print('\n'.join(r for e in sys.argv[1].split(',') for r in x[e]))" $(EXTRAS) > $(BUILD)/test-requirements.txt
-	$(PY) -m pip install -q -r $(BUILD)/test-requirements.txt
+	$(UV) pip install -q --python $(PY) -r $(BUILD)/test-requirements.txt
 	@touch $@
 
 test-deps: $(BUILD)/.test-deps-$(EXTRAS)
@@ -56,11 +65,10 @@ test-deps: $(BUILD)/.test-deps-$(EXTRAS)
 # with the cache (the clone's whole .venv adds 1.2 GB, the other extras).
 RL_OVERRIDES := $(BUILD)/rl-overrides.txt
 $(BUILD)/.rl-deps: $(BUILD)/.test-deps-$(EXTRAS) pyproject.toml
-	$(PY) -m pip install -q "uv>=0.5"
 	$(PY) -c "import tomllib; x = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']; \
 	print('\n'.join(r for r in x['rl'] if not r.startswith('uavsearch[')))" > $(BUILD)/rl-requirements.txt
 	printf 'triton; sys_platform == "never"\n' > $(RL_OVERRIDES)
-	$(VENV)/bin/uv pip install -q --python $(PY) --override $(RL_OVERRIDES) -r $(BUILD)/rl-requirements.txt
+	$(UV) pip install -q --python $(PY) --override $(RL_OVERRIDES) -r $(BUILD)/rl-requirements.txt
 	@touch $@
 
 rl-deps: $(BUILD)/.rl-deps
@@ -68,8 +76,9 @@ rl-deps: $(BUILD)/.rl-deps
 demo: build
 	$(VENV)/bin/uavsearch demo --out $(CURDIR)/out/demo
 
-rust-test:
-	cargo test --profile test-release --workspace -q
+# PYO3_PYTHON: the venv's interpreter, the one maturin builds for.
+rust-test: $(PY)
+	PYO3_PYTHON=$(PY) cargo test --profile test-release --workspace -q
 
 system-deps:
 	@mkdir -p $(BUILD)
@@ -82,11 +91,19 @@ system-deps:
 	fi
 
 # The tests run on every core (pytest-xdist); PYTEST_WORKERS=0 runs them in one process.
+# --dist loadgroup: the tests are handed out one by one to whichever worker is free
+# (the slow ones first, tests/conftest.py), except the modules marked with an
+# xdist_group, which one worker runs whole so their module fixtures are made once.
 PYTEST_WORKERS ?= auto
 py-test: build test-deps rl-deps system-deps
-	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest -n $(PYTEST_WORKERS) --durations=15
+	$(PY) -m pytest -rs tests --basetemp=$(BUILD)/pytest -n $(PYTEST_WORKERS) --dist loadgroup --durations=15
 
-test: build test-deps rl-deps rust-test py-test
+# `make test` runs its steps in parallel where their prerequisites allow (the
+# installs fetch from the network while Rust compiles; the Rust tests run beside
+# pytest), whatever -j it was called with; each line of output stays whole.
+TEST_JOBS ?= 4
+test:
+	@$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=line rust-test py-test
 
 # The peer env that `uavsearch bench` times beside ours: drone-swarm-search
 # (dsse 1.1.9 pins its own matplotlib, so it gets a venv of its own).
