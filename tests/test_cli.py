@@ -14,6 +14,7 @@ def test_reproduce_fig8_writes_the_panel(tmp_path, capsys):
     assert "fig8" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_bench_json(capsys):
     assert main(["bench", "--json", "--repeats", "5", "--numpy-repeats", "2"]) == 0
     r = json.loads(capsys.readouterr().out)["predict"]

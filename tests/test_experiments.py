@@ -27,6 +27,7 @@ def test_each_experiment_writes_its_files(name, tmp_path, capsys):
     assert name in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_all_writes_the_summary(tmp_path):
     assert main(["reproduce", "all", "--out", str(tmp_path)] + TINY) == 0
     text = (tmp_path / "reproduction.md").read_text()
@@ -36,6 +37,7 @@ def test_all_writes_the_summary(tmp_path):
     assert not any((tmp_path / name).exists() for name in GROUPS["ablations"])
 
 
+@pytest.mark.slow
 def test_ablations_write_their_summary(tmp_path):
     assert main(["reproduce", "ablations", "--out", str(tmp_path)] + TINY) == 0
     text = (tmp_path / "ablations.md").read_text()

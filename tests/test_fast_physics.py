@@ -54,6 +54,7 @@ def test_the_largest_map_difference_over_100_steps_is_small():
     assert largest_map_difference(1e-300, steps=30)[0] == 0.0
 
 
+@pytest.mark.slow
 def test_targets_found_per_step_over_40_paired_seeds_are_not_distinguishable():
     # CSMTPE with a small budget (the planner reads the predicted maps, so the
     # cut-off can change its plans), 30 steps, seeds 0..39 paired.

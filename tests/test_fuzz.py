@@ -284,6 +284,7 @@ def argvs(draw, tokens):
 CLI_SHARDS = 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shard", range(CLI_SHARDS))
 def test_cli_fuzz(tmp_path, monkeypatch, capsys, fast, shard):
     monkeypatch.chdir(tmp_path)

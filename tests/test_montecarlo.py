@@ -86,6 +86,7 @@ def test_local_processes_match_one_process(tmp_path):
     assert strip(a) == strip(b)
 
 
+@pytest.mark.slow
 def test_ray_backend_gives_the_same_rows_as_local(tmp_path):
     pytest.importorskip("ray")
     os.environ.setdefault("RAY_AUTH_MODE", "disabled")

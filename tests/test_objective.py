@@ -26,6 +26,7 @@ def _world(seed=4, moves=([1, 5], [0, 4])):
 
 @pytest.mark.parametrize("likelihood,false_alarm", [("paper", "per_uav"), ("consistent", "per_uav"),
                                                     ("consistent", "per_cell")])
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["rollout", "shared"])
 def test_objective_matches_transcription(mode, likelihood, false_alarm):
     w = World(SMALL.replace(**{"sensing.false_alarm": false_alarm, "sensing.likelihood": likelihood}), seed=4)

@@ -36,6 +36,7 @@ def test_version_and_python_m(capsys):
     assert us.__version__ == PYPROJECT["project"]["version"]
 
 
+@pytest.mark.slow
 def test_the_stub_matches_the_compiled_module():
     pytest.importorskip("mypy")
     stub = Path(us.__file__).with_name("_core.pyi")
@@ -150,6 +151,7 @@ def test_make_demo_installs_only_the_demo_and_does_not_rebuild():
     assert not re.search(r"\b(ray|pandas|pyarrow|pytest|mypy)\b", base), base
 
 
+@pytest.mark.slow
 @pytest.mark.wheel
 def test_a_release_wheel_installs_in_a_fresh_venv_and_runs_the_demo():
     """`maturin build --release`, a new venv with nothing but the wheel and its dependencies, `uavsearch demo`.

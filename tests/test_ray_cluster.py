@@ -22,7 +22,7 @@ import uavsearch as us  # noqa: E402
 from uavsearch.cli import main  # noqa: E402
 from uavsearch.montecarlo.sweep import TIMING_COLUMNS  # noqa: E402
 
-pytestmark = pytest.mark.cluster
+pytestmark = [pytest.mark.cluster, pytest.mark.slow]
 BUILD = Path(__file__).resolve().parents[1] / "build"
 RAY = Path(sys.executable).with_name("ray")
 ARGS = ["sweep", "paper", "--methods", "csmtpe,greedy", "--seeds", "0:3", "--steps", "8", "--set", "planner.horizon=4",

@@ -15,6 +15,9 @@ import uavsearch as us  # noqa: E402
 from uavsearch.cli import main  # noqa: E402
 from uavsearch.montecarlo.sweep import Sweep, parse_grid, parse_seeds  # noqa: E402
 
+# One worker runs this module (pytest-xdist --dist loadgroup): its module fixtures are computed once.
+pytestmark = pytest.mark.xdist_group("sweep")
+
 FAST = ["--set", "planner.horizon=4", "--set", "igafa.n_p=6"]
 STEPS = 12
 

@@ -15,6 +15,9 @@ from uavsearch import run_mission  # noqa: E402
 from uavsearch.env import SearchEnv, checkpoint_fingerprint  # noqa: E402
 from uavsearch.scenario import load_scenario  # noqa: E402
 
+# One worker runs this module (pytest-xdist --dist loadgroup): its module fixtures are computed once.
+pytestmark = pytest.mark.xdist_group("train_ppo")
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "examples" / "train_ppo.py"
 
 

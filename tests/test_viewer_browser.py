@@ -31,6 +31,9 @@ from uavsearch.replay import Record, write_html  # noqa: E402
 from uavsearch.replay.browser import headless_chrome, open_viewer, set_viewport  # noqa: E402
 from uavsearch.replay.html import ABS_ERROR, REL_ERROR  # noqa: E402
 
+# One worker runs this module (pytest-xdist --dist loadgroup): its module fixtures are computed once.
+pytestmark = pytest.mark.xdist_group("viewer_browser")
+
 SHOTS = Path(__file__).resolve().parents[1] / "build" / "browser"
 SHOTS.mkdir(parents=True, exist_ok=True)  # any test may save a picture first (xdist splits them)
 FAST = {"planner.horizon": 6, "igafa.n_p": 12, "igafa.n_it": 6}

@@ -48,6 +48,7 @@ def _updates(p_pred, chi, psi, world, p_f, eta_h=0.95, eta_r1=0.67, eta_r2=0.9, 
     return p, chi, psi
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("likelihood,p_filter", [("paper", None), ("paper", 0.07), ("consistent", None)])
 @pytest.mark.parametrize("false_alarm", ["per_uav", "per_cell"])
 def test_one_full_step_matches_the_transcription(false_alarm, likelihood, p_filter):
