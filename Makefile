@@ -28,13 +28,13 @@ $(PY):
 	$(PY) -m pip install -q --upgrade pip "maturin>=1.16,<2" "uv>=0.5"
 
 $(UV): | $(PY)
-	$(PY) -m pip install -q "uv>=0.5"
+	test -x $@ || $(PY) -m pip install -q "uv>=0.5"
 
 # The release build of the extension, installed (editable) into .venv with the
 # package's own dependencies only: all that `make demo` needs. It runs again
 # only when a Rust source, a manifest or pyproject.toml changed (the stamp).
 CORE_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock pyproject.toml
-$(BUILD)/.built: $(UV) $(CORE_SRC)
+$(BUILD)/.built: $(PY) $(CORE_SRC) | $(UV)
 	@mkdir -p $(BUILD)/mpl
 	$(VENV)/bin/maturin develop --release -q --uv
 	@touch $@
@@ -44,7 +44,7 @@ build: $(BUILD)/.built
 # What the tests add: the extras $(EXTRAS) of pyproject.toml, read from it.
 # It needs only the venv, so `make test` runs it while the extension compiles
 # (uv locks the venv, so two installs never interleave).
-$(BUILD)/.test-deps-$(EXTRAS): $(UV) pyproject.toml
+$(BUILD)/.test-deps-$(EXTRAS): $(PY) pyproject.toml | $(UV)
 	@mkdir -p $(BUILD)
 	$(PY) -c "import sys, tomllib; x = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']; \
 	print('\n'.join(r for e in sys.argv[1].split(',') for r in x[e]))" $(EXTRAS) > $(BUILD)/test-requirements.txt
