@@ -76,9 +76,10 @@ rl-deps: $(BUILD)/.rl-deps
 demo: build
 	$(VENV)/bin/uavsearch demo --out $(CURDIR)/out/demo
 
-# PYO3_PYTHON: the venv's interpreter, the one maturin builds for.
-rust-test: $(PY)
-	PYO3_PYTHON=$(PY) cargo test --profile test-release --workspace -q
+# The core's tests (the binding crate has none: it is tested from Python, and
+# compiling its empty test harness built PyO3 and numpy a second time).
+rust-test:
+	cargo test --profile test-release -p uavsearch-core -q
 
 system-deps:
 	@mkdir -p $(BUILD)
