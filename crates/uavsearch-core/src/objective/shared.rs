@@ -464,7 +464,7 @@ mod tests {
                     s.uavs.push(p.into());
                 }
             }
-            s.planner.horizon = nk;
+            s.planner.horizon = Some(nk);
             s.motion.l_tmax = s.motion.l_tmax.min(0.8 * s.area.l_t);
             let mut w = World::new(s.clone(), seed).unwrap();
             for k in 0..steps {
