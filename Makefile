@@ -61,7 +61,7 @@ test-deps: $(BUILD)/.test-deps-$(EXTRAS)
 # torch 2.15.0): pip, cold cache, triton in: 16 min 26 s and 5.4 GB (while
 # other installs shared the network); uv without triton, cold cache: 56 s and
 # 4.3 GB (in uv's cache, hard-linked into .venv); this step in a fresh clone
-# with uv's cache warm: 21 s (installing uv included), torch's 4.1 GB shared
+# with uv's cache warm: 21 s (uv itself, now installed with the venv, included), torch's 4.1 GB shared
 # with the cache (the clone's whole .venv adds 1.2 GB, the other extras).
 RL_OVERRIDES := $(BUILD)/rl-overrides.txt
 $(BUILD)/.rl-deps: $(BUILD)/.test-deps-$(EXTRAS) pyproject.toml
