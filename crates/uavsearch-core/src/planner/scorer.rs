@@ -6,15 +6,15 @@
 //!
 //! Threads: with `planner.threads = 1` (the default) the plans are scored on
 //! the calling thread, in order, with one scratch kept across batches: no
-//! thread pool and no wake-ups. With more, on a pool of that many threads
-//! (built once per process and thread count); with 0, on rayon's global pool
-//! (every core). A plan's J does not depend on where it is computed, so the
-//! results are the same on any thread count.
+//! thread pool and no wake-ups. With more, on the process's pool of that many
+//! threads; with 0, on its default pool (every core): [`crate::threads`],
+//! looked up at each batch, so a scorer made before a `fork` works in the
+//! child. A plan's J does not depend on where it is computed, so the results
+//! are the same on any thread count.
 
 use crate::objective::{EvalScratch, PlanProblem};
 use rayon::prelude::*;
 use std::collections::HashMap;
-use std::sync::Arc;
 
 /// A fast hash for the plans (short byte strings; FxHash's multiply and
 /// rotate): the cache is only looked up, never iterated, so the hash does
@@ -54,17 +54,12 @@ impl PlanHasher {
 
 type PlanCache = HashMap<Vec<u8>, f64, std::hash::BuildHasherDefault<PlanHasher>>;
 
-/// Where a scorer computes: here, on a pool, or on rayon's global pool.
-#[derive(Clone)]
+/// Where a scorer computes: here, or on the process's pool of that many
+/// threads (0: the default pool, every core).
+#[derive(Clone, Copy)]
 enum Workers {
     Here,
-    Pool(Arc<rayon::ThreadPool>),
-    Global,
-}
-
-/// The pool of `threads` threads, built once per process (and again in a forked child).
-fn shared_pool(threads: usize) -> Arc<rayon::ThreadPool> {
-    crate::threads::pool(threads)
+    Pool(usize),
 }
 
 /// Scores batches of plans for one planning step and keeps the best.
@@ -87,9 +82,8 @@ impl BatchScorer {
     /// A scorer on `threads` threads (`planner.threads`: 0 all cores).
     pub fn new(threads: i64) -> Self {
         let workers = match threads {
-            t if t <= 0 => Workers::Global,
             1 => Workers::Here,
-            t => Workers::Pool(shared_pool(t as usize)),
+            t => Workers::Pool(t.max(0) as usize),
         };
         BatchScorer {
             workers,
@@ -122,13 +116,12 @@ impl BatchScorer {
         let mut todo: Vec<&Vec<u8>> = plans.iter().flatten().filter(|c| !self.cache.contains_key(*c)).collect();
         todo.sort();
         todo.dedup();
-        let values: Vec<f64> = match &self.workers {
+        let values: Vec<f64> = match self.workers {
             Workers::Here => {
                 let sc = &mut self.scratch;
                 todo.iter().map(|c| pb.evaluate(c, sc)).collect()
             }
-            Workers::Pool(p) => p.install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
-            Workers::Global => crate::threads::install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
+            Workers::Pool(n) => crate::threads::pool(n).install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
         };
         self.objective_calls += todo.len();
         for (c, v) in todo.into_iter().zip(values) {
