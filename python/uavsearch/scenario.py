@@ -248,10 +248,11 @@ class PlannerParams(_OmitsUnset):
     coordination: Optional[Literal["central", "decentralised"]] = Field(
         None, description="one planner on the shared maps, or each UAV on its own maps (beyond the paper); "
                           "unset: decentralised with [comms], central without")
-    warm_start: Literal["off", "shifted", "greedy", "both"] = Field(
+    warm_start: Literal["off", "shifted", "greedy", "both", "hold"] = Field(
         _default("planner", "warm_start"),
         description="seeds of the optimizer's first batch (not in the paper): the previous step's best candidate "
-                    "(the plan shifted by one step), the greedy plan, both, or none (IGAFA only)")
+                    "(the plan shifted by one step), the greedy plan, both, each UAV's course held (hold), or none "
+                    "(IGAFA only)")
 
 
 class IgafaParams(_Frozen):

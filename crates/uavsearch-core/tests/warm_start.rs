@@ -88,7 +88,7 @@ fn off_is_the_paper_and_every_mode_is_deterministic() {
         let p = build("csmtpe", &s).unwrap();
         run_mission(&s, p, 5, &MissionOptions { steps: Some(8), record: false }).unwrap().trajectories
     };
-    for mode in [WarmStart::Shifted, WarmStart::Greedy, WarmStart::Both] {
+    for mode in [WarmStart::Shifted, WarmStart::Greedy, WarmStart::Both, WarmStart::Hold] {
         assert_eq!(run(mode), run(mode));
     }
     let mut s = Scenario::paper();
@@ -123,4 +123,51 @@ fn decentralised_a_warm_start_keeps_each_uavs_own_previous_best() {
     let mut cold = three.clone();
     cold.planner.warm_start = WarmStart::Off;
     assert_ne!(run(&three), run(&cold));
+}
+
+#[test]
+fn hold_seeds_the_straight_run_along_each_uavs_last_control() {
+    use uavsearch_core::grid::STAY;
+    use uavsearch_core::planner::mpc::hold_seed;
+    let mut s = Scenario::paper();
+    s.planner.horizon = Some(8);
+    s.igafa.n_it = 3;
+    s.planner.warm_start = WarmStart::Hold;
+    let nk = 8;
+    let searching = [0usize, 1, 2];
+    let mut w = World::new(s.clone(), 3).unwrap();
+    let pb = |w: &World| PlanProblem::new(&s, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), &w.active(), None);
+    // At the start every UAV stays: no seed.
+    assert!(hold_seed(&pb(&w), &searching).is_none());
+    // Each UAV on its own course (E, N, NE), then the seed flies each straight on.
+    let courses = [0i64, 2, 1];
+    w.step(&courses).unwrap();
+    let genome = hold_seed(&pb(&w), &searching).expect("every UAV moves");
+    let genes = match &genome {
+        Genome::Priority(g) => g.clone(),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(genes.len(), 3);
+    let mut controls = Vec::new();
+    decode_priority(&w.grid, &w.uav_cells, &searching, nk, &genes, &mut controls);
+    for (i, &u) in courses.iter().enumerate() {
+        // Straight on until the run's end (the border may cut it short), then in place.
+        let run = &controls[i * nk..(i + 1) * nk];
+        let moving = run.iter().take_while(|&&c| c as i64 == u).count();
+        assert!(moving >= 1 && run[moving..].iter().all(|&c| c as usize == STAY), "uav {i}: {run:?}");
+        let mut cell = w.uav_cells[i];
+        for _ in 0..moving {
+            cell = w.grid.apply(cell, u as usize).unwrap();
+        }
+        assert_eq!(cell, genes[i] as usize);
+        assert!(moving == nk || w.grid.apply(cell, u as usize).is_none(), "uav {i} stopped short of the border");
+    }
+    // The plan is never worse under J than the held course (the seed is in the first batch).
+    let j = pb(&w).evaluate(&controls, &mut EvalScratch::default());
+    let mut p = MpcPlanner::new("t", s.clone(), Box::new(igafa));
+    let o = p.plan(&PlanRequest { world: &w, searching: &searching, step: 1, seed: 3, view: None });
+    assert!(o.best <= j + 1e-9 * j.abs().max(1.0), "{} > {j}", o.best);
+    // A UAV that stays: no seed.
+    w.step(&[0, STAY as i64, 1]).unwrap();
+    assert!(hold_seed(&pb(&w), &searching).is_none());
 }

@@ -4,6 +4,7 @@
 use super::{BatchScorer, Greedy, PlanOutput, PlanRequest, Planner};
 use crate::encoding::decode_priority;
 use crate::grid::STAY;
+use crate::maps::UavPose;
 use crate::objective::PlanProblem;
 use crate::optim::{Genome, Optimizer, SearchSpace};
 use crate::rng::sub_stream;
@@ -118,6 +119,34 @@ impl MpcPlanner {
     }
 }
 
+/// The seed of `planner.warm_start = "hold"`: the priority genome whose
+/// decoding flies each planned UAV (`planned`, indices into `pb.uavs`)
+/// straight on along its last control for the horizon: one destination per
+/// UAV, in UAV order (the decoder's order at the first step), the last cell
+/// of the run of up to N_K moves along that control. None if a planned UAV's
+/// last control is to stay or its first move is not free.
+pub fn hold_seed(pb: &PlanProblem, planned: &[usize]) -> Option<Genome> {
+    let mut genes = Vec::with_capacity(planned.len());
+    for &i in planned {
+        let UavPose { cell, control } = pb.uavs[i];
+        if control == STAY {
+            return None;
+        }
+        let mut end = cell;
+        for _ in 0..pb.horizon {
+            match pb.grid.apply(end, control) {
+                Some(next) => end = next,
+                None => break,
+            }
+        }
+        if end == cell {
+            return None;
+        }
+        genes.push(end as u32);
+    }
+    Some(Genome::Priority(genes))
+}
+
 /// The plan that drives the shared prediction (Section 4, shared mode): the
 /// previous step's best plan of each UAV (`previous[uav]`) shifted by one
 /// step, staying at its end, in the candidate layout for `searching`; `None`
@@ -185,7 +214,7 @@ impl Planner for MpcPlanner {
         let mut opt = (self.factory)(s);
         let warm = s.planner.warm_start != WarmStart::Off;
         if warm {
-            let seeds = self.seeds(req);
+            let seeds = if s.planner.warm_start == WarmStart::Hold { hold_seed(&pb, planned).into_iter().collect() } else { self.seeds(req) };
             opt.seed(seeds);
         }
         self.scorer.reset();

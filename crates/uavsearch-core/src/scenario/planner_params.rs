@@ -42,6 +42,14 @@ pub enum WarmStart {
     Greedy,
     /// Both seeds.
     Both,
+    /// The course held: each searching UAV's destination is the last cell
+    /// of a straight run of N_K moves along its last control (shorter where
+    /// the run meets the border or a masked cell). No seed while a searching
+    /// UAV stays or cannot move on. The straight run a guided approach to a
+    /// far prior needs is one cell line among the ~(2 N_K + 1)^2 reachable
+    /// destinations per UAV, which random candidates rarely hit
+    /// (docs/benchmark.md, "The course held").
+    Hold,
 }
 
 /// N_K of a scenario that does not set `planner.horizon` and whose initial
