@@ -248,11 +248,11 @@ class PlannerParams(_OmitsUnset):
     coordination: Optional[Literal["central", "decentralised"]] = Field(
         None, description="one planner on the shared maps, or each UAV on its own maps (beyond the paper); "
                           "unset: decentralised with [comms], central without")
-    warm_start: Literal["off", "shifted", "greedy", "both", "hold"] = Field(
+    warm_start: Literal["off", "shifted", "greedy", "both", "hold", "auto"] = Field(
         _default("planner", "warm_start"),
         description="seeds of the optimizer's first batch (not in the paper): the previous step's best candidate "
                     "(the plan shifted by one step), the greedy plan, both, each UAV's course held (hold), or none "
-                    "(IGAFA only)")
+                    "(IGAFA only); auto, the default: hold with a prior, off on a flat map")
 
 
 class IgafaParams(_Frozen):
@@ -456,6 +456,14 @@ class Scenario(_Frozen):
         10. Records, replays and checks read N_K here, never from
         ``planner.horizon``."""
         return _core.scenario_horizon(self.to_json())
+
+    @property
+    def warm_start(self) -> str:
+        """The warm start the planner uses, as the core decides it
+        (``Scenario::warm_start``): ``planner.warm_start``, with ``"auto"``
+        (the default) resolved to ``"hold"`` if the initial map has a prior
+        and ``"off"`` if it is flat."""
+        return _core.scenario_warm_start(self.to_json())
 
     @property
     def n_uavs(self) -> int:

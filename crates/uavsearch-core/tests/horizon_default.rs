@@ -23,11 +23,12 @@ fn a_user_scenario_gets_the_measured_default_and_the_paper_keeps_its_own() {
     assert_eq!(Scenario::default().horizon(), 10);
     assert_eq!(Scenario::paper().planner.horizon, Some(20));
     assert_eq!(Scenario::paper().horizon(), 20);
-    // Apart from the two planner values, the paper's scenario is the default one.
+    // Apart from the three planner values, the paper's scenario is the default one.
     let (mut d, p) = (Scenario::default(), Scenario::paper());
     d.name = p.name.clone();
     d.planner.horizon = p.planner.horizon;
     d.planner.lambda_g = p.planner.lambda_g;
+    d.planner.warm_start = p.planner.warm_start;
     assert_eq!(d, p);
     // Left out of a scenario's JSON: unset, and left out of its JSON again; written: kept.
     let unset = Scenario::from_json("{}").unwrap();

@@ -171,3 +171,37 @@ fn hold_seeds_the_straight_run_along_each_uavs_last_control() {
     w.step(&[0, STAY as i64, 1]).unwrap();
     assert!(hold_seed(&pb(&w), &searching).is_none());
 }
+
+#[test]
+fn auto_holds_the_course_with_a_prior_and_starts_cold_on_a_flat_map() {
+    use uavsearch_core::scenario::{MapPrior, Prior};
+    let user = Scenario::default();
+    assert_eq!(user.planner.warm_start, WarmStart::Auto);
+    assert!(!user.map_is_flat());
+    assert_eq!(user.warm_start(), WarmStart::Hold);
+    let mut flat = user.clone();
+    flat.maps.prior = MapPrior::Uniform;
+    assert_eq!(flat.warm_start(), WarmStart::Off);
+    let mut uniform_targets = user.clone();
+    uniform_targets.targets = vec![Prior::Uniform; 2];
+    assert_eq!(uniform_targets.warm_start(), WarmStart::Off);
+    // The paper's method starts cold; a value set is the value used.
+    assert_eq!(Scenario::paper().warm_start(), WarmStart::Off);
+    for w in [WarmStart::Off, WarmStart::Shifted, WarmStart::Greedy, WarmStart::Both, WarmStart::Hold] {
+        let mut s = flat.clone();
+        s.planner.warm_start = w;
+        assert_eq!(s.warm_start(), w);
+    }
+    // auto plans as hold with a prior, and as off on a flat map, mission for mission.
+    let opts = MissionOptions { steps: Some(6), record: false };
+    let run = |sc: &Scenario| {
+        let mut sc = sc.clone();
+        sc.planner.horizon = Some(6);
+        sc.igafa.n_it = 3;
+        run_mission(&sc, build("csmtpe", &sc).unwrap(), 2, &opts).unwrap().convergence
+    };
+    let with = |sc: &Scenario, w: WarmStart| Scenario { planner: uavsearch_core::scenario::PlannerParams { warm_start: w, ..sc.planner.clone() }, ..sc.clone() };
+    assert_eq!(run(&user), run(&with(&user, WarmStart::Hold)));
+    assert_ne!(run(&user), run(&with(&user, WarmStart::Off)));
+    assert_eq!(run(&flat), run(&with(&flat, WarmStart::Off)));
+}

@@ -312,6 +312,14 @@ pub fn scenario_horizon(json: &str) -> PyResult<i64> {
     Ok(Scenario::from_json(json).map_err(PyUavSearchErr::from)?.horizon())
 }
 
+/// The warm start a scenario's planner uses (the core's `Scenario::warm_start`):
+/// `planner.warm_start`, with `auto` resolved (hold with a prior, off on a flat map).
+#[pyfunction]
+pub fn scenario_warm_start(json: &str) -> PyResult<String> {
+    let w = Scenario::from_json(json).map_err(PyUavSearchErr::from)?.warm_start();
+    Ok(serde_json::to_value(w).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default())
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_function(wrap_pyfunction!(default_scenario_json, m)?)?;
@@ -319,6 +327,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(free_mask, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_horizon, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_warm_start, m)?)?;
     m.add_function(wrap_pyfunction!(int_ranges, m)?)?;
     m.add_function(wrap_pyfunction!(check_int, m)?)?;
     m.add_function(wrap_pyfunction!(check_resources, m)?)?;

@@ -36,6 +36,9 @@ def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .
     if s.planner.horizon is None:  # unset, so not among the values: say what it resolves to
         sys.stdout.write(f"# N_K = {s.horizon}: planner.horizon is unset (planner.horizon_flat on a flat initial map, "
                          "10 otherwise); set it to choose N_K\n")
+    if s.planner.warm_start == "auto":
+        sys.stdout.write(f"# warm start = {s.warm_start}: planner.warm_start is auto (hold with a prior, off on a "
+                         "flat initial map)\n")
     sys.stdout.write(s.to_toml())
 
 

@@ -31,7 +31,7 @@ pub struct MpcPlanner {
 impl MpcPlanner {
     pub fn new(name: impl Into<String>, scenario: Scenario, factory: OptimizerFactory) -> Self {
         let scorer = BatchScorer::new(scenario.planner.threads);
-        let greedy = matches!(scenario.planner.warm_start, WarmStart::Greedy | WarmStart::Both).then(|| Greedy::new(&scenario));
+        let greedy = matches!(scenario.warm_start(), WarmStart::Greedy | WarmStart::Both).then(|| Greedy::new(&scenario));
         MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), scorer, previous_genome: HashMap::new(), greedy }
     }
 
@@ -49,7 +49,7 @@ impl MpcPlanner {
     /// UAVs' first destinations then shift: the seed is a candidate like any
     /// other, scored by J. Priority genomes only.
     fn seeds(&mut self, req: &PlanRequest<'_>) -> Vec<Genome> {
-        let mode = self.scenario.planner.warm_start;
+        let mode = self.scenario.warm_start();
         let previous = match self.previous_genome.get(&req.view.map(|v| v.uav)) {
             Some(Genome::Priority(g)) => Some(g.clone()),
             _ => None,
@@ -212,9 +212,10 @@ impl Planner for MpcPlanner {
         let mut space = SearchSpace::with_obstacles(&w.grid, cells.clone(), others, nk, s.igafa.n_l as usize);
         space.self_avoiding = s.baselines.me_reject_revisits;
         let mut opt = (self.factory)(s);
-        let warm = s.planner.warm_start != WarmStart::Off;
+        let warm_start = s.warm_start();
+        let warm = warm_start != WarmStart::Off;
         if warm {
-            let seeds = if s.planner.warm_start == WarmStart::Hold { hold_seed(&pb, planned).into_iter().collect() } else { self.seeds(req) };
+            let seeds = if warm_start == WarmStart::Hold { hold_seed(&pb, planned).into_iter().collect() } else { self.seeds(req) };
             opt.seed(seeds);
         }
         self.scorer.reset();

@@ -90,6 +90,7 @@ impl Scenario {
         let mut s = Scenario { name: "paper".to_string(), ..Scenario::default() };
         s.planner.lambda_g = 0.0;
         s.planner.horizon = Some(PAPER_HORIZON);
+        s.planner.warm_start = WarmStart::Off;
         s
     }
 
@@ -150,6 +151,19 @@ impl Scenario {
     /// records read it here.
     pub fn horizon(&self) -> i64 {
         self.planner.horizon.unwrap_or(if self.map_is_flat() { self.planner.horizon_flat } else { DEFAULT_HORIZON })
+    }
+
+    /// The warm start the planner uses (`planner.warm_start`, beyond the
+    /// paper): `auto`, the default, is `hold` where the initial map has a
+    /// prior and `off` where it is flat ([`Self::map_is_flat`]; issue 20,
+    /// docs/assumptions.md "Warm start"); any other value as set. The one
+    /// place `auto` is resolved.
+    pub fn warm_start(&self) -> WarmStart {
+        match self.planner.warm_start {
+            WarmStart::Auto if self.map_is_flat() => WarmStart::Off,
+            WarmStart::Auto => WarmStart::Hold,
+            w => w,
+        }
     }
 
     /// Whether the probability map the UAVs start from (Table 2, line 1) is

@@ -50,6 +50,13 @@ pub enum WarmStart {
     /// destinations per UAV, which random candidates rarely hit
     /// (docs/benchmark.md, "The course held").
     Hold,
+    /// The default of a user scenario: `hold` where the initial probability
+    /// map has a prior, `off` where it is flat ([`crate::Scenario::map_is_flat`]),
+    /// as measured on the benchmark suite (issue 20: docs/benchmark.md,
+    /// docs/assumptions.md "Warm start"). Read it only through
+    /// [`crate::Scenario::warm_start`]. [`crate::Scenario::paper`] and the
+    /// paper's presets set `off`.
+    Auto,
 }
 
 /// N_K of a scenario that does not set `planner.horizon` and whose initial
@@ -112,9 +119,9 @@ pub struct PlannerParams {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coordination: Option<Coordination>,
     /// Warm start: candidates put in the optimizer's first batch in place of
-    /// as many random ones (the budget is unchanged); see [`WarmStart`]. Off
-    /// by default; only optimizers that take seeds use it (IGAFA,
-    /// `Optimizer::seed`).
+    /// as many random ones (the budget is unchanged); see [`WarmStart`].
+    /// `auto` by default (hold with a prior, off on a flat map); only
+    /// optimizers that take seeds use it (IGAFA, `Optimizer::seed`).
     pub warm_start: WarmStart,
 }
 
@@ -134,7 +141,7 @@ impl Default for PlannerParams {
             start_cost: 0.0,
             threads: 1,
             coordination: None,
-            warm_start: WarmStart::Off,
+            warm_start: WarmStart::Auto,
         }
     }
 }
