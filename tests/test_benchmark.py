@@ -275,16 +275,16 @@ def test_an_ablation_pairs_a_sweeps_settings_with_the_benchmarks_runs(tiny, tmp_
     from uavsearch.montecarlo import sweep as sw
 
     suite, out, plan, board, _ = tiny
-    plan2 = sw.Sweep([str(suite / "t1.toml")], ["csmtpe"], range(0, 4), grid={"planner.warm_start": ["off", "both"]})
+    plan2 = sw.Sweep([str(suite / "t1.toml")], ["csmtpe"], range(0, 4), grid={"planner.warm_start": ["auto", "both"]})
     sw.run(plan2, tmp_path / "abl", workers=1)
     ab = ablation([str(tmp_path / "abl")], benchmark=str(out), others=("greedy",), at=(5, 8, 50))
-    assert ab.methods == ["csmtpe[warm_start=off]", "csmtpe[warm_start=both]", "greedy"]
-    assert ab.scenarios == ["t1"] and ab.baseline == "csmtpe[warm_start=off]"
-    # warm_start = off is the benchmark's CSMTPE, mission for mission: the same values against greedy.
+    assert ab.methods == ["csmtpe[warm_start=auto]", "csmtpe[warm_start=both]", "greedy"]
+    assert ab.scenarios == ["t1"] and ab.baseline == "csmtpe[warm_start=auto]"
+    # warm_start = auto (the default) is the benchmark's CSMTPE, mission for mission: the same values against greedy.
     for k in ("found@5", "found@8", "time_to_find"):
         a, b = ab.cells[("t1", "greedy", k)].diff, board.cells[("t1", "csmtpe", k)].diff
         assert a.estimate == pytest.approx(-b.estimate)
-        assert ab.cells[("t1", "csmtpe[warm_start=off]", k)].value == board.cells[("t1", "csmtpe", k)].value
+        assert ab.cells[("t1", "csmtpe[warm_start=auto]", k)].value == board.cells[("t1", "csmtpe", k)].value
 
 
 def test_the_tally_counts_only_the_scenarios_a_method_ran_on():
