@@ -48,24 +48,24 @@ def test_coast_mask_is_the_rule_and_the_presets_load():
 
 def test_the_paper_presets_keep_the_papers_horizon_and_user_scenarios_get_the_default():
     """N_K = 20 (Section 6.2) in every paper preset (the -noprior ones too) and Scenario.paper(); where a
-    scenario does not set planner.horizon, planner.horizon_flat = 5 on a flat initial map (no prior) and 10
-    otherwise (issue 20, docs/assumptions.md); the presets docs/areas.md measured keep 20."""
+    scenario does not set planner.horizon, planner.horizon_flat = 5 on a flat initial map (no prior) and the
+    paper's 20 otherwise (issue 20, docs/assumptions.md); the presets docs/areas.md measured keep 20."""
     paper = [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
     assert len(paper) == 11 and sum(n.endswith("-noprior") for n in paper) == 5
     for name in [*paper, "far-prior", "coast"]:
         s = us.load_scenario(name)
         assert s.planner.horizon == 20 and s.horizon == 20, name
     assert Scenario.paper().horizon == 20
-    assert Scenario().planner.horizon is None and Scenario().horizon == 10
-    assert us.load_scenario("mixed-sensors").horizon == 10
+    assert Scenario().planner.horizon is None and Scenario().horizon == 20
+    assert us.load_scenario("mixed-sensors").horizon == 20
     suite = sorted((Path(us.__file__).parent / "scenarios" / "suite").glob("*.toml"))
     assert len(suite) == 12
     flat = {"s02-square-noprior", "s10-bay-noprior"}  # every target uniform
     for p in suite:
         s = us.load_scenario(p)
-        assert s.planner.horizon is None and s.horizon == (5 if p.stem in flat else 10), p.name
+        assert s.planner.horizon is None and s.horizon == (5 if p.stem in flat else 20), p.name
     assert Scenario.from_dict({"planner": {"horizon": 20}}).horizon == 20  # written: kept
-    assert Scenario.from_dict({}).horizon == 10
+    assert Scenario.from_dict({}).horizon == 20
     for field in ("horizon", "horizon_flat"):
         with pytest.raises(ScenarioError, match=rf"planner\.{field}.*\[1, 200\]"):
             Scenario.from_dict({"planner": {field: 0}})
@@ -78,15 +78,15 @@ def test_a_flat_map_plans_at_horizon_flat_and_an_explicit_horizon_wins():
     assert flat.horizon == 5 and flat.planner.horizon is None
     assert Scenario().replace(**{"maps.prior": "uniform"}).horizon == 5  # a uniform belief, whatever the targets
     assert flat.replace(**{"planner.horizon_flat": 7}).horizon == 7
-    assert Scenario().replace(**{"planner.horizon_flat": 7}).horizon == 10  # only a flat map reads it
+    assert Scenario().replace(**{"planner.horizon_flat": 7}).horizon == 20  # only a flat map reads it
     for s in (flat, Scenario(), flat.replace(**{"planner.horizon_flat": 7})):
         assert s.replace(**{"planner.horizon": 12}).horizon == 12  # explicit wins
     # Unset stays unset through the JSON, TOML and replace round trips, so a later prior still counts.
     assert "horizon =" not in flat.to_toml() and '"horizon":' not in flat.to_json()
     assert Scenario.from_dict(tomllib.loads(flat.to_toml())).horizon == 5
-    assert flat.replace(targets=Scenario().targets).horizon == 10
+    assert flat.replace(targets=Scenario().targets).horizon == 20
     fast = {"igafa.n_p": 6, "igafa.n_it": 2, "steps": 2}
-    for s, nk in ((flat, 5), (Scenario(), 10), (flat.replace(**{"planner.horizon": 3}), 3)):
+    for s, nk in ((flat, 5), (Scenario(), 20), (flat.replace(**{"planner.horizon": 3}), 3)):
         r = us.run_mission(s.replace(**fast), "csmtpe", seed=1, record=True)
         assert {len(p) for rec in r.records for p in rec["planned"] if len(p)} == {nk}, nk
 

@@ -7,8 +7,8 @@ Issue 17 (commits c2dc95d to 0518871) changed the defaults: the paper's
 likelihood of Eq 11-12 instead of the consistent one, p^F = 0.15 instead of
 0.01, a false lock detaches instead of resuming the search, and the no-prior
 presets' targets start from the priors while the UAVs' map is uniform. Later
-changes of a default (the horizon of a user scenario, issue 20) leave the
-presets as they were.
+changes of a default (the horizon and the warm start of a user scenario,
+issue 20) leave the presets as they were: they set the paper's values.
 """
 
 from __future__ import annotations

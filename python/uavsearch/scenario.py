@@ -356,8 +356,9 @@ def _default_targets() -> tuple:
 class Scenario(_Frozen):
     """A complete scenario. ``Scenario()`` is the paper's (3 UAVs, 2 targets)
     with the extensions beyond the paper at their recommended values (the
-    guidance term, ``planner.lambda_g``, and the horizon N_K = 10, or
-    ``planner.horizon_flat`` = 5 without a prior: :attr:`horizon`);
+    guidance term, ``planner.lambda_g``, the horizon ``planner.horizon_flat``
+    = 5 without a prior (the paper's 20 with one: :attr:`horizon`), and the
+    warm start ``auto``: :attr:`warm_start`);
     ``Scenario.paper()`` is the paper's method exactly (lambda_g = 0,
     N_K = 20), as are the presets ``paper``, ``3v1`` ... ``6v4`` and their
     ``-noprior`` versions."""
@@ -453,7 +454,7 @@ class Scenario(_Frozen):
         """N_K, the horizon the planners plan over, as the core decides it
         (``Scenario::horizon``): ``planner.horizon`` if set, else
         ``planner.horizon_flat`` if the initial map is flat (no prior), else
-        10. Records, replays and checks read N_K here, never from
+        the paper's 20. Records, replays and checks read N_K here, never from
         ``planner.horizon``."""
         return _core.scenario_horizon(self.to_json())
 

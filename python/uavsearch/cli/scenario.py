@@ -35,7 +35,7 @@ def scenario_show(name: str = typer.Argument("paper", help="A preset name or a .
     check_resources(s.to_json())  # what a run would refuse (memory, a prior with no mass in the free cells) is refused here
     if s.planner.horizon is None:  # unset, so not among the values: say what it resolves to
         sys.stdout.write(f"# N_K = {s.horizon}: planner.horizon is unset (planner.horizon_flat on a flat initial map, "
-                         "10 otherwise); set it to choose N_K\n")
+                         "the paper's 20 otherwise); set it to choose N_K\n")
     if s.planner.warm_start == "auto":
         sys.stdout.write(f"# warm start = {s.warm_start}: planner.warm_start is auto (hold with a prior, off on a "
                          "flat initial map)\n")

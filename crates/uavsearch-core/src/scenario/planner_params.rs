@@ -60,11 +60,12 @@ pub enum WarmStart {
 }
 
 /// N_K of a scenario that does not set `planner.horizon` and whose initial
-/// probability map has a prior (beyond the paper; issue 20): over the 11
-/// suite scenarios measured it was not worse than the paper's 20 on any,
-/// better on the one without a prior, and plans 2 to 14 times faster
-/// (docs/benchmark.md). [`crate::Scenario::horizon`] applies it.
-pub const DEFAULT_HORIZON: i64 = 10;
+/// probability map has a prior: the paper's 20. (The second round of issue 20
+/// made it 10; at 30 paired seeds on the benchmark suite, with the course
+/// held, 10 was worse than 20 on two of the ten suite scenarios with a prior
+/// and better on none: docs/benchmark.md, "Each default taken away".)
+/// [`crate::Scenario::horizon`] applies it.
+pub const DEFAULT_HORIZON: i64 = PAPER_HORIZON;
 
 /// The default of `planner.horizon_flat`: N_K of a scenario that does not set
 /// `planner.horizon` and whose initial map is flat (beyond the paper; issue
