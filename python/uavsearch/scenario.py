@@ -248,12 +248,11 @@ class PlannerParams(_OmitsUnset):
     coordination: Optional[Literal["central", "decentralised"]] = Field(
         None, description="one planner on the shared maps, or each UAV on its own maps (beyond the paper); "
                           "unset: decentralised with [comms], central without")
-    warm_start: Literal["off", "shifted", "greedy", "both", "hold", "hold_greedy", "auto"] = Field(
+    warm_start: Literal["off", "shifted", "greedy", "both", "hold", "auto"] = Field(
         _default("planner", "warm_start"),
         description="seeds of the optimizer's first batch (not in the paper): the previous step's best candidate "
-                    "(the plan shifted by one step), the greedy plan, both, each UAV's course held (hold; hold_greedy: "
-                    "a UAV with no course yet flies its greedy move held), or none (IGAFA only); auto, the "
-                    "default: hold with a prior, off on a flat map")
+                    "(the plan shifted by one step), the greedy plan, both, each UAV's course held (hold), or none "
+                    "(IGAFA only); auto, the default: hold with a prior, off on a flat map")
 
 
 class IgafaParams(_Frozen):

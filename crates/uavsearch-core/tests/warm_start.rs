@@ -173,63 +173,6 @@ fn hold_seeds_the_straight_run_along_each_uavs_last_control() {
 }
 
 #[test]
-fn hold_greedy_flies_each_uavs_greedy_move_held_where_it_has_no_course() {
-    use uavsearch_core::grid::STAY;
-    use uavsearch_core::planner::greedy::Greedy;
-    use uavsearch_core::planner::mpc::{hold_seed, hold_seed_or};
-    let mut s = Scenario::paper();
-    s.planner.horizon = Some(8);
-    s.igafa.n_it = 3;
-    s.planner.warm_start = WarmStart::HoldGreedy;
-    let nk = 8;
-    let searching = [0usize, 1, 2];
-    let mut w = World::new(s.clone(), 5).unwrap();
-    let pb = |w: &World| PlanProblem::new(&s, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.to_vec(), &w.active(), None);
-    // At the start every UAV stays: hold has no seed, hold_greedy flies greedy's first moves held.
-    assert!(hold_seed(&pb(&w), &searching).is_none());
-    let moves = Greedy::new(&s).plan(&PlanRequest { world: &w, searching: &searching, step: 0, seed: 5, view: None }).controls;
-    assert!(moves.iter().all(|&u| u != STAY), "greedy moves every UAV at the start: {moves:?}");
-    let genes = match hold_seed_or(&pb(&w), &searching, &moves).expect("greedy moves every UAV") {
-        Genome::Priority(g) => g,
-        other => panic!("{other:?}"),
-    };
-    let mut controls = Vec::new();
-    decode_priority(&w.grid, &w.uav_cells, &searching, nk, &genes, &mut controls);
-    for (i, &u) in moves.iter().enumerate() {
-        let run = &controls[i * nk..(i + 1) * nk];
-        let moving = run.iter().take_while(|&&c| c == u as u8).count();
-        assert!(moving >= 1 && run[moving..].iter().all(|&c| c as usize == STAY), "uav {i}: {run:?}");
-    }
-    // The first plan is never worse under J than greedy's moves held.
-    let j = pb(&w).evaluate(&controls, &mut EvalScratch::default());
-    let mut p = MpcPlanner::new("t", s.clone(), Box::new(igafa));
-    let o = p.plan(&PlanRequest { world: &w, searching: &searching, step: 0, seed: 5, view: None });
-    assert!(o.best <= j + 1e-9 * j.abs().max(1.0), "{} > {j}", o.best);
-    // A UAV with a course keeps it: where every UAV moves, hold_greedy's seed is hold's.
-    w.step(&[0, 2, 1]).unwrap();
-    assert_eq!(hold_seed_or(&pb(&w), &searching, &[STAY; 3]), hold_seed(&pb(&w), &searching));
-    assert!(hold_seed(&pb(&w), &searching).is_some());
-    // A UAV that stays takes its fallback move; with none (STAY) there is no seed.
-    w.step(&[0, STAY as i64, 1]).unwrap();
-    assert!(hold_seed_or(&pb(&w), &searching, &[STAY; 3]).is_none());
-    let with = hold_seed_or(&pb(&w), &searching, &[STAY, 2, STAY]).expect("UAV 1 flies its fallback");
-    let genes = match with {
-        Genome::Priority(g) => g,
-        other => panic!("{other:?}"),
-    };
-    let mut cell = w.uav_cells[1];
-    let mut n = 0;
-    while n < nk {
-        match w.grid.apply(cell, 2) {
-            Some(c) => cell = c,
-            None => break,
-        }
-        n += 1;
-    }
-    assert_eq!(genes[1] as usize, cell);
-}
-
-#[test]
 fn auto_holds_the_course_with_a_prior_and_starts_cold_on_a_flat_map() {
     use uavsearch_core::scenario::{MapPrior, Prior};
     let user = Scenario::default();

@@ -31,7 +31,7 @@ pub struct MpcPlanner {
 impl MpcPlanner {
     pub fn new(name: impl Into<String>, scenario: Scenario, factory: OptimizerFactory) -> Self {
         let scorer = BatchScorer::new(scenario.planner.threads);
-        let greedy = matches!(scenario.warm_start(), WarmStart::Greedy | WarmStart::Both | WarmStart::HoldGreedy).then(|| Greedy::new(&scenario));
+        let greedy = matches!(scenario.warm_start(), WarmStart::Greedy | WarmStart::Both).then(|| Greedy::new(&scenario));
         MpcPlanner { name: name.into(), scenario, factory, previous: HashMap::new(), scorer, previous_genome: HashMap::new(), greedy }
     }
 
@@ -74,25 +74,6 @@ impl MpcPlanner {
             out.push(Genome::Priority(genes));
         }
         out
-    }
-
-    /// The controls `hold_greedy` flies a planned UAV with no course along
-    /// (`planned[k]`'s greedy move), STAY for the others; the greedy method
-    /// runs only when some planned UAV has no course.
-    fn first_moves(&mut self, req: &PlanRequest<'_>, pb: &PlanProblem, planned: &[usize]) -> Vec<usize> {
-        let mut first = vec![STAY; planned.len()];
-        if planned.iter().all(|&i| pb.uavs[i].control != STAY) {
-            return first;
-        }
-        if let Some(greedy) = self.greedy.as_mut() {
-            let moves = greedy.plan(req).controls;
-            for (k, &i) in planned.iter().enumerate() {
-                if let Some(p) = req.searching.iter().position(|&u| u == i) {
-                    first[k] = moves.get(p).copied().unwrap_or(STAY);
-                }
-            }
-        }
-        first
     }
 
     /// The previous plan shifted by one step (staying at its end), in the
@@ -145,19 +126,9 @@ impl MpcPlanner {
 /// of the run of up to N_K moves along that control. None if a planned UAV's
 /// last control is to stay or its first move is not free.
 pub fn hold_seed(pb: &PlanProblem, planned: &[usize]) -> Option<Genome> {
-    hold_seed_or(pb, planned, &vec![STAY; planned.len()])
-}
-
-/// The seed of `planner.warm_start = "hold_greedy"`: as [`hold_seed`], but a
-/// planned UAV whose last control is to stay flies `first[k]` (the control of
-/// `planned[k]`, its greedy move) held instead; None if that is to stay too.
-pub fn hold_seed_or(pb: &PlanProblem, planned: &[usize], first: &[usize]) -> Option<Genome> {
     let mut genes = Vec::with_capacity(planned.len());
-    for (k, &i) in planned.iter().enumerate() {
-        let UavPose { cell, mut control } = pb.uavs[i];
-        if control == STAY {
-            control = first[k];
-        }
+    for &i in planned {
+        let UavPose { cell, control } = pb.uavs[i];
         if control == STAY {
             return None;
         }
@@ -244,14 +215,7 @@ impl Planner for MpcPlanner {
         let warm_start = s.warm_start();
         let warm = warm_start != WarmStart::Off;
         if warm {
-            let seeds = match warm_start {
-                WarmStart::Hold => hold_seed(&pb, planned).into_iter().collect(),
-                WarmStart::HoldGreedy => {
-                    let first = self.first_moves(req, &pb, planned);
-                    hold_seed_or(&pb, planned, &first).into_iter().collect()
-                }
-                _ => self.seeds(req),
-            };
+            let seeds = if warm_start == WarmStart::Hold { hold_seed(&pb, planned).into_iter().collect() } else { self.seeds(req) };
             opt.seed(seeds);
         }
         self.scorer.reset();

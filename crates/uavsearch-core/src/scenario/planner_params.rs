@@ -50,13 +50,6 @@ pub enum WarmStart {
     /// destinations per UAV, which random candidates rarely hit
     /// (docs/benchmark.md, "The course held").
     Hold,
-    /// As `hold`, but a searching UAV with no course yet (its last control is
-    /// to stay, as at the first step of a mission) flies the direction of its
-    /// greedy move (Section 6.5) held for the horizon; no seed only if greedy
-    /// too holds it in place. The first plan of a mission gets the straight
-    /// run that `hold` can only offer from the second step on.
-    #[serde(rename = "hold_greedy")]
-    HoldGreedy,
     /// The default of a user scenario: `hold` where the initial probability
     /// map has a prior, `off` where it is flat ([`crate::Scenario::map_is_flat`]),
     /// as measured on the benchmark suite (issue 20: docs/benchmark.md,
