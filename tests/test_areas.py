@@ -233,3 +233,29 @@ def test_a_record_from_before_the_guidance_term_ran_the_papers_j():
     assert rec.scenario.planner.lambda_g == Scenario().planner.lambda_g  # written: kept
     rec.meta["scenario_toml"] = "\n".join(ln for ln in rec.meta["scenario_toml"].splitlines() if not ln.startswith("lambda_g"))
     assert rec.scenario.planner.lambda_g == 0.0
+
+
+def test_the_warm_start_auto_resolves_to_hold_with_a_prior_and_off_on_a_flat_map():
+    """Scenario.warm_start is the core's Scenario::warm_start (issue 20): auto, the default, is hold where the
+    initial map has a prior and off where it is flat; the paper, its presets, coast and far-prior set off; a
+    value set is the value used; and auto plans as the value it resolves to, mission for mission."""
+    assert Scenario().planner.warm_start == "auto" and Scenario().warm_start == "hold"
+    flat = Scenario.from_dict({"targets": [{"kind": "uniform"}] * 2})
+    assert flat.warm_start == "off" and Scenario().replace(**{"maps.prior": "uniform"}).warm_start == "off"
+    paper = [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
+    for name in [*paper, "far-prior", "coast"]:
+        s = us.load_scenario(name)
+        assert s.planner.warm_start == "off" == s.warm_start, name
+    assert Scenario.paper().warm_start == "off"
+    for w in ("off", "shifted", "greedy", "both", "hold"):
+        assert flat.replace(**{"planner.warm_start": w}).warm_start == w
+        assert Scenario().replace(**{"planner.warm_start": w}).warm_start == w
+    fast = {"igafa.n_p": 6, "igafa.n_it": 2, "steps": 6, "planner.horizon": 5}
+
+    def run(s):
+        r = us.run_mission(s.replace(**fast), "csmtpe", seed=2)
+        return r.trajectories.tolist(), [c.tolist() for c in r.convergence]
+
+    for s in (Scenario(), flat):
+        assert run(s) == run(s.replace(**{"planner.warm_start": s.warm_start}))
+    assert run(Scenario()) != run(Scenario().replace(**{"planner.warm_start": "off"}))  # the seed is used

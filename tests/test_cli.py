@@ -57,3 +57,21 @@ def test_scenario_show_says_which_horizon_an_unset_one_resolves_to(tmp_path, cap
     assert main(["scenario", "show", "paper"]) == 0
     text = capsys.readouterr().out
     assert "# N_K" not in text and "\nhorizon = 20" in text
+
+
+def test_scenario_show_says_which_warm_start_auto_resolves_to(tmp_path, capsys):
+    """Issue 20: planner.warm_start = auto (the default) is hold with a prior and off on a flat map (the core's
+    Scenario::warm_start); show says which, and says nothing where the value is set (the paper: off)."""
+    flat = tmp_path / "flat.toml"
+    flat.write_text('[[targets]]\nkind = "uniform"\n')
+    prior = tmp_path / "prior.toml"
+    prior.write_text('name = "mine"\n')
+    lines = {}
+    for f in (flat, prior):
+        assert main(["scenario", "show", str(f)]) == 0
+        lines[f.stem] = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("# warm start")]
+    assert lines["flat"] == ["# warm start = off: planner.warm_start is auto (hold with a prior, off on a flat initial map)"]
+    assert lines["prior"][0].startswith("# warm start = hold:")
+    assert main(["scenario", "show", "paper"]) == 0
+    text = capsys.readouterr().out
+    assert "# warm start" not in text and 'warm_start = "off"' in text
