@@ -228,7 +228,7 @@ class PlannerParams(_OmitsUnset):
 
     horizon: Optional[Int] = Field(
         None, description="N_K (the paper's 20 in Scenario.paper() and its presets); unset: horizon_flat if the "
-                          "initial map is flat (no prior), else 10; read it as Scenario.horizon")
+                          "initial map is flat (no prior), else the paper's 20; read it as Scenario.horizon")
     horizon_flat: Int = Field(_default("planner", "horizon_flat"),
                               description="N_K of a scenario without planner.horizon whose initial map is flat "
                                           "(maps.prior = \"uniform\" or every target uniform; beyond the paper)")
