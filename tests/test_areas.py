@@ -46,11 +46,16 @@ def test_coast_mask_is_the_rule_and_the_presets_load():
     assert Scenario.paper().planner.lambda_g == 0.0
 
 
+def _paper_presets() -> list[str]:
+    """The paper's presets: paper, 3v1 ... 6v4 and their -noprior variants."""
+    return [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
+
+
 def test_the_paper_presets_keep_the_papers_horizon_and_user_scenarios_get_the_default():
     """N_K = 20 (Section 6.2) in every paper preset (the -noprior ones too) and Scenario.paper(); where a
     scenario does not set planner.horizon, planner.horizon_flat = 5 on a flat initial map (no prior) and the
     paper's 20 otherwise (issue 20, docs/assumptions.md); the presets docs/areas.md measured keep 20."""
-    paper = [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
+    paper = _paper_presets()
     assert len(paper) == 11 and sum(n.endswith("-noprior") for n in paper) == 5
     for name in [*paper, "far-prior", "coast"]:
         s = us.load_scenario(name)
@@ -242,7 +247,7 @@ def test_the_warm_start_auto_resolves_to_hold_with_a_prior_and_off_on_a_flat_map
     assert Scenario().planner.warm_start == "auto" and Scenario().warm_start == "hold"
     flat = Scenario.from_dict({"targets": [{"kind": "uniform"}] * 2})
     assert flat.warm_start == "off" and Scenario().replace(**{"maps.prior": "uniform"}).warm_start == "off"
-    paper = [n for n in us.preset_names() if n == "paper" or n[:1] in "36"]
+    paper = _paper_presets()
     for name in [*paper, "far-prior", "coast"]:
         s = us.load_scenario(name)
         assert s.planner.warm_start == "off" == s.warm_start, name
