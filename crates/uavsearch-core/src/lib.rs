@@ -9,6 +9,7 @@ pub mod encoding;
 pub mod env;
 pub mod error;
 pub mod grid;
+pub mod isa;
 pub mod maps;
 pub mod mission;
 pub mod model;

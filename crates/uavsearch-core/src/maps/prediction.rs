@@ -540,21 +540,30 @@ unsafe fn predict_avx2(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces
 }
 
 #[cfg(target_arch = "x86_64")]
-#[inline]
-fn has_avx2() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+unsafe fn predict_avx512(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_body(p, shape, l_tmax, forces, s, out)
 }
 
-/// The same code compiled twice; the AVX2 build runs where the CPU has it.
+/// The same code compiled three times: for any x86-64 CPU, for AVX2 and for
+/// AVX-512 (eight lanes a vector). Every operation is per element and Rust
+/// never contracts or reorders float operations, so all three give the same
+/// bits (tested); the widest the CPU has runs.
 fn predict_rows(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if has_avx2() {
-            // SAFETY: the features were just detected.
-            return unsafe { predict_avx2(p, shape, l_tmax, forces, s, out) };
-        }
+    predict_rows_on(crate::isa::best(), p, shape, l_tmax, forces, s, out)
+}
+
+fn predict_rows_on(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    use crate::isa::Isa;
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa::available` has checked the features of each build.
+        Isa::Avx512 if crate::isa::available(isa) => unsafe { predict_avx512(p, shape, l_tmax, forces, s, out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        Isa::Avx2 if crate::isa::available(isa) => unsafe { predict_avx2(p, shape, l_tmax, forces, s, out) },
+        _ => predict_body(p, shape, l_tmax, forces, s, out),
     }
-    predict_body(p, shape, l_tmax, forces, s, out)
 }
 
 /// Eq 10: `out[m, n] = sum over the 3 x 3 sources (r, c) of Phi_rc^mn * p[r, c]`,
@@ -715,6 +724,35 @@ mod tests {
             predict(&p, shape, &uavs, &headings, &m, &mut a);
             reference::predict(&p, shape, &uavs, &headings, &m, &mut b);
             prop_assert_eq!(bits(&a), bits(&b));
+        }
+    }
+
+    #[test]
+    fn every_build_gives_the_same_bits() {
+        // The portable, AVX2 and AVX-512 builds of the body (those this CPU
+        // runs), on the field path with and without a mask and on the generic path.
+        let mut sc = Scenario::paper();
+        sc.no_fly = vec![NoFlyZone { polygon: vec![[1200.0, 1200.0], [2800.0, 1400.0], [2000.0, 3100.0]] }];
+        for sc in [Scenario::paper(), sc] {
+            let w = crate::World::new(sc, 3).unwrap();
+            let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+            let tuples: Vec<(usize, usize, usize)> = poses.iter().map(|u| (w.grid.row_col(u.cell).0, w.grid.row_col(u.cell).1, u.control)).collect();
+            let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
+            let xs: Vec<f64> = (0..shape.cols).map(|c| (c as f64 + 0.5) * shape.cell).collect();
+            let (uavs, headings) = (w.uav_positions(), [[1.0, 0.0], [0.6, 0.8], [0.0, -1.0]]);
+            let field = Forces::Field { field: &w.field, poses: &tuples, mask: w.grid.mask.as_deref(), cutoff: 0.0 };
+            let generic = Forces::Generic { xs: &xs, uavs: &uavs, headings: &headings, motion: &w.scenario.motion };
+            for forces in [&field, &generic] {
+                let run = |isa| {
+                    let (mut out, mut s) = (vec![0.0; w.maps.prob.len()], RowScratch::default());
+                    predict_rows_on(isa, &w.maps.prob, shape, 40.0, forces, &mut s, &mut out);
+                    bits(&out)
+                };
+                let portable = run(crate::isa::Isa::Portable);
+                for isa in crate::isa::all_available() {
+                    assert!(run(isa) == portable, "{isa:?}");
+                }
+            }
         }
     }
 

@@ -168,18 +168,25 @@ fn pick(c: bool, a: f64, b: f64) -> f64 {
 }
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if lanes::available() {
-            // SAFETY: the features were just detected.
-            return unsafe { evaluate_avx2(pb, controls, s) };
-        }
+    evaluate_on(crate::isa::best(), pb, controls, s)
+}
+
+/// [`evaluate`] by the build of `isa` (the tests run each; all give the same bits).
+pub(super) fn evaluate_on(isa: crate::isa::Isa, pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    use crate::isa::Isa;
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa::available` has checked the features of each build.
+        Isa::Avx512 if crate::isa::available(isa) => unsafe { evaluate_avx512(pb, controls, s) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        Isa::Avx2 if crate::isa::available(isa) => unsafe { evaluate_avx2(pb, controls, s) },
+        _ => evaluate_portable(pb, controls, s),
     }
-    evaluate_portable(pb, controls, s)
 }
 
 /// The evaluation without vector instructions (and, in the tests, the
-/// reference the AVX2 build is checked against bit for bit).
+/// reference the vector builds are checked against bit for bit).
 pub(super) fn evaluate_portable(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     // Specialised for the common gamma_T, so that the fine-cell loops unroll.
     match pb.grid.gamma_t {
@@ -190,12 +197,9 @@ pub(super) fn evaluate_portable(pb: &PlanProblem, controls: &[u8], s: &mut EvalS
     }
 }
 
-/// The same evaluation, compiled for AVX2 with the products of a window
-/// cell in vector lanes ([`lanes`]): the same operations on the same values
-/// in the same order, so bit for bit the same J.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+/// The SIMD evaluation (a window cell's products in vector lanes, [`lanes`]).
+#[inline(always)]
+fn evaluate_simd(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     match pb.grid.gamma_t {
         1 => evaluate_with::<1, true>(pb, controls, s),
         2 => evaluate_with::<4, true>(pb, controls, s),
@@ -204,8 +208,25 @@ unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) 
     }
 }
 
+/// The same evaluation, compiled for AVX2 with the products of a window
+/// cell in vector lanes ([`lanes`]): the same operations on the same values
+/// in the same order, so bit for bit the same J.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    evaluate_simd(pb, controls, s)
+}
+
+/// [`evaluate_avx2`] compiled for AVX-512 (the compiler's own loops and
+/// registers are wider; the lanes and every float operation are the same).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+unsafe fn evaluate_avx512(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    evaluate_simd(pb, controls, s)
+}
+
 /// The shared evaluation with G = gamma_T^2 fine cells per mission cell (0:
-/// any); with `SIMD` (only inside [`evaluate_avx2`]) a window cell's three
+/// any); with `SIMD` (only inside [`evaluate_avx2`] and [`evaluate_avx512`]) a window cell's three
 /// factors are formed in the lanes of one vector ([`lanes::window_cell`]).
 #[inline(always)]
 fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
@@ -265,7 +286,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                 let sn = sensors[si];
                 let (half, side, p_ds) = (halves[si], sn.window.side(), &sn.window_p_d);
                 let (mut e, mut h, mut r) = (1.0, 1.0, 1.0);
-                // SAFETY (here and below): lanes is only used with SIMD, inside evaluate_avx2.
+                // SAFETY (here and below): lanes is only used with SIMD, inside evaluate_avx2 or evaluate_avx512.
                 #[cfg(target_arch = "x86_64")]
                 let mut acc = unsafe { lanes::Acc::ones() };
                 // The window's rows and columns inside the grid.
@@ -315,7 +336,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                             }
                             #[cfg(target_arch = "x86_64")]
                             if SIMD {
-                                // SAFETY: SIMD is only set inside evaluate_avx2 (AVX2 detected).
+                                // SAFETY: SIMD is only set inside evaluate_avx2 or evaluate_avx512 (AVX2 detected).
                                 unsafe { acc.mul(lanes::window_cell::<G>(cell, st.factor, p_d, x, 1.0 - y * p_d)) };
                             }
                             if !SIMD {
@@ -370,11 +391,6 @@ mod lanes {
     #[inline(always)]
     pub(super) unsafe fn prefetch(p: *const f64) {
         _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-    }
-
-    #[inline]
-    pub(super) fn available() -> bool {
-        std::arch::is_x86_feature_detected!("avx2")
     }
 
     /// The running products (e, h, r) of Eq 20, 22 and 23 over a window, in lanes 0-2.
@@ -485,7 +501,13 @@ mod tests {
                 let genes: Vec<u32> = (0..12).map(|_| rng.random_range(0..w.grid.n_cells() as u32)).collect();
                 let mut plan = Vec::new();
                 decode_priority(&w.grid, &w.uav_cells, &searching, nk as usize, &genes, &mut plan);
-                let (a, b) = (evaluate(&pb, &plan, &mut sa), evaluate_portable(&pb, &plan, &mut sb));
+                let b = evaluate_portable(&pb, &plan, &mut sb);
+                // Every build this CPU runs (AVX2, AVX-512), and the one `evaluate` picks.
+                for isa in crate::isa::all_available() {
+                    let a = evaluate_on(isa, &pb, &plan, &mut sa);
+                    prop_assert_eq!(a.to_bits(), b.to_bits(), "{:?}: {} vs {}", isa, a, b);
+                }
+                let a = evaluate(&pb, &plan, &mut sa);
                 prop_assert_eq!(a.to_bits(), b.to_bits(), "{} vs {}", a, b);
             }
         }
