@@ -21,6 +21,11 @@ fn bench_predict(c: &mut Criterion) {
     c.bench_function("predict_field_80x80_3uav", |b| {
         b.iter(|| predict_with_field(black_box(&w.maps.prob), &w.grid, &field, &poses, m.l_tmax, &mut out, &mut row))
     });
+    for cut in [1e-3, 1e-2, 1e-1] {
+        c.bench_function(&format!("predict_field_cut_{cut}"), |b| {
+            b.iter(|| uavsearch_core::maps::predict_with_field_cut(black_box(&w.maps.prob), &w.grid, &field, &poses, m.l_tmax, cut, &mut out, &mut row))
+        });
+    }
     c.bench_function("predict_80x80_0uav", |b| {
         b.iter(|| predict(black_box(&w.maps.prob), shape, &[], &[], &m, &mut out))
     });

@@ -23,7 +23,7 @@ use crate::grid::Grid;
 use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
 use crate::model::fastmath::{tanh_pos, tanh_pos_lanes, LANES};
-use crate::model::gtable::g_rows_except;
+use crate::model::gtable::{g_rows_except, g_rows_span};
 use crate::scenario::MotionParams;
 
 /// A probability map's shape and cell size.
@@ -86,15 +86,21 @@ pub struct RowScratch {
     /// bottom row (`(wx padded, wy)`; they differ at the map's border).
     cut: Vec<bool>,
     still: [([Vec<f64>; 3], [Vec<f64>; 3]); 3],
-    /// Fast physics: the columns computed (not cut), and their masses.
-    live: Vec<usize>,
-    p_live: Vec<f64>,
+    /// What `still` was computed for: (rows, cols, L_T bits, L_Tmax bits).
+    still_for: Option<(usize, usize, u64, u64)>,
+    /// Fast physics: the columns of a chunk of [`LANES`] columns that are all
+    /// cut (nothing of Eq 5-9 is computed for them).
+    dead: Vec<bool>,
+    /// Fast physics: the spans of columns computed.
+    spans: Vec<(usize, usize)>,
 }
 
 impl RowScratch {
     fn reset(&mut self, cols: usize) {
-        self.cut.clear();
-        self.cut.resize(cols, false);
+        for v in [&mut self.cut, &mut self.dead] {
+            v.clear();
+            v.resize(cols, false);
+        }
         let singles = [&mut self.fx, &mut self.fy, &mut self.sx, &mut self.sy, &mut self.inv];
         for v in singles.into_iter().chain(self.wy.iter_mut()) {
             v.clear();
@@ -123,6 +129,12 @@ impl RowScratch {
 /// Eq 5 and the z values of Eq 8 for a row (vectorisable loops).
 #[inline(always)]
 fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
+    row_z_span(s, cols, 0, cols, cell, l_tmax)
+}
+
+/// [`row_z`] for the columns `a..b` of the row only.
+#[inline(always)]
+fn row_z_span(s: &mut RowScratch, cols: usize, a: usize, b: usize, cell: f64, l_tmax: f64) {
     let third = l_tmax / 3.0;
     // sigma's floor keeps 1 / sigma <= 1e100 / L_T, so that the z values and
     // the raw weights (of order L_T / sigma) stay finite; the stencil at
@@ -130,23 +142,23 @@ fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
     // of 1e-200 and p / (sx sy) the product overflowed once tanh |F| rounded
     // to 1, |F| >= 19, and the cell's mass was lost.)
     let floor = cell * 1e-100;
-    let (fx, fy) = (&s.fx[..cols], &s.fy[..cols]);
-    let (sxv, syv, invv) = (&mut s.sx[..cols], &mut s.sy[..cols], &mut s.inv[..cols]);
+    let (fx, fy) = (&s.fx[..b], &s.fy[..b]);
+    let (sxv, syv, invv) = (&mut s.sx[..b], &mut s.sy[..b], &mut s.inv[..b]);
     // In three passes (norm, tanh, the rest), so that each loop's body is
     // short and the CPU overlaps many cells' long chains (exp's polynomial,
     // the divisions); each value is computed exactly as in one pass.
-    for c in 0..cols {
+    for c in a..b {
         invv[c] = (fx[c] * fx[c] + fy[c] * fy[c]).sqrt();
     }
-    let n16 = cols / LANES * LANES;
-    for c in (0..n16).step_by(LANES) {
+    let n16 = a + (b - a) / LANES * LANES;
+    for c in (a..n16).step_by(LANES) {
         let x: &[f64; LANES] = invv[c..c + LANES].try_into().expect("LANES values");
         sxv[c..c + LANES].copy_from_slice(&tanh_pos_lanes(x));
     }
-    for c in n16..cols {
+    for c in n16..b {
         sxv[c] = tanh_pos(invv[c]);
     }
-    for c in 0..cols {
+    for c in a..b {
         // Eq 5: omega_sat = tanh |F|, mu - x = L_Tmax omega_sat F / |F|, 3 sigma = (1 - omega_sat) L_Tmax.
         let (norm, w) = (invv[c], sxv[c]);
         let k = if norm > 0.0 { l_tmax * w / norm } else { 0.0 };
@@ -161,7 +173,7 @@ fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
         let o = (j as f64 - 2.0) * cell;
         let zx = &mut s.gx[j * cols..(j + 1) * cols];
         let zy = &mut s.gy[j * cols..(j + 1) * cols];
-        for c in 0..cols {
+        for c in a..b {
             zx[c] = (o - sxv[c]) * invv[c];
             zy[c] = (o - syv[c]) * invv[c];
         }
@@ -179,6 +191,13 @@ fn five(v: &[f64], cols: usize) -> [&[f64]; 5] {
 /// (0 for the masked-edge sources, which [`edge_terms`] spreads).
 #[inline(always)]
 fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
+    row_weights_span(p_row, s, cols, r, rows, edges, 0, cols)
+}
+
+/// [`row_weights`] for the columns `a..b` of the row only.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn row_weights_span(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize], a: usize, b: usize) {
     let (top, bottom) = (r > 0, r + 1 < rows);
     let RowScratch { gx, gy, wy, ring, .. } = s;
     let src = &mut ring[r % 3];
@@ -193,7 +212,7 @@ fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: u
     let (wy0, wy1, wy2) = (&mut wy0[..cols], &mut wy1[..cols], &mut wy2[..cols]);
     let p_row = &p_row[..cols];
     let (ty, by) = (if top { 1.0 } else { 0.0 }, if bottom { 1.0 } else { 0.0 });
-    for c in 0..cols {
+    for c in a..b {
         // Offsets outside the map take no mass (Eq 9 at the border).
         let lx = if c > 0 { 1.0 } else { 0.0 };
         let rx = if c + 1 < cols { 1.0 } else { 0.0 };
@@ -378,6 +397,11 @@ fn row_class(r: usize, rows: usize) -> usize {
 #[inline(always)]
 fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
     let FineShape { rows, cols, cell } = shape;
+    let key = (rows, cols, cell.to_bits(), l_tmax.to_bits());
+    if s.still_for == Some(key) {
+        return;
+    }
+    s.still_for = Some(key);
     let zeros = vec![0.0; cols];
     for (class, r) in [(0, 0), (1, 1.min(rows - 1)), (2, rows - 1)] {
         s.clear_force();
@@ -392,57 +416,72 @@ fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
 }
 
 /// Fast physics: mark the cells of the row whose |F| is below the cut-off,
-/// but never the first or the last column (they keep the map's border in
-/// [`compute_live`]); whether any is marked.
+/// and the chunks of [`LANES`] columns whose cells are all cut; whether any
+/// cell is cut.
 #[inline(always)]
 fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
     let c2 = cutoff * cutoff;
-    let RowScratch { fx, fy, cut, .. } = s;
+    let RowScratch { fx, fy, cut, dead, .. } = s;
     let mut any = false;
     for c in 0..cols {
-        cut[c] = fx[c] * fx[c] + fy[c] * fy[c] < c2 && c > 0 && c + 1 < cols;
+        cut[c] = fx[c] * fx[c] + fy[c] * fy[c] < c2;
         any |= cut[c];
+    }
+    if any {
+        for (flags, d) in cut[..cols].chunks(LANES).zip(dead[..cols].chunks_mut(LANES)) {
+            let all = flags.iter().all(|&x| x) && !tests::every_chunk_computed();
+            d.iter_mut().for_each(|v| *v = all);
+        }
     }
     any
 }
 
-/// Fast physics: Eq 5, 8 and 9 for the cells not cut only, side by side
-/// (the first and last column are among them, so the border rules of
-/// [`row_weights`] fall on the right cells), then moved to their columns.
+#[cfg(not(test))]
+mod tests {
+    /// Chunks all cut are skipped (the tests can turn it off).
+    #[inline(always)]
+    pub(super) fn every_chunk_computed() -> bool {
+        false
+    }
+}
+
+/// The spans of columns `[a, b)` of the row's chunks with a cell not cut, into `spans`.
+#[inline(always)]
+fn live_spans(dead: &[bool], cols: usize, spans: &mut Vec<(usize, usize)>) {
+    spans.clear();
+    let mut a = 0;
+    while a < cols {
+        if dead[a] {
+            a += LANES;
+            continue;
+        }
+        let mut b = a;
+        while b < cols && !dead[b] {
+            b = (b + LANES).min(cols);
+        }
+        spans.push((a, b));
+        a = b;
+    }
+}
+
+/// Fast physics: Eq 5, 8 and 9 for the chunks of the row with a cell not
+/// cut (every cell of them, as the exact path computes it; [`apply_cut`]
+/// then gives the cut ones the weights of no force). The chunks all cut cost
+/// nothing here: each step runs span by span. (Plain
+/// loops, no closures: a closure is not compiled with the caller's vector
+/// instructions.)
 #[inline(always)]
 fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64) {
     let FineShape { rows, cols, cell } = shape;
-    s.live.clear();
-    s.p_live.clear();
-    for c in 0..cols {
-        if !s.cut[c] {
-            s.live.push(c);
-            s.p_live.push(p_row[c]);
-        }
+    let mut spans = std::mem::take(&mut s.spans);
+    live_spans(&s.dead, cols, &mut spans);
+    for &(a, b) in &spans {
+        row_z_span(s, cols, a, b, cell, l_tmax);
+        g_rows_span(&mut s.gx, cols, a, b);
+        g_rows_span(&mut s.gy, cols, a, b);
+        row_weights_span(p_row, s, cols, r, rows, &[], a, b);
     }
-    let n = s.live.len();
-    for (i, &c) in s.live.iter().enumerate() {
-        s.fx[i] = s.fx[c];
-        s.fy[i] = s.fy[c];
-    }
-    row_z(s, n, cell, l_tmax);
-    g_rows_except(&mut s.gx[..5 * n], n, None);
-    g_rows_except(&mut s.gy[..5 * n], n, None);
-    let p_live = std::mem::take(&mut s.p_live);
-    row_weights(&p_live, s, n, r, rows, &[]);
-    s.p_live = p_live;
-    let RowScratch { live, ring, wy, .. } = s;
-    let src = &mut ring[r % 3];
-    let live = &live[..n];
-    for k in 0..3 {
-        let (wx, sw, wy) = (&mut src.wx[k][..cols + 1], &mut src.sw[k][..cols + 1], &mut wy[k][..cols]);
-        for i in (0..n).rev() {
-            let c = live[i];
-            wx[c + 1] = wx[i + 1];
-            sw[c + 1] = sw[i + 1];
-            wy[c] = wy[i];
-        }
-    }
+    s.spans = spans;
 }
 
 /// Fast physics: the cut cells of row r take the weights of no force.
@@ -451,6 +490,7 @@ fn apply_cut(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usi
     let RowScratch { cut, still, ring, wy, .. } = s;
     let (swx, swy) = &still[row_class(r, rows)];
     let src = &mut ring[r % 3];
+    src.live = true;
     let (cut, p_row) = (&cut[..cols], &p_row[..cols]);
     for k in 0..3 {
         let (wx, sw, wy) = (&mut src.wx[k][1..cols + 1], &mut src.sw[k][1..cols + 1], &mut wy[k][..cols]);
@@ -643,6 +683,23 @@ mod tests {
     use crate::scenario::{AreaParams, NoFlyZone, Scenario};
     use proptest::prelude::*;
 
+    thread_local! {
+        static EVERY_CHUNK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    /// In a test that asks for it, no chunk is skipped as all cut.
+    pub(super) fn every_chunk_computed() -> bool {
+        EVERY_CHUNK.with(|c| c.get())
+    }
+
+    /// The fast map with every chunk computed and the cut cells then given
+    /// the weights of no force (what chunk skipping must not change).
+    fn predict_cells_cut_one_by_one(w: &crate::World, poses: &[UavPose], cutoff: f64, out: &mut [f64]) {
+        EVERY_CHUNK.with(|c| c.set(true));
+        predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, poses, 40.0, cutoff, out, &mut RowScratch::default());
+        EVERY_CHUNK.with(|c| c.set(false));
+    }
+
     fn bits(v: &[f64]) -> Vec<u64> {
         v.iter().map(|x| x.to_bits()).collect()
     }
@@ -768,13 +825,22 @@ mod tests {
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-300, &mut cut, &mut s);
         assert_eq!(bits(&cut), bits(&exact));
         // A cut-off above every force is the prediction with no UAV, bit for
-        // bit, away from the first and last columns (never cut: they carry the border).
+        // bit, border cells included (they take the border's weights of no force).
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 10.0, &mut cut, &mut s);
         let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
         predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
-        let mx = w.grid.mx;
-        let inner = |v: &[f64]| v.iter().enumerate().filter(|(i, _)| (2..mx - 2).contains(&(i % mx))).map(|(_, x)| x.to_bits()).collect::<Vec<_>>();
-        assert!(inner(&cut) == inner(&none), "the cut map differs from the map of no UAV inside");
+        assert!(bits(&cut) == bits(&none), "the cut map differs from the map of no UAV");
+        // Each cell cut or not, whatever its chunk: a chunk of sixteen columns
+        // with one cell above the cut-off is computed, and its cut cells still
+        // take the weights of no force. So the fast map is that of the cells
+        // cut one by one (here: against the map with every chunk computed, by
+        // a cut-off no chunk is all below).
+        let mid = 2e-3;
+        predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut cut, &mut s);
+        assert!(s.dead.iter().any(|&d| d), "the last row has a chunk all cut");
+        let mut one_by_one = vec![0.0; n];
+        predict_cells_cut_one_by_one(&w, &poses, mid, &mut one_by_one);
+        assert!(bits(&cut) == bits(&one_by_one), "chunking changed the fast map");
         // In between: close to the exact map, mass kept, and not the same.
         predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
         let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -126,6 +126,31 @@ pub fn g_rows_except(z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
     }
 }
 
+/// G at the columns `a..b` of each of the five rows of `z` (as
+/// [`g_rows_in_place`] lays them out), the others left as they are: each
+/// value by the vector evaluation (where the CPU has AVX2), so as
+/// [`g_rows_in_place`] gives it but for the scalar tail of a row of
+/// 5 `cols` values that is not a multiple of four (there the two differ by
+/// rounding). For the fast physics of Eq 10 (`maps::prediction`).
+#[inline]
+pub fn g_rows_span(z: &mut [f64], cols: usize, a: usize, b: usize) {
+    let t = table();
+    assert!(a <= b && b <= cols && z.len() >= 5 * cols);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected.
+            unsafe { simd::g_span_avx2(t, z, cols, a, b) };
+            return;
+        }
+    }
+    for j in 0..5 {
+        for v in &mut z[j * cols + a..j * cols + b] {
+            *v = g_with(t, *v);
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use super::{g_with, Table, STEPS_PER_UNIT, Z_MAX};
@@ -248,6 +273,15 @@ mod simd {
         points(t.coef.as_ptr() as *const f64, head, true, None);
         for v in tail {
             *v = g_with(t, *v);
+        }
+    }
+
+    /// [`super::g_rows_span`]: the columns `a..b` of each row.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn g_span_avx2(t: &Table, z: &mut [f64], cols: usize, a: usize, b: usize) {
+        let base = t.coef.as_ptr() as *const f64;
+        for j in 0..5 {
+            points(base, &mut z[j * cols + a..j * cols + b], !(1..=3).contains(&j), None);
         }
     }
 
