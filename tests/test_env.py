@@ -290,6 +290,9 @@ def test_bench_json_has_the_env_figures(capsys):
         assert out[key] > 0
     assert {"predict", "plan", "env", "dsse_steps_per_s"} <= set(out)
     assert out["env"]["ratio_batched"] == pytest.approx(out["env_steps_per_s_batched"] / out["env_steps_per_s"])
+    # The fast physics row: the same env at maps.force_cutoff, its ratio to the exact one.
+    assert out["env"]["fast_cutoff"] > 0 and out["env"]["env_steps_per_s_fast"] > 0
+    assert out["env"]["ratio_fast"] == pytest.approx(out["env"]["env_steps_per_s_fast"] / out["env_steps_per_s"])
 
 
 def test_the_fast_and_the_checked_paths_give_the_same_step():

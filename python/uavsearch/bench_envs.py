@@ -22,6 +22,7 @@ from statistics import median
 import numpy as np
 
 from . import _core
+from .bench import FAST_CUTOFF
 from .scenario import Scenario
 
 PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
@@ -121,16 +122,20 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     n_world = sum(m is not None for m in moves)
     env = parallel_env(s)
     agents = env.possible_agents
+    # The same env with the opt-in fast physics of Eq 10 (maps.force_cutoff).
+    fast = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFF}))
     vec = VectorSearchEnv(batch, s)
     # The same N envs as a loop of plain ones: Gymnasium's SyncVectorEnv of SearchEnv.
     sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    wall: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "sync": [], "dsse": []}
-    cpu: dict[str, list[float]] = {"env": [], "world": [], "batched": [], "sync": [], "dsse": []}
+    wall: dict[str, list[float]] = {"env": [], "fast": [], "world": [], "batched": [], "sync": [], "dsse": []}
+    cpu: dict[str, list[float]] = {"env": [], "fast": [], "world": [], "batched": [], "sync": [], "dsse": []}
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
+    fast.reset(seed=0)
+    _time_parallel(fast, agents, listed[:50])
     vec.reset(seed=0)
     _time_vector(vec, vec_actions[:3])
     sync.reset(seed=0)
@@ -140,6 +145,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_parallel(env, agents, listed)
         wall["env"].append(steps / w)
         cpu["env"].append(steps / c)
+        fast.reset(seed=r)
+        w, c = _time_parallel(fast, agents, listed)
+        wall["fast"].append(steps / w)
+        cpu["fast"].append(steps / c)
         w, c = _time_world(s.to_json(), moves)
         wall["world"].append(n_world / w)
         cpu["world"].append(n_world / c)
@@ -170,6 +179,11 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "env_steps_per_cpu_s_sync": mc["sync"],
         "ratio_batched_to_sync": m["batched"] / m["sync"],
         "world_steps_per_s": m["world"],
+        # One env with the fast physics (maps.force_cutoff = fast_cutoff), and its ratio to the exact one.
+        "fast_cutoff": FAST_CUTOFF,
+        "env_steps_per_s_fast": m["fast"],
+        "env_steps_per_cpu_s_fast": mc["fast"],
+        "ratio_fast": m["fast"] / one,
         "dsse_steps_per_s": m["dsse"],
         "env_steps_per_cpu_s": mc["env"],
         # Batched steps per second of CPU time over all threads: the work a step
