@@ -12,12 +12,13 @@ fn bench_predict(c: &mut Criterion) {
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
     let m = w.scenario.motion.clone();
     let mut out = vec![0.0; w.maps.prob.len()];
-    c.bench_function("predict_80x80_3uav", |b| {
-        b.iter(|| predict(black_box(&w.maps.prob), shape, &uavs, &headings, &m, &mut out))
-    });
     let field = ForceField::shared(&w.grid, &m);
     let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
     let mut row = uavsearch_core::maps::RowScratch::default();
+    c.bench_function("predict_80x80_3uav", |b| {
+        b.iter(|| predict(black_box(&w.maps.prob), shape, &uavs, &headings, &m, &mut out))
+    });
+
     c.bench_function("predict_field_80x80_3uav", |b| {
         b.iter(|| predict_with_field(black_box(&w.maps.prob), &w.grid, &field, &poses, m.l_tmax, &mut out, &mut row))
     });

@@ -107,13 +107,18 @@ pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
 }
 
 /// [`g_rows_in_place`], except that with `skip`, four columns in a row all
-/// marked in it may be left as they are (the fast physics of Eq 10 fills
-/// them in; see `maps::prediction`).
+/// marked in it may be left as they are. Eight points at a time where the
+/// CPU has AVX-512 (without `skip`), else four (AVX2): the same bits.
 #[inline]
 pub fn g_rows_except(z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
     let t = table();
     #[cfg(target_arch = "x86_64")]
     {
+        if skip.is_none() && crate::isa::available(crate::isa::Isa::Avx512) {
+            // SAFETY: the features were just detected.
+            unsafe { simd::g_rows_avx512(t, z, cols) };
+            return;
+        }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected.
             unsafe { simd::g_rows_avx2(t, z, cols, skip) };
@@ -271,6 +276,125 @@ mod simd {
         let n4 = z.len() / 4 * 4;
         let (head, tail) = z.split_at_mut(n4);
         points(t.coef.as_ptr() as *const f64, head, true, None);
+        for v in tail {
+            *v = g_with(t, *v);
+        }
+    }
+
+    /// (a_j a_j+1) of eight lanes' intervals (`c`: each lane's first
+    /// coefficient), as two vectors of a_j and a_j+1 in lane order: pairs
+    /// of lanes 0, 2, 4, 6 and of 1, 3, 5, 7 loaded 16 bytes at a time, then
+    /// interleaved (the AVX2 [`evaluate`]'s loads, twice as wide).
+    #[inline(always)]
+    unsafe fn pair8(c: &[*const f64; 8], j: usize) -> (__m512d, __m512d) {
+        let even = _mm512_insertf64x2::<3>(
+            _mm512_insertf64x2::<2>(
+                _mm512_insertf64x2::<1>(_mm512_castpd128_pd512(_mm_loadu_pd(c[0].add(j))), _mm_loadu_pd(c[2].add(j))),
+                _mm_loadu_pd(c[4].add(j)),
+            ),
+            _mm_loadu_pd(c[6].add(j)),
+        );
+        let odd = _mm512_insertf64x2::<3>(
+            _mm512_insertf64x2::<2>(
+                _mm512_insertf64x2::<1>(_mm512_castpd128_pd512(_mm_loadu_pd(c[1].add(j))), _mm_loadu_pd(c[3].add(j))),
+                _mm_loadu_pd(c[5].add(j)),
+            ),
+            _mm_loadu_pd(c[7].add(j)),
+        );
+        (_mm512_unpacklo_pd(even, odd), _mm512_unpackhi_pd(even, odd))
+    }
+
+    /// Where eight lanes fall in the table ([`locate`]'s operations, lane by lane).
+    #[inline(always)]
+    unsafe fn locate8(v: __m512d) -> (__m512d, __m512i) {
+        let c = _mm512_min_pd(_mm512_max_pd(v, _mm512_set1_pd(-Z_MAX)), _mm512_set1_pd(Z_MAX - 1e-9));
+        let x = _mm512_mul_pd(_mm512_add_pd(c, _mm512_set1_pd(Z_MAX)), _mm512_set1_pd(STEPS_PER_UNIT));
+        let fl = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(x);
+        let u = _mm512_sub_pd(x, fl);
+        let magic = _mm512_set1_pd(4_503_599_627_370_496.0);
+        let six_i = _mm512_castpd_si512(_mm512_fmadd_pd(fl, _mm512_set1_pd(6.0), magic));
+        (u, _mm512_sub_epi64(six_i, _mm512_set1_epi64(0x4330_0000_0000_0000)))
+    }
+
+    /// G of eight lanes from [`locate8`]'s u and indices ([`evaluate`]'s
+    /// operations, lane by lane the same, so the same bits).
+    #[inline(always)]
+    unsafe fn evaluate8(base: *const f64, v: __m512d, u: __m512d, at: *const u64) -> __m512d {
+        let c = [
+            base.add(*at as usize),
+            base.add(*at.add(1) as usize),
+            base.add(*at.add(2) as usize),
+            base.add(*at.add(3) as usize),
+            base.add(*at.add(4) as usize),
+            base.add(*at.add(5) as usize),
+            base.add(*at.add(6) as usize),
+            base.add(*at.add(7) as usize),
+        ];
+        let (a0, a1) = pair8(&c, 0);
+        let (a2, a3) = pair8(&c, 2);
+        let (a4, a5) = pair8(&c, 4);
+        let u2 = _mm512_mul_pd(u, u);
+        let p01 = _mm512_fmadd_pd(u, a1, a0);
+        let p23 = _mm512_fmadd_pd(u, a3, a2);
+        let p45 = _mm512_fmadd_pd(u, a5, a4);
+        let g = _mm512_fmadd_pd(u2, _mm512_fmadd_pd(u2, p45, p23), p01);
+        let below = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(v, _mm512_set1_pd(-Z_MAX));
+        let above = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(v, _mm512_set1_pd(Z_MAX));
+        _mm512_mask_blend_pd(above, _mm512_mask_blend_pd(below, g, _mm512_setzero_pd()), v)
+    }
+
+    /// [`points`] eight at a time (a chunk located before it is evaluated,
+    /// as there), then the last (fewer than eight) by [`points`].
+    #[inline(always)]
+    unsafe fn points8(base: *const f64, z: &mut [f64], skip_outside: bool) {
+        let lo = _mm512_set1_pd(-Z_MAX);
+        let hi = _mm512_set1_pd(Z_MAX);
+        let n8 = z.len() / 8 * 8;
+        let p = z.as_mut_ptr();
+        // Written before they are read, as in `points`.
+        let mut us = std::mem::MaybeUninit::<[f64; CHUNK]>::uninit();
+        let mut at = std::mem::MaybeUninit::<[u64; CHUNK]>::uninit();
+        let (us, at) = (us.as_mut_ptr() as *mut f64, at.as_mut_ptr() as *mut u64);
+        let mut k = 0;
+        while k < n8 {
+            let m = (n8 - k).min(CHUNK);
+            for g in (0..m).step_by(8) {
+                let (u, i) = locate8(_mm512_loadu_pd(p.add(k + g)));
+                _mm512_storeu_pd(us.add(g), u);
+                _mm512_storeu_si512(at.add(g) as *mut __m512i, i);
+            }
+            for g in (0..m).step_by(8) {
+                let v = _mm512_loadu_pd(p.add(k + g));
+                if skip_outside {
+                    let below = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(v, lo);
+                    let above = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(v, hi);
+                    if below | above == 0xff {
+                        _mm512_storeu_pd(p.add(k + g), _mm512_maskz_mov_pd(above, v));
+                        continue;
+                    }
+                }
+                // SAFETY: lanes g..g + 8 of the chunk were written by the first pass.
+                _mm512_storeu_pd(p.add(k + g), evaluate8(base, v, _mm512_loadu_pd(us.add(g)), at.add(g)));
+            }
+            k += m;
+        }
+        points(base, &mut z[n8..], skip_outside, None);
+    }
+
+    /// [`g_rows_avx2`] eight lanes at a time (AVX-512), bit for bit.
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+    pub(super) unsafe fn g_rows_avx512(t: &Table, z: &mut [f64], cols: usize) {
+        let base = t.coef.as_ptr() as *const f64;
+        let n4 = z.len() / 4 * 4;
+        let (head, tail) = z.split_at_mut(n4);
+        let mut rest = head;
+        for j in 0..5 {
+            let take = cols.min(rest.len());
+            let (row, more) = rest.split_at_mut(take);
+            points8(base, row, !(1..=3).contains(&j));
+            rest = more;
+        }
+        points8(base, rest, true);
         for v in tail {
             *v = g_with(t, *v);
         }
@@ -439,6 +563,37 @@ mod tests {
             g_rows_in_place(&mut a, cols);
             reference::g_in_place(&mut b);
             assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "cols = {cols}");
+        }
+    }
+
+    #[test]
+    fn the_avx2_and_avx512_rows_give_the_same_bits() {
+        // Each build this CPU runs, called directly (g_rows_in_place takes the widest).
+        #[cfg(target_arch = "x86_64")]
+        {
+            use crate::isa::{available, Isa};
+            let mut rng = crate::rng::from_seed(6);
+            use rand::RngExt;
+            let t = table();
+            for cols in 1..45 {
+                let mut z: Vec<f64> = (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 18.0).collect();
+                z.extend([Z_MAX, -Z_MAX, 0.0, -0.0]);
+                let mut want = z.clone();
+                reference::g_in_place(&mut want);
+                let want: Vec<u64> = want.iter().map(|v| v.to_bits()).collect();
+                if available(Isa::Avx2) {
+                    let mut a = z.clone();
+                    // SAFETY: the features were just checked.
+                    unsafe { simd::g_rows_avx2(t, &mut a, cols, None) };
+                    assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want, "AVX2, cols = {cols}");
+                }
+                if available(Isa::Avx512) {
+                    let mut a = z.clone();
+                    // SAFETY: as above.
+                    unsafe { simd::g_rows_avx512(t, &mut a, cols) };
+                    assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want, "AVX-512, cols = {cols}");
+                }
+            }
         }
     }
 
