@@ -851,6 +851,36 @@ mod tests {
     }
 
     #[test]
+    fn the_cells_cut_on_the_paper_map() {
+        // How much of the paper map the fast physics cuts at the start (the
+        // three UAVs, controls E, NE, S), and the chunks all cut (nothing of
+        // Eq 5-9 computed): docs/assumptions.md, "Fast physics". Run with
+        // --nocapture to see the counts.
+        let w = crate::World::new(Scenario::paper(), 0).unwrap();
+        let g = &w.grid;
+        let mut last = (0, 0);
+        for cutoff in [1e-3, 1e-2, 0.1] {
+            let (mut cut, mut dead) = (0, 0);
+            let mut s = RowScratch::default();
+            s.reset(g.mx);
+            for r in 0..g.my {
+                s.clear_force();
+                for (&cell, u) in w.uav_cells.iter().zip([0usize, 1, 6]) {
+                    let (ur, uc) = g.row_col(cell);
+                    w.field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+                }
+                if mark_cut(&mut s, g.mx, cutoff) {
+                    cut += s.cut.iter().filter(|&&x| x).count();
+                    dead += s.dead.iter().filter(|&&x| x).count();
+                }
+            }
+            eprintln!("cut-off {cutoff}: {cut} cells cut, {dead} in chunks all cut, of {}", g.n_fine());
+            assert!(dead <= cut && cut > last.0 && dead > last.1, "{cutoff}: {cut} {dead} after {last:?}");
+            last = (cut, dead);
+        }
+    }
+
+    #[test]
     fn the_paper_map_is_the_old_one_bit_for_bit() {
         let w = crate::World::new(Scenario::paper(), 3).unwrap();
         let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
