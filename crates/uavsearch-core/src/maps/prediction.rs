@@ -93,10 +93,24 @@ pub struct RowScratch {
     dead: Vec<bool>,
     /// Fast physics: the spans of columns computed.
     spans: Vec<(usize, usize)>,
+    /// The row length the vectors are sized for.
+    sized_for: Option<usize>,
 }
 
 impl RowScratch {
+    /// Ready for rows of `cols` cells. Of a scratch already sized for them,
+    /// only the ring's flags and edges are reset: every other value is
+    /// written before it is read, and the padding of `wx` and `sw` (their
+    /// first and last place) is never written, so stays 0.
     fn reset(&mut self, cols: usize) {
+        for row in &mut self.ring {
+            row.live = false;
+            row.edges.clear();
+        }
+        if self.sized_for == Some(cols) {
+            return;
+        }
+        self.sized_for = Some(cols);
         for v in [&mut self.cut, &mut self.dead] {
             v.clear();
             v.resize(cols, false);
@@ -191,13 +205,20 @@ fn five(v: &[f64], cols: usize) -> [&[f64]; 5] {
 /// (0 for the masked-edge sources, which [`edge_terms`] spreads).
 #[inline(always)]
 fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
-    row_weights_span(p_row, s, cols, r, rows, edges, 0, cols)
+    // The y weights are kept only where masked edges read them.
+    if edges.is_empty() {
+        row_weights_span::<false>(p_row, s, cols, r, rows, edges, 0, cols)
+    } else {
+        row_weights_span::<true>(p_row, s, cols, r, rows, edges, 0, cols)
+    }
 }
 
-/// [`row_weights`] for the columns `a..b` of the row only.
+/// [`row_weights`] for the columns `a..b` of the row only; with `WY`, the
+/// y weights are also kept in `s.wy` (for [`edge_terms`] and the weights of
+/// no force).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn row_weights_span(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize], a: usize, b: usize) {
+fn row_weights_span<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize], a: usize, b: usize) {
     let (top, bottom) = (r > 0, r + 1 < rows);
     let RowScratch { gx, gy, wy, ring, .. } = s;
     let src = &mut ring[r % 3];
@@ -240,7 +261,9 @@ fn row_weights_span(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, ro
         let (ix, iy) = (1.0 / sx, 1.0 / sy);
         (wx0[c], wx1[c], wx2[c]) = (x0 * ix, x1 * ix, x2 * ix);
         let (v0, v1, v2) = (y0 * iy, y1 * iy, y2 * iy);
-        (wy0[c], wy1[c], wy2[c]) = (v0, v1, v2);
+        if WY {
+            (wy0[c], wy1[c], wy2[c]) = (v0, v1, v2);
+        }
         let p = p_row[c];
         (sw0[c], sw1[c], sw2[c]) = (p * v0, p * v1, p * v2);
     }
@@ -408,7 +431,7 @@ fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
         row_z(s, cols, cell, l_tmax);
         g_rows_except(&mut s.gx, cols, None);
         g_rows_except(&mut s.gy, cols, None);
-        row_weights(&zeros, s, cols, r, rows, &[]);
+        row_weights_span::<true>(&zeros, s, cols, r, rows, &[], 0, cols);
         let (wx, wy) = (s.ring[r % 3].wx.clone(), s.wy.clone());
         s.still[class] = (wx, wy);
         s.ring[r % 3].live = false;
@@ -479,7 +502,7 @@ fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l
         row_z_span(s, cols, a, b, cell, l_tmax);
         g_rows_span(&mut s.gx, cols, a, b);
         g_rows_span(&mut s.gy, cols, a, b);
-        row_weights_span(p_row, s, cols, r, rows, &[], a, b);
+        row_weights_span::<true>(p_row, s, cols, r, rows, &[], a, b);
     }
     s.spans = spans;
 }
