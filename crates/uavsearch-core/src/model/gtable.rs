@@ -320,19 +320,36 @@ mod simd {
     /// operations, lane by lane the same, so the same bits).
     #[inline(always)]
     unsafe fn evaluate8(base: *const f64, v: __m512d, u: __m512d, at: *const u64) -> __m512d {
-        let c = [
-            base.add(*at as usize),
-            base.add(*at.add(1) as usize),
-            base.add(*at.add(2) as usize),
-            base.add(*at.add(3) as usize),
-            base.add(*at.add(4) as usize),
-            base.add(*at.add(5) as usize),
-            base.add(*at.add(6) as usize),
-            base.add(*at.add(7) as usize),
-        ];
-        let (a0, a1) = pair8(&c, 0);
-        let (a2, a3) = pair8(&c, 2);
-        let (a4, a5) = pair8(&c, 4);
+        // Eight lanes in one interval (common: cells with a weak force have
+        // the same z's intervals side by side): its coefficients broadcast,
+        // the same values as the loads below.
+        let first = _mm512_set1_epi64(*at as i64);
+        let (a0, a1, a2, a3, a4, a5) = if _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(at as *const __m512i), first) == 0xff {
+            let c = base.add(*at as usize);
+            (
+                _mm512_set1_pd(*c),
+                _mm512_set1_pd(*c.add(1)),
+                _mm512_set1_pd(*c.add(2)),
+                _mm512_set1_pd(*c.add(3)),
+                _mm512_set1_pd(*c.add(4)),
+                _mm512_set1_pd(*c.add(5)),
+            )
+        } else {
+            let c = [
+                base.add(*at as usize),
+                base.add(*at.add(1) as usize),
+                base.add(*at.add(2) as usize),
+                base.add(*at.add(3) as usize),
+                base.add(*at.add(4) as usize),
+                base.add(*at.add(5) as usize),
+                base.add(*at.add(6) as usize),
+                base.add(*at.add(7) as usize),
+            ];
+            let (a0, a1) = pair8(&c, 0);
+            let (a2, a3) = pair8(&c, 2);
+            let (a4, a5) = pair8(&c, 4);
+            (a0, a1, a2, a3, a4, a5)
+        };
         let u2 = _mm512_mul_pd(u, u);
         let p01 = _mm512_fmadd_pd(u, a1, a0);
         let p23 = _mm512_fmadd_pd(u, a3, a2);
@@ -576,7 +593,15 @@ mod tests {
             use rand::RngExt;
             let t = table();
             for cols in 1..45 {
-                let mut z: Vec<f64> = (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 18.0).collect();
+                // Random points, and (every other case) runs in one interval
+                // each, as weak forces give them (the broadcast path).
+                let mut z: Vec<f64> = if cols % 2 == 0 {
+                    (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 18.0).collect()
+                } else {
+                    // Runs of 32 points in one interval (so every chunk of eight inside one is).
+                    let run = |k: usize| -Z_MAX + ((k / 32 * 37) % N_INTERVALS) as f64 / STEPS_PER_UNIT + (k % 32) as f64 * 3e-4;
+                    (0..5 * cols).map(|k| if k % 96 < 64 { run(k) } else { -3.75 - 1e-3 * (k % 32) as f64 / 32.0 }).collect()
+                };
                 z.extend([Z_MAX, -Z_MAX, 0.0, -0.0]);
                 let mut want = z.clone();
                 reference::g_in_place(&mut want);
