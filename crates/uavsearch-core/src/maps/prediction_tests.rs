@@ -1,0 +1,219 @@
+//! Bit-for-bit identity with the implementation this one replaced (the
+//! frozen copy in `prediction_reference`), over maps of every shape the
+//! validation accepts, with and without masks, zero rows and saturated forces.
+use super::*;
+use crate::maps::prediction_reference as reference;
+use crate::scenario::{AreaParams, NoFlyZone, Scenario};
+use proptest::prelude::*;
+
+thread_local! {
+    static EVERY_CHUNK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// In a test that asks for it, no chunk is skipped as all cut.
+pub(super) fn every_chunk_computed() -> bool {
+    EVERY_CHUNK.with(|c| c.get())
+}
+
+/// The fast map with every chunk computed and the cut cells then given
+/// the weights of no force (what chunk skipping must not change).
+fn predict_cells_cut_one_by_one(w: &crate::World, poses: &[UavPose], cutoff: f64, out: &mut [f64]) {
+    EVERY_CHUNK.with(|c| c.set(true));
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, poses, 40.0, cutoff, out, &mut RowScratch::default());
+    EVERY_CHUNK.with(|c| c.set(false));
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn map(n: usize, seed: u64, zero_rows: usize, cols: usize) -> Vec<f64> {
+    let mut rng = crate::rng::from_seed(seed);
+    use rand::RngExt;
+    let mut p: Vec<f64> = (0..n).map(|_| if rng.random::<f64>() < 0.1 { 0.0 } else { rng.random::<f64>().powi(3) }).collect();
+    for r in 0..zero_rows.min(n / cols.max(1)) {
+        let row = (r * 7) % (n / cols);
+        p[row * cols..(row + 1) * cols].fill(0.0);
+    }
+    p
+}
+
+fn motion(strength: f64) -> MotionParams {
+    MotionParams { a_a: strength, a_b: 0.8 * strength, ..MotionParams::default() }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn the_field_path_is_the_old_one_bit_for_bit(
+        nx in 1usize..14, ny in 1usize..14, gt in 1usize..4, seed in 0u64..1000, zero_rows in 0usize..4,
+        strength in prop::sample::select(vec![0.0, 0.3, 1.0, 5.0, 40.0]),
+        masked in any::<bool>(), n_uavs in 0usize..4,
+    ) {
+        let l_u = 100.0;
+        let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
+        let mut sc = Scenario { area, ..Scenario::paper() };
+        sc.motion = motion(strength);
+        if masked && nx > 2 && ny > 2 {
+            let (w, h) = (sc.area.width, sc.area.height);
+            sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
+        }
+        let grid = Grid::of(&sc);
+        let field = ForceField::new(&grid, &sc.motion);
+        let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
+        prop_assume!(!free.is_empty());
+        let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
+        if let Some(m) = grid.mask.as_deref() {
+            for fr in 0..grid.my {
+                for fc in 0..grid.mx {
+                    if !m.fine_free(fr as i64, fc as i64) {
+                        p[fr * grid.mx + fc] = 0.0;
+                    }
+                }
+            }
+        }
+        let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
+        let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
+        let mut s = RowScratch::default();
+        predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+        let mut rs = reference::RowScratch::default();
+        reference::predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
+        prop_assert_eq!(bits(&a), bits(&b));
+        // The scratch is reused across calls and shapes.
+        predict_with_field(&b, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+        let b2 = b.clone();
+        reference::predict_with_field(&b2, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
+        prop_assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
+    fn the_generic_path_is_the_old_one_bit_for_bit(
+        rows in 1usize..30, cols in 1usize..30, seed in 0u64..1000,
+        strength in prop::sample::select(vec![0.0, 1.0, 8.0, 60.0]), n_uavs in 0usize..4,
+    ) {
+        let cell = 50.0;
+        let p = map(rows * cols, seed, 1, cols);
+        let mut rng = crate::rng::from_seed(seed + 1);
+        use rand::RngExt;
+        let uavs: Vec<[f64; 2]> = (0..n_uavs).map(|_| [rng.random::<f64>() * cols as f64 * cell, rng.random::<f64>() * rows as f64 * cell]).collect();
+        let headings: Vec<[f64; 2]> = (0..n_uavs).map(|i| if i == 0 { [0.0, 0.0] } else { [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5] }).collect();
+        let shape = FineShape { rows, cols, cell };
+        let m = motion(strength);
+        let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
+        predict(&p, shape, &uavs, &headings, &m, &mut a);
+        reference::predict(&p, shape, &uavs, &headings, &m, &mut b);
+        prop_assert_eq!(bits(&a), bits(&b));
+    }
+}
+
+#[test]
+fn every_build_gives_the_same_bits() {
+    // The portable, AVX2 and AVX-512 builds of the body (those this CPU
+    // runs), on the field path with and without a mask and on the generic path.
+    let mut sc = Scenario::paper();
+    sc.no_fly = vec![NoFlyZone { polygon: vec![[1200.0, 1200.0], [2800.0, 1400.0], [2000.0, 3100.0]] }];
+    for sc in [Scenario::paper(), sc] {
+        let w = crate::World::new(sc, 3).unwrap();
+        let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+        let tuples: Vec<(usize, usize, usize)> = poses.iter().map(|u| (w.grid.row_col(u.cell).0, w.grid.row_col(u.cell).1, u.control)).collect();
+        let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
+        let xs: Vec<f64> = (0..shape.cols).map(|c| (c as f64 + 0.5) * shape.cell).collect();
+        let (uavs, headings) = (w.uav_positions(), [[1.0, 0.0], [0.6, 0.8], [0.0, -1.0]]);
+        let field = Forces::Field { field: &w.field, poses: &tuples, mask: w.grid.mask.as_deref(), cutoff: 0.0 };
+        let generic = Forces::Generic { xs: &xs, uavs: &uavs, headings: &headings, motion: &w.scenario.motion };
+        for forces in [&field, &generic] {
+            let run = |isa| {
+                let (mut out, mut s) = (vec![0.0; w.maps.prob.len()], RowScratch::default());
+                predict_rows_on(isa, &w.maps.prob, shape, 40.0, forces, &mut s, &mut out);
+                bits(&out)
+            };
+            let portable = run(crate::isa::Isa::Portable);
+            for isa in crate::isa::all_available() {
+                assert!(run(isa) == portable, "{isa:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
+    let w = crate::World::new(Scenario::paper(), 3).unwrap();
+    let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+    let n = w.maps.prob.len();
+    let (mut exact, mut cut, mut none) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut s = RowScratch::default();
+    predict_with_field(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, &mut exact, &mut s);
+    // A cut-off no force reaches changes nothing.
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-300, &mut cut, &mut s);
+    assert_eq!(bits(&cut), bits(&exact));
+    // A cut-off above every force is the prediction with no UAV, bit for
+    // bit, border cells included (they take the border's weights of no force).
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 10.0, &mut cut, &mut s);
+    let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
+    predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
+    assert!(bits(&cut) == bits(&none), "the cut map differs from the map of no UAV");
+    // Each cell cut or not, whatever its chunk: a chunk of sixteen columns
+    // with one cell above the cut-off is computed, and its cut cells still
+    // take the weights of no force. So the fast map is that of the cells
+    // cut one by one (here: against the map with every chunk computed, by
+    // a cut-off no chunk is all below).
+    let mid = 2e-3;
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut cut, &mut s);
+    assert!(s.dead.iter().any(|&d| d), "the last row has a chunk all cut");
+    let mut one_by_one = vec![0.0; n];
+    predict_cells_cut_one_by_one(&w, &poses, mid, &mut one_by_one);
+    assert!(bits(&cut) == bits(&one_by_one), "chunking changed the fast map");
+    // In between: close to the exact map, mass kept, and not the same.
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
+    let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let top = exact.iter().copied().fold(0.0, f64::max);
+    assert!(worst > 0.0 && worst < 1e-3 * top, "worst {worst:e} of {top:e}");
+    let (ma, mb): (f64, f64) = (cut.iter().sum(), exact.iter().sum());
+    assert!((ma - mb).abs() < 1e-9 * mb);
+}
+
+#[test]
+fn the_cells_cut_on_the_paper_map() {
+    // How much of the paper map the fast physics cuts at the start (the
+    // three UAVs, controls E, NE, S), and the chunks all cut (nothing of
+    // Eq 5-9 computed): docs/assumptions.md, "Fast physics". Run with
+    // --nocapture to see the counts.
+    let w = crate::World::new(Scenario::paper(), 0).unwrap();
+    let g = &w.grid;
+    let mut last = (0, 0);
+    for cutoff in [1e-3, 1e-2, 0.1] {
+        let (mut cut, mut dead) = (0, 0);
+        let mut s = RowScratch::default();
+        s.reset(g.mx);
+        for r in 0..g.my {
+            s.clear_force();
+            for (&cell, u) in w.uav_cells.iter().zip([0usize, 1, 6]) {
+                let (ur, uc) = g.row_col(cell);
+                w.field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+            }
+            if mark_cut(&mut s, g.mx, cutoff) {
+                cut += s.cut.iter().filter(|&&x| x).count();
+                dead += s.dead.iter().filter(|&&x| x).count();
+            }
+        }
+        eprintln!("cut-off {cutoff}: {cut} cells cut, {dead} in chunks all cut, of {}", g.n_fine());
+        assert!(dead <= cut && cut > last.0 && dead > last.1, "{cutoff}: {cut} {dead} after {last:?}");
+        last = (cut, dead);
+    }
+}
+
+#[test]
+fn the_paper_map_is_the_old_one_bit_for_bit() {
+    let w = crate::World::new(Scenario::paper(), 3).unwrap();
+    let poses: Vec<UavPose> = w.uav_cells.iter().zip([0usize, 1, 6]).map(|(&cell, control)| UavPose { cell, control }).collect();
+    let (mut a, mut b) = (vec![0.0; w.maps.prob.len()], vec![0.0; w.maps.prob.len()]);
+    let mut p = w.maps.prob.clone();
+    let (mut s, mut rs) = (RowScratch::default(), reference::RowScratch::default());
+    for _ in 0..5 {
+        predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut a, &mut s);
+        reference::predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut b, &mut rs);
+        assert_eq!(bits(&a), bits(&b));
+        p = a.clone();
+    }
+}
