@@ -286,4 +286,6 @@ pub struct EvalScratch {
     /// covered (lazily decayed chi and psi, Eq 12's odds factor), and which.
     pub(crate) cells: Vec<super::shared::CellState>,
     pub(crate) touched: Vec<usize>,
+    /// Shared mode: whether each searching UAV's window overlaps another's this step.
+    pub(crate) overlaps: Vec<bool>,
 }

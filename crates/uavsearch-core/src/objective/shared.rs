@@ -255,6 +255,8 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
             (r as i64, c as i64)
         })
         .collect();
+    s.overlaps.clear();
+    s.overlaps.resize(rc.len(), false);
     if s.touched.len() != n_cells + 1 {
         s.touched = vec![0; n_cells + 1];
     }
@@ -275,13 +277,20 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
         let g2 = if G > 0 { 2 * G } else { 2 * gt * gt };
         let w = pb.omega[q];
         // Windows of different UAVs that overlap this step must all read the
-        // maps before any of this step's updates: then two passes; else one.
-        let overlap = rc.iter().enumerate().any(|(a, p)| {
-            rc[a + 1..].iter().enumerate().any(|(b, o)| (p.0 - o.0).abs().max((p.1 - o.1).abs()) <= halves[a] + halves[a + 1 + b])
-        });
+        // maps before any of this step's updates: they read in a first pass
+        // and update in a second. A window that overlaps no other shares no
+        // cell, so it reads and updates in the first pass (the reads, and so
+        // the sums, stay in UAV order).
+        for (a, p) in rc.iter().enumerate() {
+            s.overlaps[a] = rc.iter().enumerate().any(|(b, o)| b != a && (p.0 - o.0).abs().max((p.1 - o.1).abs()) <= halves[a] + halves[b]);
+        }
+        let overlap = s.overlaps[..rc.len()].iter().any(|&o| o);
         for pass in 0..if overlap { 2 } else { 1 } {
-            let (read, write) = if overlap { (pass == 0, pass == 1) } else { (true, true) };
             for (si, &(ur, uc)) in rc.iter().enumerate() {
+                let (read, write) = if s.overlaps[si] { (pass == 0, pass == 1) } else { (pass == 0, pass == 0) };
+                if !read && !write {
+                    continue;
+                }
                 let (ur, uc) = (ur as usize, uc as usize);
                 let sn = sensors[si];
                 let (half, side, p_ds) = (halves[si], sn.window.side(), &sn.window_p_d);
