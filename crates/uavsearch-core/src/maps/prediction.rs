@@ -23,7 +23,7 @@ use crate::grid::Grid;
 use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
 use crate::model::fastmath::{tanh_pos, tanh_pos_lanes, LANES};
-use crate::model::gtable::{g_rows_except, g_rows_span};
+use crate::model::gtable::{g_rows_in_place, g_rows_span};
 use crate::scenario::MotionParams;
 
 /// A probability map's shape and cell size.
@@ -463,8 +463,8 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
             apply_cut(p_row, s, cols, r, rows, edges);
         } else {
             row_z(s, cols, cell, l_tmax);
-            g_rows_except(&mut s.gx, cols, None);
-            g_rows_except(&mut s.gy, cols, None);
+            g_rows_in_place(&mut s.gx, cols);
+            g_rows_in_place(&mut s.gy, cols);
             row_weights(p_row, s, cols, r, rows, edges);
         }
         if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {

@@ -30,8 +30,8 @@ pub(super) fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
     for (class, r) in [(0, 0), (1, 1.min(rows - 1)), (2, rows - 1)] {
         s.clear_force();
         row_z(s, cols, cell, l_tmax);
-        g_rows_except(&mut s.gx, cols, None);
-        g_rows_except(&mut s.gy, cols, None);
+        g_rows_in_place(&mut s.gx, cols);
+        g_rows_in_place(&mut s.gy, cols);
         row_weights_span::<true>(&zeros, s, cols, r, rows, &[], 0, cols);
         let (wx, wy) = (s.ring[r % 3].wx.clone(), s.wy.clone());
         s.still[class] = (wx, wy);

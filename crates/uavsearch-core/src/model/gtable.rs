@@ -101,31 +101,24 @@ pub fn g_in_place(z: &mut [f64]) {
 /// (the vector evaluation below the last multiple of four, the scalar one
 /// above it), but the middle rows (j = 1, 2, 3), whose points lie inside the
 /// table almost always, without the branch that skips four points outside it.
+/// Eight points at a time where the CPU has AVX-512, else four (AVX2): the same bits.
 #[inline]
 pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
-    g_rows_except(z, cols, None)
-}
-
-/// [`g_rows_in_place`], except that with `skip`, four columns in a row all
-/// marked in it may be left as they are. Eight points at a time where the
-/// CPU has AVX-512 (without `skip`), else four (AVX2): the same bits.
-#[inline]
-pub fn g_rows_except(z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
     let t = table();
     #[cfg(target_arch = "x86_64")]
     {
-        if skip.is_none() && crate::isa::available(crate::isa::Isa::Avx512) {
+        if crate::isa::available(crate::isa::Isa::Avx512) {
             // SAFETY: the features were just detected.
             unsafe { simd::g_rows_avx512(t, z, cols) };
             return;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if crate::isa::available(crate::isa::Isa::Avx2) {
             // SAFETY: the features were just detected.
-            unsafe { simd::g_rows_avx2(t, z, cols, skip) };
+            unsafe { simd::g_rows_avx2(t, z, cols) };
             return;
         }
     }
-    let _ = (cols, skip); // skipping is only a saving
+    let _ = cols; // the portable path needs no rows
     for v in z.iter_mut() {
         *v = g_with(t, *v);
     }
@@ -321,7 +314,7 @@ mod tests {
                 if available(Isa::Avx2) {
                     let mut a = z.clone();
                     // SAFETY: the features were just checked.
-                    unsafe { simd::g_rows_avx2(t, &mut a, cols, None) };
+                    unsafe { simd::g_rows_avx2(t, &mut a, cols) };
                     assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want, "AVX2, cols = {cols}");
                 }
                 if available(Isa::Avx512) {

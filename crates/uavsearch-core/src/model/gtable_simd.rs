@@ -70,7 +70,7 @@ const CHUNK: usize = 64;
 /// than four) points go through [`four`] one by one: each lane's value
 /// depends on that lane alone, so the grouping does not matter.
 #[inline(always)]
-unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool, skip: Option<&[bool]>) {
+unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool) {
     let lo = _mm256_set1_pd(-Z_MAX);
     let hi = _mm256_set1_pd(Z_MAX);
     let n4 = z.len() / 4 * 4;
@@ -89,9 +89,6 @@ unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool, skip: Opti
             _mm256_storeu_si256(at.add(g) as *mut __m256i, i);
         }
         for g in (0..m).step_by(4) {
-            if skip.is_some_and(|s| s[k + g..k + g + 4].iter().all(|&x| x)) {
-                continue;
-            }
             let v = _mm256_loadu_pd(p.add(k + g));
             if skip_outside {
                 let below = _mm256_cmp_pd::<_CMP_LE_OQ>(v, lo);
@@ -118,7 +115,7 @@ unsafe fn points(base: *const f64, z: &mut [f64], skip_outside: bool, skip: Opti
 pub(super) unsafe fn g_in_place_avx2(t: &Table, z: &mut [f64]) {
     let n4 = z.len() / 4 * 4;
     let (head, tail) = z.split_at_mut(n4);
-    points(t.coef.as_ptr() as *const f64, head, true, None);
+    points(t.coef.as_ptr() as *const f64, head, true);
     for v in tail {
         *v = g_with(t, *v);
     }
@@ -238,7 +235,7 @@ unsafe fn points8(base: *const f64, z: &mut [f64], skip_outside: bool) {
         }
         k += m;
     }
-    points(base, &mut z[n8..], skip_outside, None);
+    points(base, &mut z[n8..], skip_outside);
 }
 
 /// [`g_rows_avx2`] eight lanes at a time (AVX-512), bit for bit.
@@ -265,14 +262,14 @@ pub(super) unsafe fn g_rows_avx512(t: &Table, z: &mut [f64], cols: usize) {
 pub(super) unsafe fn g_span_avx2(t: &Table, z: &mut [f64], cols: usize, a: usize, b: usize) {
     let base = t.coef.as_ptr() as *const f64;
     for j in 0..5 {
-        points(base, &mut z[j * cols + a..j * cols + b], !(1..=3).contains(&j), None);
+        points(base, &mut z[j * cols + a..j * cols + b], !(1..=3).contains(&j));
     }
 }
 
 /// [`g_in_place_avx2`] with the five rows of `cols` points each taken
-/// apart: the middle three without the skip (their points are inside).
+/// apart: the middle three without the check for points outside (theirs are inside).
 #[target_feature(enable = "avx2,fma")]
-pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize, skip: Option<&[bool]>) {
+pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize) {
     let base = t.coef.as_ptr() as *const f64;
     let n4 = z.len() / 4 * 4;
     let (head, tail) = z.split_at_mut(n4);
@@ -281,10 +278,10 @@ pub(super) unsafe fn g_rows_avx2(t: &Table, z: &mut [f64], cols: usize, skip: Op
         let take = cols.min(rest.len());
         let (row, more) = rest.split_at_mut(take);
         // A row cut short by the scalar tail keeps whole groups of four.
-        points(base, row, !(1..=3).contains(&j), skip.map(|s| &s[..take]));
+        points(base, row, !(1..=3).contains(&j));
         rest = more;
     }
-    points(base, rest, true, None);
+    points(base, rest, true);
     for v in tail {
         *v = g_with(t, *v);
     }
