@@ -19,6 +19,10 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
     out.resize(ns * horizon, STAY as u8);
     let mut cells = cells.to_vec();
     let mut dest: Vec<Option<usize>> = vec![None; ns];
+    // (row, col) of each searching UAV and of its destination (no divisions per step).
+    let nx = grid.nx as i64;
+    let mut at: Vec<(i64, i64)> = searching.iter().map(|&u| ((cells[u] as i64) / nx, (cells[u] as i64) % nx)).collect();
+    let mut to = vec![(0i64, 0i64); ns];
     // With a mask: each destination's field of moves along free cells.
     let mut fields: Vec<Option<Arc<Vec<u32>>>> = vec![None; ns];
     let mut next = 0;
@@ -30,6 +34,7 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
                         next += 1;
                         dest[s] = Some(g as usize).filter(|&d| d != cells[uav] && grid.is_free(d));
                         fields[s] = dest[s].and_then(|d| grid.distances_from(d));
+                        to[s] = ((g as i64) / nx, (g as i64) % nx);
                     }
                     None => {
                         dest[s] = None;
@@ -38,10 +43,14 @@ pub fn decode(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize,
                 }
             }
             let u = match dest[s] {
-                Some(d) => step_towards_with(grid, &cells, uav, d, fields[s].as_deref().map(Vec::as_slice)),
+                Some(_) => step_towards_at(grid, &cells, uav, at[s], to[s], fields[s].as_deref().map(Vec::as_slice)),
                 None => STAY,
             };
-            cells[uav] = grid.apply(cells[uav], u).expect("decoded moves are legal");
+            let (dc, dr) = CONTROL_STEPS[u];
+            at[s] = (at[s].0 + dr as i64, at[s].1 + dc as i64);
+            let next = (at[s].0 * nx + at[s].1) as usize;
+            debug_assert_eq!(grid.apply(cells[uav], u), Some(next), "decoded moves are legal");
+            cells[uav] = next;
             out[s * horizon + q] = u as u8;
         }
     }
@@ -65,10 +74,16 @@ pub fn step_towards(grid: &Grid, cells: &[usize], uav: usize, dest: usize) -> us
 /// nearer), so it goes around the masked cells; if no free path leads to
 /// `dest`, it follows the rule without a mask.
 pub fn step_towards_with(grid: &Grid, cells: &[usize], uav: usize, dest: usize, moves_to_dest: Option<&[u32]>) -> usize {
-    let (nx, ny) = (grid.nx as i64, grid.ny as i64);
+    let nx = grid.nx as i64;
     let here = cells[uav] as i64;
-    let (r, c) = (here / nx, here % nx);
-    let (dr, dc) = (dest as i64 / nx, dest as i64 % nx);
+    step_towards_at(grid, cells, uav, (here / nx, here % nx), (dest as i64 / nx, dest as i64 % nx), moves_to_dest)
+}
+
+/// [`step_towards_with`] given the (row, col) of the UAV's cell and of `dest`.
+#[inline]
+fn step_towards_at(grid: &Grid, cells: &[usize], uav: usize, (r, c): (i64, i64), (dr, dc): (i64, i64), moves_to_dest: Option<&[u32]>) -> usize {
+    let (nx, ny) = (grid.nx as i64, grid.ny as i64);
+    debug_assert!(cells[uav] as i64 == r * nx + c);
     let (ddr, ddc) = (dr - r, dc - c);
     if ddr == 0 && ddc == 0 {
         return STAY;
@@ -205,7 +220,59 @@ mod step_tests {
         best.map_or(STAY, |b| b.2)
     }
 
+    /// decode as it was before it kept rows and columns (cells moved by `Grid::apply`).
+    fn decode_reference(grid: &Grid, cells: &[usize], searching: &[usize], horizon: usize, genes: &[u32]) -> Vec<u8> {
+        let ns = searching.len();
+        let mut out = vec![STAY as u8; ns * horizon];
+        let mut cells = cells.to_vec();
+        let mut dest: Vec<Option<usize>> = vec![None; ns];
+        let mut next = 0;
+        for q in 0..horizon {
+            for (s, &uav) in searching.iter().enumerate() {
+                while dest[s].is_none_or(|d| d == cells[uav]) {
+                    match genes.get(next) {
+                        Some(&g) => {
+                            next += 1;
+                            dest[s] = Some(g as usize).filter(|&d| d != cells[uav] && grid.is_free(d));
+                        }
+                        None => {
+                            dest[s] = None;
+                            break;
+                        }
+                    }
+                }
+                let u = dest[s].map_or(STAY, |d| step_towards(grid, &cells, uav, d));
+                cells[uav] = grid.apply(cells[uav], u).expect("decoded moves are legal");
+                out[s * horizon + q] = u as u8;
+            }
+        }
+        out
+    }
+
     proptest! {
+        #[test]
+        fn decode_is_the_walk_of_step_towards(
+            nx in 1usize..12, ny in 1usize..12, masked in any::<bool>(), n_uavs in 1usize..5, tracking in any::<bool>(),
+            picks in prop::collection::vec(0u32..1000, 4), genes in prop::collection::vec(0u32..1000, 0..12), horizon in 1usize..12,
+        ) {
+            let mut sc = crate::Scenario::paper();
+            sc.area = AreaParams { width: nx as f64 * 100.0, height: ny as f64 * 100.0, ..AreaParams::default() };
+            if masked && nx > 2 && ny > 2 {
+                let (w, h) = (sc.area.width, sc.area.height);
+                sc.no_fly = vec![crate::scenario::NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
+            }
+            let g = Grid::of(&sc);
+            let mut free: Vec<usize> = (0..g.n_cells()).filter(|&c| g.is_free(c)).collect();
+            prop_assume!(free.len() >= n_uavs);
+            // Distinct free cells for the UAVs; the last one tracking (not searching) if asked.
+            let cells: Vec<usize> = picks[..n_uavs].iter().map(|&p| free.remove(p as usize % free.len())).collect();
+            let searching: Vec<usize> = (0..n_uavs).filter(|&i| !(tracking && n_uavs > 1 && i == n_uavs - 1)).collect();
+            let genes: Vec<u32> = genes.iter().map(|&x| x % g.n_cells() as u32).collect();
+            let mut out = Vec::new();
+            decode(&g, &cells, &searching, horizon, &genes, &mut out);
+            prop_assert_eq!(out, decode_reference(&g, &cells, &searching, horizon, &genes));
+        }
+
         #[test]
         fn the_straight_move_shortcut_picks_what_the_search_picks(
             side in 1usize..7, cells in prop::collection::vec(0usize..49, 1..6), dest in 0usize..49, uav in 0usize..6,

@@ -4,6 +4,7 @@
 pub mod guidance;
 pub mod influence;
 pub mod motion_cost;
+pub mod prefix;
 pub mod problem;
 mod rollout;
 pub mod sensor;
@@ -11,5 +12,6 @@ pub(crate) mod shared;
 
 pub use influence::influence;
 pub use motion_cost::{motion_cost_matrix, turn_cost_matrix};
+pub use prefix::Prefixes;
 pub use problem::{EvalScratch, PlanProblem};
 pub use sensor::Sensor;

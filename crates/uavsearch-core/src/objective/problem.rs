@@ -288,4 +288,10 @@ pub struct EvalScratch {
     pub(crate) touched: Vec<usize>,
     /// Shared mode: whether each searching UAV's window overlaps another's this step.
     pub(crate) overlaps: Vec<bool>,
+    /// Shared mode: the running sums of J_E, J_H and J_R after each step q (at q).
+    pub(crate) sums: Vec<[f64; 3]>,
+    /// Shared mode, resumed evaluations: every UAV's cell at each step, and
+    /// the cells covered after the shared prefix (a bitset per row).
+    pub(crate) path: Vec<(i64, i64)>,
+    pub(crate) later: Vec<u64>,
 }

@@ -167,44 +167,62 @@ fn pick(c: bool, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
-pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
-    evaluate_on(crate::isa::best(), pb, controls, s)
+/// Where an evaluation starts ([`super::prefix`]): after step `from` (0: at
+/// t_k) of another candidate whose controls of steps 1..=from are this one's,
+/// with that candidate's running sums of J_E, J_H and J_R after step `from`.
+/// Those steps' reads (Eq 20-23) are not repeated: only the updates of the
+/// cell states they leave (Eq 12, 14, 17) are replayed ([`super::prefix::replay`]). The
+/// sums are accumulated in the same order either way, so J is the same bits.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Resume {
+    pub from: usize,
+    pub sums: [f64; 3],
 }
 
-/// [`evaluate`] by the build of `isa` (the tests run each; all give the same bits).
-pub(super) fn evaluate_on(isa: crate::isa::Isa, pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+    evaluate_on(crate::isa::best(), pb, controls, s, Resume::default())
+}
+
+/// [`evaluate`] resumed after a shared prefix (`at`); the running sums after
+/// each step computed are left in `s.sums[q]`.
+pub(super) fn evaluate_resumed(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
+    evaluate_on(crate::isa::best(), pb, controls, s, at)
+}
+
+/// [`evaluate_resumed`] by the build of `isa` (the tests run each; all give the same bits).
+pub(super) fn evaluate_on(isa: crate::isa::Isa, pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
     use crate::isa::Isa;
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `isa::available` has checked the features of each build.
-        Isa::Avx512 if crate::isa::available(isa) => unsafe { evaluate_avx512(pb, controls, s) },
+        Isa::Avx512 if crate::isa::available(isa) => unsafe { evaluate_avx512(pb, controls, s, at) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above.
-        Isa::Avx2 if crate::isa::available(isa) => unsafe { evaluate_avx2(pb, controls, s) },
-        _ => evaluate_portable(pb, controls, s),
+        Isa::Avx2 if crate::isa::available(isa) => unsafe { evaluate_avx2(pb, controls, s, at) },
+        _ => evaluate_portable(pb, controls, s, at),
     }
 }
 
 /// The evaluation without vector instructions (and, in the tests, the
 /// reference the vector builds are checked against bit for bit).
-pub(super) fn evaluate_portable(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+pub(super) fn evaluate_portable(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
     // Specialised for the common gamma_T, so that the fine-cell loops unroll.
     match pb.grid.gamma_t {
-        1 => evaluate_with::<1, false>(pb, controls, s),
-        2 => evaluate_with::<4, false>(pb, controls, s),
-        3 => evaluate_with::<9, false>(pb, controls, s),
-        _ => evaluate_with::<0, false>(pb, controls, s),
+        1 => evaluate_with::<1, false>(pb, controls, s, at),
+        2 => evaluate_with::<4, false>(pb, controls, s, at),
+        3 => evaluate_with::<9, false>(pb, controls, s, at),
+        _ => evaluate_with::<0, false>(pb, controls, s, at),
     }
 }
 
 /// The SIMD evaluation (a window cell's products in vector lanes, [`lanes`]).
 #[inline(always)]
-fn evaluate_simd(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+fn evaluate_simd(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
     match pb.grid.gamma_t {
-        1 => evaluate_with::<1, true>(pb, controls, s),
-        2 => evaluate_with::<4, true>(pb, controls, s),
-        3 => evaluate_with::<9, true>(pb, controls, s),
-        _ => evaluate_with::<0, true>(pb, controls, s),
+        1 => evaluate_with::<1, true>(pb, controls, s, at),
+        2 => evaluate_with::<4, true>(pb, controls, s, at),
+        3 => evaluate_with::<9, true>(pb, controls, s, at),
+        _ => evaluate_with::<0, true>(pb, controls, s, at),
     }
 }
 
@@ -213,25 +231,53 @@ fn evaluate_simd(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 
 /// in the same order, so bit for bit the same J.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
-    evaluate_simd(pb, controls, s)
+unsafe fn evaluate_avx2(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
+    evaluate_simd(pb, controls, s, at)
 }
 
 /// [`evaluate_avx2`] compiled for AVX-512 (the compiler's own loops and
 /// registers are wider; the lanes and every float operation are the same).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-unsafe fn evaluate_avx512(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
-    evaluate_simd(pb, controls, s)
+unsafe fn evaluate_avx512(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
+    evaluate_simd(pb, controls, s, at)
+}
+
+/// chi^- and psi^- of a cell at step q, and whether no window covered it
+/// before: the state after step q - 1 (or already updated this step by
+/// another UAV, pass 2), decayed since: by eta^(q - 1 - t) after step t, by 1
+/// if t = q, and from t_k (eta^(q - 1)) if never covered (t = 0). Selected
+/// without a branch (exactly those values).
+#[inline(always)]
+pub(super) fn before_visit(st: &CellState, chi_0: f64, psi_0: f64, decay_h: &[f64], decay_r: &[f64], q: usize) -> (f64, f64, bool) {
+    let t = st.stamp as usize;
+    debug_assert!(t <= q && q < decay_h.len() && q < decay_r.len());
+    let fresh = t == 0;
+    // SAFETY: t <= q < the decays' lengths (checked by the callers: N_K + 1 values).
+    let (kh, kr) = unsafe { (*decay_h.get_unchecked(q - t), *decay_r.get_unchecked(q - t)) };
+    (pick(fresh, chi_0, st.chi) * kh, pick(fresh, psi_0, st.psi) * kr, fresh)
+}
+
+/// A window's visit without detection at step q: Eq 12 as an odds factor, Eq 14, Eq 17.
+#[inline(always)]
+pub(super) fn visit(st: &mut CellState, x: f64, y: f64, p_d: f64, miss_odds: f64, miss_psi: f64, q: usize) {
+    st.factor *= miss_odds;
+    st.chi = certainty_visit(x, p_d);
+    st.psi = y * miss_psi;
+    st.stamp = q as u32;
 }
 
 /// The shared evaluation with G = gamma_T^2 fine cells per mission cell (0:
 /// any); with `SIMD` (only inside [`evaluate_avx2`] and [`evaluate_avx512`]) a window cell's three
 /// factors are formed in the lanes of one vector ([`lanes::window_cell`]).
 #[inline(always)]
-fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
+fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, at: Resume) -> f64 {
     let g = &pb.grid;
     let nk = pb.horizon;
+    assert!(at.from <= nk);
+    s.sums.clear();
+    s.sums.resize(nk + 1, [0.0; 3]);
+    s.sums[at.from] = at.sums;
     if s.cells.len() != g.n_cells() {
         s.cells = vec![CellState { factor: 1.0, ..CellState::default() }; g.n_cells()];
     }
@@ -267,8 +313,11 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
     assert!(decay_h.len() == nk + 1 && decay_r.len() == nk + 1);
     let packed = pb.packed.flat();
     assert!(pb.packed.steps() == nk && packed.len() == n_cells * nk * if G > 0 { 2 * G } else { 2 * gt * gt });
-    let (mut j_e, mut j_h, mut j_r) = (0.0, 0.0, 0.0);
-    for q in 1..=nk {
+    if at.from > 0 {
+        n_touched = super::prefix::replay(pb, controls, s, at.from, &decay_h, &decay_r, &mut rc);
+    }
+    let [mut j_e, mut j_h, mut j_r] = at.sums;
+    for q in at.from + 1..=nk {
         for (si, p) in rc.iter_mut().enumerate() {
             let (dc, dr) = crate::grid::CONTROL_STEPS[controls[si * nk + q - 1] as usize];
             *p = (p.0 + dr as i64, p.1 + dc as i64);
@@ -320,18 +369,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                                 *psi0.get_unchecked(c),
                             )
                         };
-                        let t = st.stamp as usize;
-                        // chi^- and psi^- of step q: the state after step q - 1
-                        // (or already updated this step by another UAV, pass 2),
-                        // decayed since: by eta^(q - 1 - t) after step t, by 1 if
-                        // t = q, and from t_k (eta^(q - 1)) if never covered
-                        // (t = 0). Selected without a branch (exactly those values).
-                        debug_assert!(t <= q);
-                        let fresh = t == 0;
-                        // SAFETY: t <= q <= nk and decay_* hold nk + 1 values (checked above).
-                        let (kh, kr) = unsafe { (*decay_h.get_unchecked(q - t), *decay_r.get_unchecked(q - t)) };
-                        let x = pick(fresh, chi_0, st.chi) * kh;
-                        let y = pick(fresh, psi_0, st.psi) * kr;
+                        let (x, y, fresh) = before_visit(st, chi_0, psi_0, &decay_h, &decay_r, q);
                         if read {
                             // SAFETY: packed holds g2 values per cell and step for n_cells cells and nk steps.
                             let at = (c * nk + q - 1) * g2;
@@ -361,10 +399,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                             // fresh once per candidate (its stamp is then q >= 1).
                             unsafe { *s.touched.get_unchecked_mut(n_touched) = c };
                             n_touched += fresh as usize;
-                            st.factor *= miss_odds;
-                            st.chi = certainty_visit(x, p_d);
-                            st.psi = y * miss_psi;
-                            st.stamp = q as u32;
+                            visit(st, x, y, p_d, miss_odds, miss_psi, q);
                         }
                     }
                 }
@@ -379,6 +414,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                 }
             }
         }
+        s.sums[q] = [j_e, j_h, j_r];
     }
     for &c in &s.touched[..n_touched] {
         s.cells[c] = CellState { factor: 1.0, ..CellState::default() };
@@ -510,10 +546,10 @@ mod tests {
                 let genes: Vec<u32> = (0..12).map(|_| rng.random_range(0..w.grid.n_cells() as u32)).collect();
                 let mut plan = Vec::new();
                 decode_priority(&w.grid, &w.uav_cells, &searching, nk as usize, &genes, &mut plan);
-                let b = evaluate_portable(&pb, &plan, &mut sb);
+                let b = evaluate_portable(&pb, &plan, &mut sb, Resume::default());
                 // Every build this CPU runs (AVX2, AVX-512), and the one `evaluate` picks.
                 for isa in crate::isa::all_available() {
-                    let a = evaluate_on(isa, &pb, &plan, &mut sa);
+                    let a = evaluate_on(isa, &pb, &plan, &mut sa, Resume::default());
                     prop_assert_eq!(a.to_bits(), b.to_bits(), "{:?}: {} vs {}", isa, a, b);
                 }
                 let a = evaluate(&pb, &plan, &mut sa);

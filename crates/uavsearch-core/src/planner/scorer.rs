@@ -12,7 +12,7 @@
 //! child. A plan's J does not depend on where it is computed, so the results
 //! are the same on any thread count.
 
-use crate::objective::{EvalScratch, PlanProblem};
+use crate::objective::{EvalScratch, PlanProblem, Prefixes};
 use rayon::prelude::*;
 use std::collections::HashMap;
 
@@ -54,6 +54,12 @@ impl PlanHasher {
 
 type PlanCache = HashMap<Vec<u8>, f64, std::hash::BuildHasherDefault<PlanHasher>>;
 
+/// A plan's controls step by step: `[s * N_K + q]` read q-major.
+fn step_major(plan: &[u8], nk: usize) -> impl Iterator<Item = u8> + '_ {
+    let ns = plan.len() / nk;
+    (0..nk).flat_map(move |q| (0..ns).map(move |s| plan[s * nk + q]))
+}
+
 /// Where a scorer computes: here, or on the process's pool of that many
 /// threads (0: the default pool, every core).
 #[derive(Clone, Copy)]
@@ -67,6 +73,8 @@ pub struct BatchScorer {
     workers: Workers,
     cache: PlanCache,
     scratch: EvalScratch,
+    /// On the calling thread: the step's prefixes ([`Prefixes`]).
+    prefixes: Prefixes,
     /// Candidates scored (the budget used), distinct plans computed.
     pub evaluations: usize,
     pub objective_calls: usize,
@@ -89,6 +97,7 @@ impl BatchScorer {
             workers,
             cache: PlanCache::default(),
             scratch: EvalScratch::default(),
+            prefixes: Prefixes::default(),
             evaluations: 0,
             objective_calls: 0,
             best: f64::INFINITY,
@@ -101,6 +110,7 @@ impl BatchScorer {
     /// Start a new planning step (forget the plans scored and the best).
     pub fn reset(&mut self) {
         self.cache.clear();
+        self.prefixes.clear();
         self.evaluations = 0;
         self.objective_calls = 0;
         self.best = f64::INFINITY;
@@ -112,14 +122,17 @@ impl BatchScorer {
     /// J of each plan of a batch (`None`, an illegal candidate: infinity),
     /// in order; the best so far and the convergence curve are updated.
     pub fn score(&mut self, pb: &PlanProblem, plans: &[Option<Vec<u8>>]) -> Vec<f64> {
-        // Each new plan once; sorted, so that the work does not depend on the batch's order.
+        // Each new plan once; sorted, so that the work does not depend on the
+        // batch's order, step by step (every UAV's control at the first step,
+        // then the second, ...), so that plans sharing first steps are neighbours.
         let mut todo: Vec<&Vec<u8>> = plans.iter().flatten().filter(|c| !self.cache.contains_key(*c)).collect();
-        todo.sort();
+        let nk = pb.horizon.max(1);
+        todo.sort_by(|a, b| step_major(a, nk).cmp(step_major(b, nk)));
         todo.dedup();
         let values: Vec<f64> = match self.workers {
             Workers::Here => {
-                let sc = &mut self.scratch;
-                todo.iter().map(|c| pb.evaluate(c, sc)).collect()
+                let (sc, pre) = (&mut self.scratch, &mut self.prefixes);
+                todo.iter().map(|c| pre.evaluate(pb, c, sc)).collect()
             }
             Workers::Pool(n) => crate::threads::pool(n).install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
         };
