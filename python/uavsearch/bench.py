@@ -95,6 +95,7 @@ def bench_plan(modes=("shared", "rollout"), repeats: int = 3, rollout_repeats: i
                     "plan_ms": median(r["seconds"]) * 1e3,
                     "evaluations": r["evaluations"],
                     "objective_calls": r["objective_calls"],
+                    "steps_shared": r["steps_shared"],
                     "objective_us": per_obj * 1e6,
                     "objectives_per_s": 1.0 / per_obj,
                     "numpy_objective_us": median(ref) * 1e6,

@@ -30,6 +30,7 @@ pub fn bench_plan<'py>(py: Python<'py>, scenario_json: &str, method: &str, repea
     d.set_item("seconds", t.seconds)?;
     d.set_item("evaluations", t.evaluations)?;
     d.set_item("objective_calls", t.objective_calls)?;
+    d.set_item("steps_shared", t.steps_shared)?;
     d.set_item("seconds_per_objective", t.seconds_per_objective)?;
     Ok(d)
 }

@@ -73,12 +73,12 @@ def bench(
     out.print(t)
     if rows:
         p = Table(title="CSMTPE planning step (Table 5 grid; the paper's MATLAB: 3.1 s to 8.5 s)")
-        for col in ("N_U", "N_K", "mode", "planning step", "candidates", "objective calls", "objective",
+        for col in ("N_U", "N_K", "mode", "planning step", "candidates", "objective calls", "steps shared", "objective",
                     "objectives/s", "numpy objective", "numpy / this"):
             p.add_column(col)
         for x in rows:
             p.add_row(str(x["n_u"]), str(x["n_k"]), x["mode"], f"{x['plan_ms']:.0f} ms", str(x["evaluations"]),
-                      str(x["objective_calls"]), f"{x['objective_us']:.0f} µs", f"{x['objectives_per_s']:.0f}",
+                      str(x["objective_calls"]), f"{x['steps_shared']:.0%}", f"{x['objective_us']:.0f} µs", f"{x['objectives_per_s']:.0f}",
                       f"{x['numpy_objective_us'] / 1e3:.1f} ms", f"{x['ratio_objective']:.0f}x")
         out.print(p)
     if envs:

@@ -64,6 +64,8 @@ pub struct PlanTiming {
     pub evaluations: usize,
     /// Objective evaluations computed per step (distinct decoded plans).
     pub objective_calls: usize,
+    /// The share of those evaluations' steps resumed from a shared prefix.
+    pub steps_shared: f64,
     /// Seconds per objective evaluation (timed alone, on random candidates).
     pub seconds_per_objective: f64,
 }
@@ -83,6 +85,7 @@ pub fn time_plan(scenario: &Scenario, method: &str, repeats: usize) -> Result<Pl
         out.seconds.push(t.elapsed().as_secs_f64());
         out.evaluations = o.evaluations;
         out.objective_calls = o.objective_calls;
+        out.steps_shared = o.steps_shared as f64 / (o.steps_shared + o.steps_computed).max(1) as f64;
     }
     // The objective alone, on random decoded candidates.
     let pb = crate::api::plan::problem(&w, &searching, scenario.planner.mode, None).map_err(|e| e.to_string())?;

@@ -108,6 +108,8 @@ pub fn plan_each(planner: &mut dyn Planner, world: &World, searching: &[usize], 
         out.plan.extend(o.plan.iter().take(o.horizon));
         out.evaluations += o.evaluations;
         out.objective_calls += o.objective_calls;
+        out.steps_shared += o.steps_shared;
+        out.steps_computed += o.steps_computed;
         out.best += o.best;
         add_curves(&mut out.convergence, &o.convergence);
         add_curves(&mut out.convergence_evaluations, &o.convergence_evaluations);

@@ -53,6 +53,11 @@ pub struct PlanOutput {
     /// Objective evaluations actually computed (identical decoded plans are
     /// evaluated once per step).
     pub objective_calls: usize,
+    /// Of those evaluations' steps of the horizon, the ones resumed from a
+    /// prefix shared with a plan computed before, and the ones computed
+    /// (shared mode, on the calling thread: [`crate::objective::Prefixes`]).
+    pub steps_shared: usize,
+    pub steps_computed: usize,
     pub best: f64,
 }
 

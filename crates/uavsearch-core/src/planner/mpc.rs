@@ -251,6 +251,8 @@ impl Planner for MpcPlanner {
             plan: std::mem::take(&mut sc.best_plan),
             evaluations: sc.evaluations,
             objective_calls: sc.objective_calls,
+            steps_shared: sc.prefixes().steps_shared,
+            steps_computed: sc.prefixes().steps_computed,
             convergence: std::mem::take(&mut sc.convergence),
             convergence_evaluations: std::mem::take(&mut sc.convergence_evaluations),
             ..PlanOutput::default()

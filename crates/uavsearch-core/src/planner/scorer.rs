@@ -107,6 +107,11 @@ impl BatchScorer {
         }
     }
 
+    /// The step's prefix tree (its counts of steps shared and computed).
+    pub fn prefixes(&self) -> &Prefixes {
+        &self.prefixes
+    }
+
     /// Start a new planning step (forget the plans scored and the best).
     pub fn reset(&mut self) {
         self.cache.clear();
@@ -153,5 +158,32 @@ impl BatchScorer {
         self.convergence.push(self.best);
         self.convergence_evaluations.push(self.evaluations);
         fitness
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::planner::{build, PlanRequest};
+    use crate::{Scenario, World};
+
+    /// The 6v2 case at N_K 20 (the bench's), its first planning step: the
+    /// prefixes are shared (a step logged on Dec 24 shared 37% of its steps),
+    /// and the threads' scorers, which keep no tree, find the same plan.
+    #[test]
+    fn a_planning_step_shares_the_first_steps_of_its_plans() {
+        let mut s = Scenario::paper();
+        for p in [[3150.0, 650.0], [3550.0, 2050.0], [2750.0, 3650.0]] {
+            s.uavs.push(p.into());
+        }
+        s.planner.horizon = Some(20);
+        let w = World::new(s.clone(), 0).unwrap();
+        let searching: Vec<usize> = (0..w.n_uavs()).collect();
+        let req = PlanRequest { world: &w, searching: &searching, step: 0, seed: 1, view: None };
+        let o = build("csmtpe", &s).unwrap().plan(&req);
+        assert_eq!(o.steps_shared + o.steps_computed, o.objective_calls * 20);
+        assert!(o.steps_shared * 5 > o.steps_computed, "shared {} of {}", o.steps_shared, o.steps_shared + o.steps_computed);
+        s.planner.threads = 2;
+        let p = build("csmtpe", &s).unwrap().plan(&req);
+        assert_eq!((p.steps_shared, p.best.to_bits(), &p.plan), (0, o.best.to_bits(), &o.plan));
     }
 }
