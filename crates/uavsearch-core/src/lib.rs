@@ -8,6 +8,7 @@ pub mod api;
 pub mod encoding;
 pub mod env;
 pub mod error;
+pub(crate) mod fasthash;
 pub mod grid;
 pub mod isa;
 pub mod maps;

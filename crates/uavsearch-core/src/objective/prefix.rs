@@ -18,38 +18,9 @@
 //! candidates were computed before it, only the work does.
 
 use super::problem::{EvalScratch, PlanProblem};
-use super::shared::{before_visit, evaluate_resumed, visit, Resume};
+use super::shared::{before_visit, evaluate_resumed, visit, window_bounds, Resume};
 use crate::scenario::EvalMode;
-use std::collections::HashMap;
-
-/// A hash for (node, step) keys (FxHash's multiply): the map is only looked
-/// up, never iterated, so the hash does not change any result.
-#[derive(Default, Clone, Copy)]
-pub(crate) struct KeyHasher(u64);
-
-impl std::hash::Hasher for KeyHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-
-    #[inline]
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-
-    #[inline]
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(v as u64);
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
+use crate::fasthash::FastMap;
 
 /// Controls a step's key holds (4 bits each, N_CONTROLS = 9 < 16).
 const PER_KEY: usize = 16;
@@ -58,7 +29,7 @@ const PER_KEY: usize = 16;
 #[derive(Clone, Debug, Default)]
 pub struct Prefixes {
     /// (parent node, the step's controls, packed) -> child node; node 0 is the empty prefix.
-    children: HashMap<(u32, u64), u32, std::hash::BuildHasherDefault<KeyHasher>>,
+    children: FastMap<(u32, u64), u32>,
     /// The running sums of J_E, J_H and J_R after each node's step.
     sums: Vec<[f64; 3]>,
     /// Steps replayed and steps computed (for the tests and the bench).
@@ -145,8 +116,7 @@ pub(super) fn replay(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch, fro
     }
     let window = |si: usize, (r, c): (i64, i64)| {
         let half = pb.sensors[pb.searching[si]].window.half as i64;
-        let (r0, r1) = ((r - half).max(0) as usize, ((r + half) as usize).min(ny - 1));
-        let (c0, c1) = ((c - half).max(0) as usize, ((c + half) as usize).min(nx - 1));
+        let (r0, r1, c0, c1) = window_bounds(g, (r, c), half);
         (half, r0, r1, c0, c1)
     };
     // The cells covered after step `from`.

@@ -258,6 +258,15 @@ pub(super) fn before_visit(st: &CellState, chi_0: f64, psi_0: f64, decay_h: &[f6
     (pick(fresh, chi_0, st.chi) * kh, pick(fresh, psi_0, st.psi) * kr, fresh)
 }
 
+/// The rows r0..=r1 and columns c0..=c1 of a window of half-width `half`
+/// at the mission cell (row, col), cut by the grid's edges.
+#[inline(always)]
+pub(super) fn window_bounds(g: &crate::grid::Grid, (row, col): (i64, i64), half: i64) -> (usize, usize, usize, usize) {
+    let (r0, r1) = ((row - half).max(0) as usize, ((row + half) as usize).min(g.ny - 1));
+    let (c0, c1) = ((col - half).max(0) as usize, ((col + half) as usize).min(g.nx - 1));
+    (r0, r1, c0, c1)
+}
+
 /// A window's visit without detection at step q: Eq 12 as an odds factor, Eq 14, Eq 17.
 #[inline(always)]
 pub(super) fn visit(st: &mut CellState, x: f64, y: f64, p_d: f64, miss_odds: f64, miss_psi: f64, q: usize) {
@@ -348,8 +357,7 @@ fn evaluate_with<const G: usize, const SIMD: bool>(pb: &PlanProblem, controls: &
                 #[cfg(target_arch = "x86_64")]
                 let mut acc = unsafe { lanes::Acc::ones() };
                 // The window's rows and columns inside the grid.
-                let (r0, r1) = ((ur as i64 - half).max(0) as usize, ((ur as i64 + half) as usize).min(g.ny - 1));
-                let (c0, c1) = ((uc as i64 - half).max(0) as usize, ((uc as i64 + half) as usize).min(g.nx - 1));
+                let (r0, r1, c0, c1) = window_bounds(g, (ur as i64, uc as i64), half);
                 for row in r0..=r1 {
                     let krow = (row + half as usize - ur) * side;
                     for col in c0..=c1 {

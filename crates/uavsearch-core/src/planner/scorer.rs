@@ -13,46 +13,10 @@
 //! are the same on any thread count.
 
 use crate::objective::{EvalScratch, PlanProblem, Prefixes};
+use crate::fasthash::FastMap;
 use rayon::prelude::*;
-use std::collections::HashMap;
 
-/// A fast hash for the plans (short byte strings; FxHash's multiply and
-/// rotate): the cache is only looked up, never iterated, so the hash does
-/// not change any result.
-#[derive(Default, Clone, Copy)]
-struct PlanHasher(u64);
-
-impl std::hash::Hasher for PlanHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            self.add(u64::from_le_bytes(c.try_into().expect("8 bytes")));
-        }
-        for &b in chunks.remainder() {
-            self.add(b as u64);
-        }
-    }
-
-    #[inline]
-    fn write_usize(&mut self, n: usize) {
-        self.add(n as u64);
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl PlanHasher {
-    #[inline]
-    fn add(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-type PlanCache = HashMap<Vec<u8>, f64, std::hash::BuildHasherDefault<PlanHasher>>;
+type PlanCache = FastMap<Vec<u8>, f64>;
 
 /// A plan's controls step by step: `[s * N_K + q]` read q-major.
 fn step_major(plan: &[u8], nk: usize) -> impl Iterator<Item = u8> + '_ {
