@@ -293,6 +293,12 @@ def test_bench_json_has_the_env_figures(capsys):
     # The fast physics row: the same env at maps.force_cutoff, its ratio to the exact one.
     assert out["env"]["fast_cutoff"] > 0 and out["env"]["env_steps_per_s_fast"] > 0
     assert out["env"]["ratio_fast"] == pytest.approx(out["env"]["env_steps_per_s_fast"] / out["env_steps_per_s"])
+    # The pinned batch's row (Linux), and the bench leaves the threads as it found them.
+    assert out["env"]["env_steps_per_s_batched_pinned"] > 0
+    assert out["env"]["ratio_batched_pinned"] == pytest.approx(out["env"]["env_steps_per_s_batched_pinned"] / out["env_steps_per_s"])
+    import uavsearch
+
+    assert not uavsearch.threads_pinned()
 
 
 def test_the_fast_and_the_checked_paths_give_the_same_step():

@@ -11,7 +11,7 @@ _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import model
 from ._core import ModelError, PlannerError, ScenarioError, UavSearchError, WorldError
-from ._core import __version__
+from ._core import __version__, pin_threads, threads_pinned
 from .geo import area_from_geojson
 from .mission import MissionResult, methods, run_mission
 from .montecarlo.sweep import load_results
@@ -67,4 +67,6 @@ __all__ = [
     "load_results",
     "CONTROLS",
     "STAY",
+    "pin_threads",
+    "threads_pinned",
 ]

@@ -7,7 +7,8 @@ drones on 40 x 40, random actions) when it is installed, all in one run.
 Random actions are drawn before timing (the envs' own cost is timed, not the
 sampling); episodes end at the step limit (100) or when every target is found,
 and the resets are timed with the steps. Rounds alternate between the envs so
-that the machine's load falls on all alike; the medians are reported."""
+that the machine's load falls on all alike, and each case steps WARM times
+untimed right before its round; the medians are reported."""
 
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ from .bench import FAST_CUTOFF
 from .scenario import Scenario
 
 PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
+# Untimed steps of a case right before each of its timed rounds.
+WARM = 10
 
 
 def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[list[int]]:
@@ -129,8 +132,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    wall: dict[str, list[float]] = {"env": [], "fast": [], "world": [], "batched": [], "sync": [], "dsse": []}
-    cpu: dict[str, list[float]] = {"env": [], "fast": [], "world": [], "batched": [], "sync": [], "dsse": []}
+    cases = ("env", "fast", "world", "batched", "pinned", "sync", "dsse")
+    wall: dict[str, list[float]] = {k: [] for k in cases}
+    cpu: dict[str, list[float]] = {k: [] for k in cases}
+    was_pinned = _core.threads_pinned()
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
@@ -140,22 +145,43 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     _time_vector(vec, vec_actions[:3])
     sync.reset(seed=0)
     _time_vector(sync, vec_actions[:3])
+    # Each case is warmed again right before its timed round (WARM steps, not
+    # timed): after the single-threaded cases, the batch's first steps run
+    # on one core until the scheduler spreads its threads (docs/user-guide.md,
+    # Throughput: the first 4 batched steps after 0.3 s of one-thread work
+    # took 1.3-2.1 ms, the steady ones 0.75 ms).
     for r in range(rounds):
+        _time_parallel(env, agents, listed[:WARM])
         env.reset(seed=r)
         w, c = _time_parallel(env, agents, listed)
         wall["env"].append(steps / w)
         cpu["env"].append(steps / c)
+        _time_parallel(fast, agents, listed[:WARM])
         fast.reset(seed=r)
         w, c = _time_parallel(fast, agents, listed)
         wall["fast"].append(steps / w)
         cpu["fast"].append(steps / c)
+        _time_world(s.to_json(), moves[:WARM])
         w, c = _time_world(s.to_json(), moves)
         wall["world"].append(n_world / w)
         cpu["world"].append(n_world / c)
+        _time_vector(vec, vec_actions[:WARM])
         vec.reset(seed=r)
         w, c = _time_vector(vec, vec_actions)
         wall["batched"].append(vec_actions.shape[0] * batch / w)
         cpu["batched"].append(vec_actions.shape[0] * batch / c)
+        # The same batch with the core's workers pinned, one to a CPU (uavsearch.pin_threads).
+        pinned = _core.pin_threads(True)
+        try:
+            _time_vector(vec, vec_actions[:WARM])
+            vec.reset(seed=r)
+            w, c = _time_vector(vec, vec_actions)
+        finally:
+            _core.pin_threads(was_pinned)
+        if pinned:
+            wall["pinned"].append(vec_actions.shape[0] * batch / w)
+            cpu["pinned"].append(vec_actions.shape[0] * batch / c)
+        _time_vector(sync, vec_actions[:WARM])
         sync.reset(seed=r)
         w, c = _time_vector(sync, vec_actions)
         wall["sync"].append(vec_actions.shape[0] * batch / w)
@@ -174,6 +200,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "case": f"paper scenario ({s.n_uavs} UAVs, 40 x 40 cells, 80 x 80 probability cells), random actions",
         "env_steps_per_s": one,
         "env_steps_per_s_batched": m["batched"],
+        # The batch with its threads pinned (None where threads have no affinity).
+        "env_steps_per_s_batched_pinned": m["pinned"],
+        "env_steps_per_cpu_s_batched_pinned": mc["pinned"],
+        "ratio_batched_pinned": m["pinned"] / one if m["pinned"] else None,
         # The same batch as Gymnasium's SyncVectorEnv of plain SearchEnvs (one thread).
         "env_steps_per_s_sync": m["sync"],
         "env_steps_per_cpu_s_sync": mc["sync"],

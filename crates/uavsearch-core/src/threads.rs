@@ -8,6 +8,15 @@
 //! which remembers the process that built it and builds a new one in a child.
 //! The parent's pools are forgotten there, never dropped (their threads live
 //! in the parent only).
+//!
+//! Opt-in pinning ([`pin`], or `UAVSEARCH_PIN_THREADS=1` before the first
+//! pool is built): worker i of every pool runs on the i-th CPU of the
+//! process's affinity only (Linux). On this 2-core virtual machine a batch of
+//! 16 envs stepped after the caller's one-threaded work sometimes kept both
+//! workers on one CPU for a whole round (1.35 cores busy instead of 1.9);
+//! pinned, no round fell below 1.89 (docs/user-guide.md, Throughput). Off by
+//! default, as OpenMP's `OMP_PROC_BIND`: a pinned worker cannot move away
+//! from a CPU that another process holds.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -30,8 +39,125 @@ pub fn pool(threads: usize) -> Arc<ThreadPool> {
     let (_, pools) = guard.get_or_insert_with(|| (pid, HashMap::new()));
     pools
         .entry(threads)
-        .or_insert_with(|| Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool")))
+        .or_insert_with(|| {
+            let builder = rayon::ThreadPoolBuilder::new().num_threads(threads).start_handler(|i| {
+                if let Some(cpus) = pinned_cpus() {
+                    // A failure leaves this worker free, as if unpinned (pin reports failures).
+                    let _ = affinity::set(&[cpus[i % cpus.len()]]);
+                }
+            });
+            Arc::new(builder.build().expect("a thread pool"))
+        })
         .clone()
+}
+
+/// The name of the environment variable that pins the workers from the start (`1` or `true`).
+pub const PIN_VAR: &str = "UAVSEARCH_PIN_THREADS";
+
+/// The CPUs the workers are pinned to (worker i to `cpus[i % len]`), or None
+/// when they are free; first set from [`PIN_VAR`].
+static PINNED: Mutex<Option<Option<Vec<usize>>>> = Mutex::new(None);
+
+fn pinned_cpus() -> Option<Vec<usize>> {
+    let mut guard = PINNED.lock().unwrap_or_else(|e| e.into_inner());
+    guard
+        .get_or_insert_with(|| {
+            let on = std::env::var(PIN_VAR).is_ok_and(|v| matches!(v.trim().to_ascii_lowercase().as_str(), "1" | "true" | "yes" | "on"));
+            if on { affinity::get().ok().filter(|c| !c.is_empty()) } else { None }
+        })
+        .clone()
+}
+
+/// Whether the pools' workers are pinned now.
+pub fn is_pinned() -> bool {
+    pinned_cpus().is_some()
+}
+
+/// Pin every pool's worker i (those built and those built later) to the
+/// i-th CPU of the calling thread's affinity, or with `on = false` let them
+/// run on any of those CPUs again. Returns whether they are pinned now:
+/// always false where threads have no affinity (not Linux). The results of
+/// every parallel pass are the same either way (only where threads run
+/// changes). On an error of the OS nothing stays pinned.
+pub fn pin(on: bool) -> std::io::Result<bool> {
+    let cpus = match pinned_cpus() {
+        // The calling thread is never pinned by this module, so its affinity
+        // is the process's; when pinned already, keep the CPUs chosen then.
+        _ if !affinity::SUPPORTED => return Ok(false),
+        Some(c) => c,
+        None => affinity::get()?,
+    };
+    let set = |target: Option<Vec<usize>>| -> std::io::Result<()> {
+        *PINNED.lock().unwrap_or_else(|e| e.into_inner()) = Some(target.clone());
+        let pools: Vec<Arc<ThreadPool>> = {
+            let guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+            guard.as_ref().filter(|(owner, _)| *owner == std::process::id()).map(|(_, p)| p.values().cloned().collect()).unwrap_or_default()
+        };
+        for p in pools {
+            let results = p.broadcast(|ctx| match &target {
+                Some(c) => affinity::set(&[c[ctx.index() % c.len()]]),
+                None => affinity::set(&cpus),
+            });
+            results.into_iter().collect::<std::io::Result<Vec<()>>>()?;
+        }
+        Ok(())
+    };
+    if on {
+        if let Err(e) = set(Some(cpus.clone())) {
+            set(None)?;
+            return Err(e);
+        }
+    } else {
+        set(None)?;
+    }
+    Ok(on)
+}
+
+/// The calling thread's CPU affinity (Linux's sched_getaffinity / sched_setaffinity).
+mod affinity {
+    #[cfg(target_os = "linux")]
+    pub const SUPPORTED: bool = true;
+    #[cfg(not(target_os = "linux"))]
+    pub const SUPPORTED: bool = false;
+
+    /// The CPUs the calling thread may run on, in increasing order.
+    #[cfg(target_os = "linux")]
+    pub fn get() -> std::io::Result<Vec<usize>> {
+        // SAFETY: a zeroed cpu_set_t is a valid empty set; the call writes at most its size.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok((0..libc::CPU_SETSIZE as usize).filter(|&c| libc::CPU_ISSET(c, &set)).collect())
+        }
+    }
+
+    /// Let the calling thread run on `cpus` only.
+    #[cfg(target_os = "linux")]
+    pub fn set(cpus: &[usize]) -> std::io::Result<()> {
+        // SAFETY: as in get; CPU_SET is given indices below CPU_SETSIZE only.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            for &c in cpus.iter().filter(|&&c| c < libc::CPU_SETSIZE as usize) {
+                libc::CPU_SET(c, &mut set);
+            }
+            if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+        }
+        Ok(())
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    pub fn get() -> std::io::Result<Vec<usize>> {
+        Ok(Vec::new())
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    pub fn set(_: &[usize]) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// `f` on this process's default pool (`pool(0)`): its parallel iterators run there.
@@ -42,6 +168,7 @@ pub fn install<R: Send>(f: impl FnOnce() -> R + Send) -> R {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rayon::prelude::*;
 
     #[test]
     fn one_pool_per_thread_count_and_the_default_follows_rayon() {
@@ -50,5 +177,37 @@ mod tests {
         assert_eq!(pool(3).current_num_threads(), 3);
         assert_eq!(pool(0).current_num_threads(), rayon::ThreadPoolBuilder::new().build().unwrap().current_num_threads());
         assert_eq!(install(rayon::current_num_threads), pool(0).current_num_threads());
+    }
+
+    /// Each worker's CPUs, by worker index.
+    fn workers_cpus(p: &ThreadPool) -> Vec<Vec<usize>> {
+        p.broadcast(|_| affinity::get().unwrap())
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn pinned_workers_run_on_one_cpu_each_and_unpinned_on_all_again() {
+        let all = affinity::get().unwrap();
+        let p = pool(3);
+        assert!(pin(true).unwrap());
+        assert!(is_pinned());
+        let later = pool(5); // built while pinned: its start handler pins it
+        for (q, n) in [(&p, 3), (&later, 5)] {
+            let got = workers_cpus(q);
+            assert_eq!(got.len(), n);
+            for (i, c) in got.iter().enumerate() {
+                assert_eq!(c, &vec![all[i % all.len()]], "worker {i} of {n}");
+            }
+        }
+        assert_eq!(affinity::get().unwrap(), all, "the calling thread stays free");
+        // The same sums on pinned and free workers.
+        let sum = || p.install(|| (0..10_000u64).into_par_iter().map(|x| (x as f64).sqrt()).collect::<Vec<_>>());
+        let pinned_sums = sum();
+        assert!(!pin(false).unwrap());
+        assert!(!is_pinned());
+        for c in workers_cpus(&p).into_iter().chain(workers_cpus(&later)) {
+            assert_eq!(c, all);
+        }
+        assert_eq!(sum(), pinned_sums);
     }
 }

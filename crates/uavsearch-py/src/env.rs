@@ -492,7 +492,23 @@ fn batch_outcomes<'py>(
     )
 }
 
+/// Pin the core's worker threads, worker i to the i-th CPU of the calling
+/// thread's affinity (`on = False`: free again); whether they are pinned now
+/// (always False where threads have no affinity). OSError if the OS refuses.
+#[pyfunction]
+pub fn pin_threads(on: bool) -> PyResult<bool> {
+    Ok(uavsearch_core::threads::pin(on)?)
+}
+
+/// Whether the core's worker threads are pinned (`pin_threads`, `UAVSEARCH_PIN_THREADS`).
+#[pyfunction]
+pub fn threads_pinned() -> bool {
+    uavsearch_core::threads::is_pinned()
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(pin_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(threads_pinned, m)?)?;
     m.add_class::<PyEnvCore>()?;
     m.add_class::<PyEnvBatch>()?;
     Ok(())

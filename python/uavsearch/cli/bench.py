@@ -113,6 +113,10 @@ def _print_envs(e: dict) -> None:
               f"{e['ratio_fast']:.2f}x", f"{e['env_steps_per_cpu_s_fast']:.0f}", f"{e['env_steps_per_cpu_s_fast'] / one_cpu:.2f}x")
     t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
               f"{e['ratio_batched']:.2f}x", f"{e['env_steps_per_cpu_s_batched']:.0f}", f"{e['batch_cpu_efficiency']:.2f}x")
+    if e.get("env_steps_per_s_batched_pinned"):
+        t.add_row(f"{e['batch']} envs batched, threads pinned (uavsearch.pin_threads)", f"{e['env_steps_per_s_batched_pinned']:.0f}",
+                  f"{e['ratio_batched_pinned']:.2f}x", f"{e['env_steps_per_cpu_s_batched_pinned']:.0f}",
+                  f"{e['env_steps_per_cpu_s_batched_pinned'] / one_cpu:.2f}x")
     t.add_row(f"{e['batch']} plain envs (SyncVectorEnv)", f"{e['env_steps_per_s_sync']:.0f}",
               f"{e['env_steps_per_s_sync'] / one:.2f}x", f"{e['env_steps_per_cpu_s_sync']:.0f}",
               f"{e['env_steps_per_cpu_s_sync'] / one_cpu:.2f}x")
