@@ -61,3 +61,33 @@ def test_the_environment_variable_pins_from_the_start(value, pinned):
     env = {**os.environ, "UAVSEARCH_PIN_THREADS": value}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == str(pinned)
+
+
+def test_the_scaling_model_meets_its_two_measurements_and_falls_to_the_serial_part():
+    from uavsearch.bench_scaling import model
+
+    w1, w2, n = 1.0e-3, 0.55e-3, 16
+    assert model(w1, w2, n, 1) == pytest.approx(w1)
+    assert model(w1, w2, n, 2) == pytest.approx(w2)
+    curve = [model(w1, w2, n, t) for t in (1, 2, 4, 8, 16, 32)]
+    assert all(a > b for a, b in zip(curve, curve[1:4]))
+    serial = w1 - 2 * (w1 - w2)
+    assert curve[4] == pytest.approx(serial + 2 * (w1 - w2) / n)
+    assert curve[5] == curve[4], "16 envs use at most 16 threads"
+    # 3 threads: ceil(16 / 3) = 6 envs on the busiest
+    assert model(w1, w2, n, 3) == pytest.approx(serial + 2 * (w1 - w2) * 6 / 16)
+
+
+def test_bench_scaling_times_each_thread_count_in_its_own_process():
+    from uavsearch.bench_scaling import bench_scaling
+
+    r = bench_scaling(threads=[1, 2], steps=100, rounds=1, n=4)
+    assert [x["threads"] for x in r["rows"]] == [1, 2]
+    for x in r["rows"]:
+        assert x["steps_per_s"] > 0 and x["steps_per_s_pinned"] > 0
+        assert x["ratio_to_env"] == pytest.approx(x["steps_per_s"] / r["env_steps_per_s"])
+    f = r["fit"]
+    w1 = 4 / r["rows"][0]["steps_per_s_pinned"]
+    assert (f["serial_us"] + 4 * f["per_env_us"]) * 1e-6 == pytest.approx(w1)
+    assert [x["threads"] for x in r["model"]] == [1, 2, 4, 8, 16]
+    assert r["model"][1]["steps_per_s"] == pytest.approx(r["rows"][1]["steps_per_s_pinned"])

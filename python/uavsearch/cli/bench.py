@@ -31,7 +31,10 @@ def bench(
     against: Optional[str] = typer.Option(None, "--against", metavar="COMMIT",
                                           help="Time this build side by side with COMMIT's (built once into build/base-COMMIT) "
                                                "and check that both give the same missions; nothing else is timed."),
-    rounds: int = typer.Option(5, "--rounds", min=1, help="Rounds of each case with --against (alternating the builds)."),
+    rounds: int = typer.Option(5, "--rounds", min=1, help="Rounds of each case with --against or --scaling (alternating)."),
+    scaling: bool = typer.Option(False, "--scaling",
+                                 help="Time 16 batched envs on 1, 2, ... threads (free and pinned), one env, and the model of "
+                                      "more cores from them; nothing else is timed."),
 ):
     """Time the Rust core against the numpy transcriptions in one run (medians, one core)."""
     from rich.progress import Progress
@@ -40,6 +43,8 @@ def bench(
 
     if against is not None:
         return _bench_against(against, rounds, as_json)
+    if scaling:
+        return _bench_scaling(env_steps, rounds, as_json)
 
     repeats = _int("repeats", repeats, "--repeats")
     numpy_repeats = _int("numpy_repeats", numpy_repeats, "--numpy-repeats")
@@ -154,3 +159,35 @@ def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
     if m is not None:
         out.print(f"missions, env observations and Eq 10 ({m['compared']} digests): "
                   + ("identical" if m["identical"] else "DIFFER: " + ", ".join(m["differ"])))
+
+
+def _bench_scaling(steps: int, rounds: int, as_json: bool) -> None:
+    from rich.progress import Progress
+
+    from ..bench_scaling import bench_scaling
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("timing the batch on each thread count", total=None)
+        r = bench_scaling(steps=steps, rounds=rounds, progress=lambda: bar.advance(task))
+    if as_json:
+        print(json.dumps(r))
+        return
+    t = Table(title=f"{r['batch']} batched envs by threads (paper scenario, random actions; medians of {r['rounds']} rounds, "
+                    f"a process per count; {r['cores']} cores here)",
+              caption=f"one env: {r['env_steps_per_s']:.0f} steps/s; pinned: UAVSEARCH_PIN_THREADS=1")
+    for col in ("threads", "steps/s", "x one env", "pinned steps/s", "pinned x one env"):
+        t.add_column(col)
+    for x in r["rows"]:
+        t.add_row(str(x["threads"]), f"{x['steps_per_s']:.0f}", f"{x['ratio_to_env']:.2f}x", f"{x['steps_per_s_pinned']:.0f}",
+                  f"{x['ratio_to_env_pinned']:.2f}x")
+    out.print(t)
+    if r["fit"]:
+        f = r["fit"]
+        m = Table(title="Model of more cores: W(t) = s + p ceil(16 / t) / 16 a batched step (s, p from the pinned 1 and 2)",
+                  caption=f"serial part s = {f['serial_us']:.0f} µs a step ({f['serial_share']:.1%} of one thread's); "
+                          f"an env's work {f['per_env_us']:.0f} µs")
+        for col in ("threads", "steps/s (model)", "x one env (model)"):
+            m.add_column(col)
+        for x in r["model"]:
+            m.add_row(str(x["threads"]), f"{x['steps_per_s']:.0f}", f"{x['ratio_to_env']:.2f}x")
+        out.print(m)
