@@ -35,7 +35,11 @@ class VectorSearchEnv(VectorEnv):
     ``false_locks`` and ``action_mask`` (num_envs, N_U, 9), each with its
     ``_key`` mask as Gymnasium's vector envs give them. ``observation`` is
     ``"box"`` (float32) or ``"image"`` (uint8); ``reward`` ``"found"`` or
-    ``"information"`` (:mod:`uavsearch.env.spaces`)."""
+    ``"information"`` (:mod:`uavsearch.env.spaces`). The envs step on the
+    core's thread pool; in a process that has the machine to itself,
+    ``uavsearch.pin_threads(True)`` keeps its workers one to a CPU (1.93x one
+    env pinned against 1.40x free on 2 cores in `uavsearch bench`; the user
+    guide's Threads)."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
