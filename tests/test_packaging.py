@@ -42,8 +42,8 @@ def test_the_stub_matches_the_compiled_module():
     stub = Path(us.__file__).with_name("_core.pyi")
     assert stub.exists() and Path(us.__file__).with_name("py.typed").exists()
     env = dict(os.environ, MYPY_CACHE_DIR=str(BUILD / "mypy"))
-    p = subprocess.run([sys.executable, "-m", "mypy.stubtest", "uavsearch._core"], capture_output=True, text=True,
-                       env=env, timeout=600)
+    p = subprocess.run([sys.executable, "-m", "mypy.stubtest", "uavsearch._core", "--mypy-config-file", str(ROOT / "pyproject.toml")],
+                       capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-2000:]
     assert "Success" in p.stdout
 
