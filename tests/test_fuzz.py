@@ -4,6 +4,7 @@ subcommand with random and bad arguments (exit 0, 1 or 2, one line, never a
 traceback or an internal error). Longer runs: UAVSEARCH_FUZZ_EXAMPLES=N."""
 
 import copy
+import functools
 import json
 import math
 import os
@@ -207,6 +208,38 @@ def fast(monkeypatch):
                                                                "rust_fast_us": 1.0, "fast_cutoff": 1e-3, "ratio_fast": 2.0,
                                                                "ratio_fast_to_field": 1.0})
     monkeypatch.setattr(bench, "bench_plan", lambda **kw: [])
+    # The env timings (seconds of stepping each), the scaling curve (a process
+    # per thread count) and --against (a build of another commit) as stand-ins too.
+    import uavsearch.bench_against as against
+    import uavsearch.bench_envs as envs
+    import uavsearch.bench_scaling as scaling
+
+    real_envs = envs.bench_envs
+    monkeypatch.setattr(envs, "bench_envs", lambda **kw: _env_figures(real_envs))
+    monkeypatch.setattr(scaling, "bench_scaling", lambda **kw: _SCALING_FIGURES)
+
+    def quick_against(commit, rounds, **kw):
+        sha = against.resolve(commit)  # the commit is still checked (one line if it is not one)
+        row = {"case": "World.step", "args": ["world", "10"], "old_s": 2e-4, "new_s": 1e-4, "ratio": 2.0,
+               "ratio_paired": 2.0, "ratio_cpu": 2.0}
+        return {"against": sha, "rows": [row], "missions": {"identical": True, "compared": 1, "differ": []}}
+
+    monkeypatch.setattr(against, "bench_against", quick_against)
+
+
+@functools.lru_cache(maxsize=1)
+def _env_figures(bench_envs) -> dict:
+    """The env figures of a real but tiny run of `bench_envs` (100 steps, one round), made once per process."""
+    return bench_envs(steps=100, rounds=1, peer="/nonexistent/python")
+
+
+_SCALING_FIGURES = {
+    "batch": 16, "cores": 2, "rounds": 1, "env_steps_per_s": 100.0,
+    "rows": [{"threads": t, "steps_per_s": 100.0 * t, "steps_per_s_pinned": 100.0 * t, "ratio_to_env": t,
+              "ratio_to_env_pinned": t} for t in (1, 2)],
+    "model": [{"threads": t, "steps_per_s": 100.0 * t, "ratio_to_env": t} for t in (1, 2, 4, 8, 16)],
+    "fit": {"serial_share": 0.05, "serial_us": 50.0, "per_env_us": 60.0},
+}
 
 
 def _tokens(tmp):
@@ -237,7 +270,8 @@ COMMANDS = {
                   "--set": "set", "--reports": "path", "--rebuild": None,
                   "_arg": st.sampled_from(["fig8", "table4", "all", "nope", ""])},
     "bench": {"--json": None, "--repeats": "int", "--numpy-repeats": "int", "--plan-repeats": "int",
-              "--skip-plan": None, "--skip-rollout": None},
+              "--skip-plan": None, "--skip-rollout": None, "--skip-env": None, "--env-steps": "int",
+              "--peer-python": "path", "--against": "text", "--rounds": "int", "--scaling": None},
     "demo": {"--out": "path"},
     "replay": {"_arg": "path", "--gif": "path", "--mp4": "path", "--html": "path", "--fps": "float", "--png": "path",
                "--png-at": "text", "--geojson": "path", "--maps": "text", "--scale": "text"},
