@@ -16,10 +16,23 @@ def test_reproduce_fig8_writes_the_panel(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_bench_json(capsys):
-    assert main(["bench", "--json", "--repeats", "5", "--numpy-repeats", "2"]) == 0
-    r = json.loads(capsys.readouterr().out)["predict"]
+    """Eq 10's timings and the planning table (shared mode, one step a cell; the
+    envs are timed in test_env, rollout mode is the same code with another mode)."""
+    assert main(["bench", "--json", "--repeats", "5", "--numpy-repeats", "2", "--plan-repeats", "1", "--skip-rollout",
+                 "--skip-env"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    r = out["predict"]
     assert r["rust_field_us"] > 0 and r["numpy_us"] > 0
     assert r["ratio_field"] == pytest.approx(r["numpy_us"] / r["rust_field_us"])
+    from uavsearch.bench import HORIZONS, PLAN_GRID
+
+    rows = out["plan"]
+    assert [(x["n_u"], x["n_k"], x["mode"]) for x in rows] == [(n_u, n_k, "shared") for _, n_u in PLAN_GRID for n_k in HORIZONS]
+    for x in rows:
+        assert x["plan_ms"] > 0 and 0 < x["objective_calls"] <= x["evaluations"]
+        assert 0 <= x["steps_shared"] < 1
+        assert x["ratio_objective"] == pytest.approx(x["numpy_objective_us"] / x["objective_us"])
+    assert out["env"] is None
 
 
 @pytest.mark.parametrize(
