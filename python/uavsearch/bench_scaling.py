@@ -37,11 +37,21 @@ def model(w1: float, w2: float, n: int, threads: int) -> float:
     return s + p * math.ceil(n / threads) / n
 
 
+def cores() -> int:
+    """The CPUs this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def default_threads() -> list[int]:
+    """The thread counts timed by default: 1, 2, the cores and twice the cores."""
+    return sorted({1, 2, cores(), 2 * cores()})
+
+
 def bench_scaling(threads: list[int] | None = None, steps: int = 1000, rounds: int = 5, n: int = 16, progress=None) -> dict:
     """Steps per second of `n` batched envs on each thread count (free and
-    pinned), of one env, and the model's curve to 16 cores."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    threads = threads or sorted({1, 2, cores, 2 * cores})
+    pinned), of one env, and the model's curve to 16 cores. `progress` is
+    called after each thread count of each round."""
+    threads = threads or default_threads()
     runs: dict[str, list[float]] = {"env": []}
     for t in threads:
         runs[f"free {t}"], runs[f"pinned {t}"] = [], []
@@ -69,5 +79,5 @@ def bench_scaling(threads: list[int] | None = None, steps: int = 1000, rounds: i
         fit = {"serial_share": (w1 - p) / w1, "serial_us": (w1 - p) * 1e6, "per_env_us": p / n * 1e6}
     else:
         fit = None
-    return {"batch": n, "cores": cores, "rounds": rounds, "env_steps_per_s": m["env"], "rows": rows, "model": curve,
+    return {"batch": n, "cores": cores(), "rounds": rounds, "env_steps_per_s": m["env"], "rows": rows, "model": curve,
             "fit": fit, "runs": runs}

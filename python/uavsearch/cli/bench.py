@@ -164,10 +164,10 @@ def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
 def _bench_scaling(steps: int, rounds: int, as_json: bool) -> None:
     from rich.progress import Progress
 
-    from ..bench_scaling import bench_scaling
+    from ..bench_scaling import bench_scaling, default_threads
 
     with Progress(console=err, transient=True) as bar:
-        task = bar.add_task("timing the batch on each thread count", total=None)
+        task = bar.add_task("timing the batch on each thread count", total=rounds * len(default_threads()))
         r = bench_scaling(steps=steps, rounds=rounds, progress=lambda: bar.advance(task))
     if as_json:
         print(json.dumps(r))
