@@ -165,22 +165,19 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_world(s.to_json(), moves)
         wall["world"].append(n_world / w)
         cpu["world"].append(n_world / c)
-        _time_vector(vec, vec_actions[:WARM])
-        vec.reset(seed=r)
-        w, c = _time_vector(vec, vec_actions)
-        wall["batched"].append(vec_actions.shape[0] * batch / w)
-        cpu["batched"].append(vec_actions.shape[0] * batch / c)
-        # The same batch with the core's workers pinned, one to a CPU (uavsearch.pin_threads).
-        pinned = _core.pin_threads(True)
+        # The batch with the core's workers free, then pinned one to a CPU
+        # (uavsearch.pin_threads); the threads are left as they were found.
         try:
-            _time_vector(vec, vec_actions[:WARM])
-            vec.reset(seed=r)
-            w, c = _time_vector(vec, vec_actions)
+            for case in ("batched", "pinned"):
+                if _core.pin_threads(case == "pinned") != (case == "pinned"):
+                    continue  # no thread affinity here (not Linux): no pinned row
+                _time_vector(vec, vec_actions[:WARM])
+                vec.reset(seed=r)
+                w, c = _time_vector(vec, vec_actions)
+                wall[case].append(vec_actions.shape[0] * batch / w)
+                cpu[case].append(vec_actions.shape[0] * batch / c)
         finally:
             _core.pin_threads(was_pinned)
-        if pinned:
-            wall["pinned"].append(vec_actions.shape[0] * batch / w)
-            cpu["pinned"].append(vec_actions.shape[0] * batch / c)
         _time_vector(sync, vec_actions[:WARM])
         sync.reset(seed=r)
         w, c = _time_vector(sync, vec_actions)
