@@ -42,6 +42,8 @@ def _run(python: Path, args: list[str], options: dict | None = None) -> dict:
     env = dict(os.environ)
     env.pop("VIRTUAL_ENV", None)
     env.pop("UAVSEARCH_BENCH_OPTIONS", None)
+    # Older builds do not pin their threads: neither build does here.
+    env.pop("UAVSEARCH_PIN_THREADS", None)
     if options:
         env["UAVSEARCH_BENCH_OPTIONS"] = json.dumps(options)
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
