@@ -14,18 +14,13 @@ the digests can agree."""
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 from statistics import median
 
-from .bench_base import base_python, repo_root, resolve
+from .bench_base import base_python, repo_root, resolve, run_side
 from .bench_side import PRESETS
 from .legacy import options_as_of
-
-SIDE = Path(__file__).with_name("bench_side.py")
 
 #: (label, bench_side arguments, per-step unit)
 CASES = (
@@ -36,24 +31,6 @@ CASES = (
     ("one env (PettingZoo, paper)", ["env", "1000"], "step"),
     ("16 envs batched", ["batched", "1000"], "step"),
 )
-
-
-def _run(python: Path, args: list[str], options: dict | None = None) -> dict:
-    env = dict(os.environ)
-    env.pop("VIRTUAL_ENV", None)
-    env.pop("UAVSEARCH_BENCH_OPTIONS", None)
-    # Older builds do not pin their threads: neither build does here.
-    env.pop("UAVSEARCH_PIN_THREADS", None)
-    if options:
-        env["UAVSEARCH_BENCH_OPTIONS"] = json.dumps(options)
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        env.setdefault(var, "1")
-    out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True, env=env, timeout=1800,
-                         cwd=str(SIDE.parent.parent.parent if (SIDE.parent.parent.parent / "Cargo.toml").exists() else Path.cwd()))
-    if out.returncode != 0:
-        last = (out.stderr.strip().splitlines() or ["no output"])[-1]
-        raise RuntimeError(f"{python} {' '.join(args)}: {last}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def _per_step(r: dict, unit: str) -> tuple[float, float | None]:
@@ -79,7 +56,7 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
             # Alternate which build goes first, so that neither always runs on a warmer machine.
             order = (("old", old), ("new", new)) if r % 2 == 0 else (("new", new), ("old", old))
             for side, py in order:
-                w, c = _per_step(_run(py, args, opts[side]), unit)
+                w, c = _per_step(run_side(py, args, opts[side]), unit)
                 wall[side].append(w)
                 if c is not None:
                     cpu[side].append(c)
@@ -97,7 +74,7 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
         })
     same = None
     if check_missions:
-        a, b = _run(old, ["digests", "100"]), _run(new, ["digests", "100"], like)
+        a, b = run_side(old, ["digests", "100"]), run_side(new, ["digests", "100"], like)
         same = {"identical": a == b, "compared": len(a), "differ": sorted(k for k in a if a[k] != b.get(k))}
     return {"against": sha, "rows": rows, "missions": same, "options": like}
 

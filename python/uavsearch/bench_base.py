@@ -10,12 +10,38 @@ marks a finished build; later runs reuse it."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 from .errors import BaseBuildError
+
+
+#: The script each measurement runs in a build's interpreter.
+SIDE = Path(__file__).with_name("bench_side.py")
+
+
+def run_side(python: Path, args: list[str], options: dict | None = None, env: dict | None = None) -> dict:
+    """One measurement of :mod:`uavsearch.bench_side` in ``python``: its JSON
+    line. The process gets one BLAS thread, ``options`` as
+    UAVSEARCH_BENCH_OPTIONS, and unpinned threads (older builds cannot pin),
+    then the variables of ``env``. A failure is a RuntimeError of one line."""
+    e = dict(os.environ)
+    for var in ("VIRTUAL_ENV", "UAVSEARCH_BENCH_OPTIONS", "UAVSEARCH_PIN_THREADS"):
+        e.pop(var, None)
+    if options:
+        e["UAVSEARCH_BENCH_OPTIONS"] = json.dumps(options)
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        e.setdefault(var, "1")
+    e.update(env or {})
+    out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True, env=e, timeout=1800,
+                         cwd=str(SIDE.parent.parent.parent if (SIDE.parent.parent.parent / "Cargo.toml").exists() else Path.cwd()))
+    if out.returncode != 0:
+        last = (out.stderr.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"{python} {' '.join(args)}: {last}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def repo_root() -> Path:

@@ -12,28 +12,28 @@ cores at hand is W's, not a measurement."""
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import subprocess
 import sys
 from pathlib import Path
 from statistics import median
 
-SIDE = Path(__file__).with_name("bench_side.py")
+from .bench_base import run_side
 
 
 def _run(case: list[str], threads: int, pinned: bool) -> dict:
-    env = {**os.environ, "RAYON_NUM_THREADS": str(threads), "UAVSEARCH_PIN_THREADS": "1" if pinned else "0",
-           "OPENBLAS_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, str(SIDE), *case], env=env, capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return run_side(Path(sys.executable), case, env={"RAYON_NUM_THREADS": str(threads), "UAVSEARCH_PIN_THREADS": "1" if pinned else "0"})
+
+
+def fit(w1: float, w2: float) -> tuple[float, float]:
+    """(s, p) of the model above from the per-step times at 1 and 2 threads."""
+    p = 2.0 * (w1 - w2)
+    return w1 - p, p
 
 
 def model(w1: float, w2: float, n: int, threads: int) -> float:
     """W(threads) of the model above, from the per-step times at 1 and 2 threads."""
-    p = 2.0 * (w1 - w2)
-    s = w1 - p
+    s, p = fit(w1, w2)
     return s + p * math.ceil(n / threads) / n
 
 
@@ -73,11 +73,12 @@ def bench_scaling(threads: list[int] | None = None, steps: int = 1000, rounds: i
     if 1 in threads and 2 in threads:
         # Per batched step (n envs), seconds, from the pinned medians (the steadier ones).
         w1, w2 = n / m["pinned 1"], n / m["pinned 2"]
-        p = 2.0 * (w1 - w2)
         for t in (1, 2, 4, 8, 16):
-            curve.append({"threads": t, "steps_per_s": n / model(w1, w2, n, t), "ratio_to_env": n / model(w1, w2, n, t) / m["env"]})
-        fit = {"serial_share": (w1 - p) / w1, "serial_us": (w1 - p) * 1e6, "per_env_us": p / n * 1e6}
+            rate = n / model(w1, w2, n, t)
+            curve.append({"threads": t, "steps_per_s": rate, "ratio_to_env": rate / m["env"]})
+        s, p = fit(w1, w2)
+        fitted = {"serial_share": s / w1, "serial_us": s * 1e6, "per_env_us": p / n * 1e6}
     else:
-        fit = None
+        fitted = None
     return {"batch": n, "cores": cores(), "rounds": rounds, "env_steps_per_s": m["env"], "rows": rows, "model": curve,
-            "fit": fit, "runs": runs}
+            "fit": fitted, "runs": runs}
