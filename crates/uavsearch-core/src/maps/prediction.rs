@@ -88,7 +88,7 @@ pub struct RowScratch {
     still: [([Vec<f64>; 3], [Vec<f64>; 3]); 3],
     /// What `still` was computed for: (rows, cols, L_T bits, L_Tmax bits).
     still_for: Option<(usize, usize, u64, u64)>,
-    /// Fast physics: the columns of a chunk of [`LANES`] columns that are all
+    /// Fast physics: the columns of a chunk of `cut::CHUNK` columns that are all
     /// cut (nothing of Eq 5-9 is computed for them).
     dead: Vec<bool>,
     /// Fast physics: the spans of columns computed.
@@ -219,6 +219,17 @@ fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: u
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn row_weights_span<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize], a: usize, b: usize) {
+    row_weights_bare::<WY>(p_row, s, cols, r, rows, a, b);
+    for &c in edges {
+        for sw in s.ring[r % 3].sw.iter_mut() {
+            sw[c + 1] = 0.0;
+        }
+    }
+}
+
+/// [`row_weights_span`] without the masked edges.
+#[inline(always)]
+pub(super) fn row_weights_bare<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, a: usize, b: usize) {
     let (top, bottom) = (r > 0, r + 1 < rows);
     let RowScratch { gx, gy, wy, ring, .. } = s;
     let src = &mut ring[r % 3];
@@ -266,11 +277,6 @@ fn row_weights_span<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usi
         }
         let p = p_row[c];
         (sw0[c], sw1[c], sw2[c]) = (p * v0, p * v1, p * v2);
-    }
-    for &c in edges {
-        for sw in src.sw.iter_mut() {
-            sw[c + 1] = 0.0;
-        }
     }
 }
 
@@ -410,11 +416,18 @@ mod tests {
     pub(super) fn every_chunk_computed() -> bool {
         false
     }
+
+    /// The fast physics as its own path (the tests can turn it into its
+    /// definition: the exact path on the forces with the cut cells' set to 0).
+    #[inline(always)]
+    pub(super) fn cut_by_zero_force() -> bool {
+        false
+    }
 }
 
 #[path = "prediction_cut.rs"]
 mod cut;
-use cut::{apply_cut, compute_live, mark_cut, still_weights};
+use cut::{compute_cut, mark_cut, still_weights};
 
 /// Eq 10 over the whole map (the loop of both entry points). Rows of zeros
 /// are skipped by the field path (as before; the generic path computes every row).
@@ -457,10 +470,17 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
-        let any_cut = cutoff > 0.0 && mark_cut(s, cols, cutoff);
+        let mut any_cut = cutoff > 0.0 && mark_cut(s, cols, cutoff);
+        if any_cut && tests::cut_by_zero_force() {
+            for c in 0..cols {
+                if s.cut[c] {
+                    (s.fx[c], s.fy[c]) = (0.0, 0.0);
+                }
+            }
+            any_cut = false;
+        }
         if any_cut {
-            compute_live(p_row, s, shape, r, l_tmax);
-            apply_cut(p_row, s, cols, r, rows, edges);
+            compute_cut(p_row, s, shape, r, l_tmax, edges);
         } else {
             row_z(s, cols, cell, l_tmax);
             g_rows_in_place(&mut s.gx, cols);

@@ -1,8 +1,11 @@
 //! The opt-in fast physics of Eq 10 (`maps.force_cutoff`, docs/assumptions.md
 //! "Fast physics"): the cells of a row whose force is below the cut-off take
-//! the stencil of no force; chunks of [`LANES`] cells all cut are not computed.
+//! the stencil of no force; chunks of [`CHUNK`] cells all cut are not computed.
 
 use super::*;
+
+/// Columns per chunk that is skipped when all its cells are cut.
+const CHUNK: usize = 8;
 
 /// The class of row r for the weights of no force: top, middle or bottom.
 #[inline(always)]
@@ -40,7 +43,7 @@ pub(super) fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
 }
 
 /// Fast physics: mark the cells of the row whose |F| is below the cut-off,
-/// and the chunks of [`LANES`] columns whose cells are all cut; whether any
+/// and the chunks of [`CHUNK`] columns whose cells are all cut; whether any
 /// cell is cut.
 #[inline(always)]
 pub(super) fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
@@ -52,7 +55,7 @@ pub(super) fn mark_cut(s: &mut RowScratch, cols: usize, cutoff: f64) -> bool {
         any |= cut[c];
     }
     if any {
-        for (flags, d) in cut[..cols].chunks(LANES).zip(dead[..cols].chunks_mut(LANES)) {
+        for (flags, d) in cut[..cols].chunks(CHUNK).zip(dead[..cols].chunks_mut(CHUNK)) {
             let all = flags.iter().all(|&x| x) && !super::tests::every_chunk_computed();
             d.iter_mut().for_each(|v| *v = all);
         }
@@ -68,60 +71,108 @@ pub(super) fn live_spans(dead: &[bool], cols: usize, spans: &mut Vec<(usize, usi
     let mut a = 0;
     while a < cols {
         if dead[a] {
-            a += LANES;
+            a += CHUNK;
             continue;
         }
         let mut b = a;
         while b < cols && !dead[b] {
-            b = (b + LANES).min(cols);
+            b = (b + CHUNK).min(cols);
         }
         spans.push((a, b));
         a = b;
     }
 }
 
-/// Fast physics: Eq 5, 8 and 9 for the chunks of the row with a cell not
-/// cut (every cell of them, as the exact path computes it; [`apply_cut`]
-/// then gives the cut ones the weights of no force). The chunks all cut cost
-/// nothing here: each step runs span by span. (Plain
-/// loops, no closures: a closure is not compiled with the caller's vector
-/// instructions.)
+/// Fast physics, source row `r`: Eq 5, 8 and 9 for the chunks of the row
+/// with a cell not cut (every cell of them, as the exact path computes it,
+/// but that a cut one then takes the weights of no force of its row), and
+/// those weights for the chunks all cut, which cost nothing else: each step
+/// runs span by span. (Plain loops, no closures: a closure is not compiled
+/// with the caller's vector instructions.)
 #[inline(always)]
-pub(super) fn compute_live(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64) {
+pub(super) fn compute_cut(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r: usize, l_tmax: f64, edges: &[usize]) {
     let FineShape { rows, cols, cell } = shape;
     let mut spans = std::mem::take(&mut s.spans);
     live_spans(&s.dead, cols, &mut spans);
+    // The y weights are kept only where masked edges read them.
+    let wy = !edges.is_empty();
+    let mut done = 0;
     for &(a, b) in &spans {
+        still_span(p_row, s, cols, r, rows, wy, done, a);
         row_z_span(s, cols, a, b, cell, l_tmax);
         g_rows_span(&mut s.gx, cols, a, b);
         g_rows_span(&mut s.gy, cols, a, b);
-        row_weights_span::<true>(p_row, s, cols, r, rows, &[], a, b);
-    }
-    s.spans = spans;
-}
-
-/// Fast physics: the cut cells of row r take the weights of no force.
-#[inline(always)]
-pub(super) fn apply_cut(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize]) {
-    let RowScratch { cut, still, ring, wy, .. } = s;
-    let (swx, swy) = &still[row_class(r, rows)];
-    let src = &mut ring[r % 3];
-    src.live = true;
-    let (cut, p_row) = (&cut[..cols], &p_row[..cols]);
-    for k in 0..3 {
-        let (wx, sw, wy) = (&mut src.wx[k][1..cols + 1], &mut src.sw[k][1..cols + 1], &mut wy[k][..cols]);
-        let (sx, sy) = (&swx[k][1..cols + 1], &swy[k][..cols]);
-        for c in 0..cols {
-            if cut[c] {
-                wx[c] = sx[c];
-                wy[c] = sy[c];
-                sw[c] = p_row[c] * sy[c];
-            }
+        if wy {
+            row_weights_bare::<true>(p_row, s, cols, r, rows, a, b);
+        } else {
+            row_weights_bare::<false>(p_row, s, cols, r, rows, a, b);
         }
+        cut_span(p_row, s, r, rows, wy, a, b);
+        done = b;
     }
+    still_span(p_row, s, cols, r, rows, wy, done, cols);
+    s.spans = spans;
+    let src = &mut s.ring[r % 3];
+    src.live = true;
     for &c in edges {
         for sw in src.sw.iter_mut() {
             sw[c + 1] = 0.0;
         }
     }
+}
+
+/// Fast physics: the columns `a..b` of row r (all cut) take the weights of no force.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn still_span(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, keep_wy: bool, a: usize, b: usize) {
+    if a >= b {
+        return;
+    }
+    let RowScratch { still, ring, wy, .. } = s;
+    let (swx, swy) = &still[row_class(r, rows)];
+    let src = &mut ring[r % 3];
+    let p_row = &p_row[..cols];
+    for k in 0..3 {
+        let (wx, sw) = (&mut src.wx[k][1..cols + 1], &mut src.sw[k][1..cols + 1]);
+        let (sx, sy) = (&swx[k][1..cols + 1], &swy[k][..cols]);
+        wx[a..b].copy_from_slice(&sx[a..b]);
+        for c in a..b {
+            sw[c] = p_row[c] * sy[c];
+        }
+        if keep_wy {
+            wy[k][a..b].copy_from_slice(&sy[a..b]);
+        }
+    }
+}
+
+/// Fast physics: the cut cells of the columns `a..b` of row r (computed as
+/// if not cut) take the weights of no force. Selects, not stores under a
+/// condition: the masked stores those compile to are slow on this kind of CPU.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cut_span(p_row: &[f64], s: &mut RowScratch, r: usize, rows: usize, keep_wy: bool, a: usize, b: usize) {
+    let RowScratch { cut, still, ring, wy, .. } = s;
+    let (swx, swy) = &still[row_class(r, rows)];
+    let src = &mut ring[r % 3];
+    let (cut, p_row) = (&cut[a..b], &p_row[a..b]);
+    for k in 0..3 {
+        let (wx, sw) = (&mut src.wx[k][1 + a..1 + b], &mut src.sw[k][1 + a..1 + b]);
+        let (sx, sy) = (&swx[k][1 + a..1 + b], &swy[k][a..b]);
+        for ((((wx, sw), (&sx, &sy)), &m), &p) in wx.iter_mut().zip(sw.iter_mut()).zip(sx.iter().zip(sy)).zip(cut).zip(p_row) {
+            let m = (m as u64).wrapping_neg();
+            *wx = pick(m, sx, *wx);
+            *sw = pick(m, p * sy, *sw);
+        }
+        if keep_wy {
+            for ((wy, &sy), &m) in wy[k][a..b].iter_mut().zip(sy).zip(cut) {
+                *wy = pick((m as u64).wrapping_neg(), sy, *wy);
+            }
+        }
+    }
+}
+
+/// `a` where the mask `m` is all ones, else `b`, by their bits (no branch).
+#[inline(always)]
+fn pick(m: u64, a: f64, b: f64) -> f64 {
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }

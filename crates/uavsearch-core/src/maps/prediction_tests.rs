@@ -8,6 +8,13 @@ use proptest::prelude::*;
 
 thread_local! {
     static EVERY_CHUNK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    static BY_ZERO_FORCE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// In a test that asks for it, the fast physics is its definition (the
+/// exact path, with no force on the cut cells).
+pub(super) fn cut_by_zero_force() -> bool {
+    BY_ZERO_FORCE.with(|c| c.get())
 }
 
 /// In a test that asks for it, no chunk is skipped as all cut.
@@ -88,6 +95,59 @@ proptest! {
     }
 
     #[test]
+    fn the_fast_physics_is_the_exact_path_with_no_force_on_the_cut_cells(
+        nx in 1usize..14, ny in 1usize..14, gt in 1usize..4, seed in 0u64..1000, zero_rows in 0usize..4,
+        strength in prop::sample::select(vec![0.3, 1.0, 5.0]), masked in any::<bool>(), n_uavs in 1usize..4,
+        cutoff in prop::sample::select(vec![1e-4, 1e-3, 1e-2, 0.1]),
+    ) {
+        // Every shape and mask validation accepts, but widths of 4k fine
+        // columns: at others the exact path evaluates the last G of a row
+        // by the scalar code, which differs from the vector code by rounding
+        // (model::gtable), and the fast path evaluates every G by the vector code.
+        let l_u = 100.0;
+        let mx = nx * gt;
+        let nx = if mx % 4 == 0 { nx } else { 4 * nx.div_ceil(4) };
+        let gt = if (nx * gt) % 4 == 0 { gt } else { 4 };
+        let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
+        let mut sc = Scenario { area, ..Scenario::paper() };
+        sc.motion = motion(strength);
+        sc.motion.l_tmax = sc.motion.l_tmax.min(0.8 * sc.area.l_t);
+        if masked && nx > 2 && ny > 2 {
+            let (w, h) = (sc.area.width, sc.area.height);
+            sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
+        }
+        let grid = Grid::of(&sc);
+        prop_assert_eq!(grid.mx % 4, 0);
+        let field = ForceField::new(&grid, &sc.motion);
+        let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
+        prop_assume!(!free.is_empty());
+        let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
+        if let Some(m) = grid.mask.as_deref() {
+            for fr in 0..grid.my {
+                for fc in 0..grid.mx {
+                    if !m.fine_free(fr as i64, fc as i64) {
+                        p[fr * grid.mx + fc] = 0.0;
+                    }
+                }
+            }
+        }
+        let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
+        let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
+        let mut s = RowScratch::default();
+        for _ in 0..2 {
+            predict_with_field_cut(&p, &grid, &field, &poses, sc.motion.l_tmax, cutoff, &mut a, &mut s);
+            BY_ZERO_FORCE.with(|c| c.set(true));
+            predict_with_field_cut(&p, &grid, &field, &poses, sc.motion.l_tmax, cutoff, &mut b, &mut RowScratch::default());
+            BY_ZERO_FORCE.with(|c| c.set(false));
+            prop_assert_eq!(bits(&a), bits(&b));
+            // Mass kept; again from the predicted map, the scratch reused.
+            let (ma, mp): (f64, f64) = (a.iter().sum(), p.iter().sum());
+            prop_assert!((ma - mp).abs() <= 1e-12 * mp.max(1.0), "{} vs {}", ma, mp);
+            p = a.clone();
+        }
+    }
+
+    #[test]
     fn the_generic_path_is_the_old_one_bit_for_bit(
         rows in 1usize..30, cols in 1usize..30, seed in 0u64..1000,
         strength in prop::sample::select(vec![0.0, 1.0, 8.0, 60.0]), n_uavs in 0usize..4,
@@ -153,7 +213,7 @@ fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
     predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
     assert!(bits(&cut) == bits(&none), "the cut map differs from the map of no UAV");
-    // Each cell cut or not, whatever its chunk: a chunk of sixteen columns
+    // Each cell cut or not, whatever its chunk: a chunk of eight columns
     // with one cell above the cut-off is computed, and its cut cells still
     // take the weights of no force. So the fast map is that of the cells
     // cut one by one (here: against the map with every chunk computed, by
