@@ -293,6 +293,12 @@ def test_bench_json_has_the_env_figures(capsys):
     # The fast physics row: the same env at maps.force_cutoff, its ratio to the exact one.
     assert out["env"]["fast_cutoff"] > 0 and out["env"]["env_steps_per_s_fast"] > 0
     assert out["env"]["ratio_fast"] == pytest.approx(out["env"]["env_steps_per_s_fast"] / out["env_steps_per_s"])
+    # Eq 10's fast physics rows: each cut-off of the bench's, the first the one of the envs.
+    fast = out["predict"]["fast"]
+    assert [x["cutoff"] for x in fast] == [out["env"]["fast_cutoff"], 0.1]
+    for x in fast:
+        assert x["us"] > 0 and x["ratio_to_field"] == pytest.approx(out["predict"]["rust_field_us"] / x["us"])
+    assert fast[0]["us"] == pytest.approx(out["predict"]["rust_fast_us"])
     # The pinned batch's row (Linux), and the bench leaves the threads as it found them.
     assert out["env"]["env_steps_per_s_batched_pinned"] > 0
     assert out["env"]["ratio_batched_pinned"] == pytest.approx(out["env"]["env_steps_per_s_batched_pinned"] / out["env_steps_per_s"])

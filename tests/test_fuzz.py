@@ -206,7 +206,8 @@ def fast(monkeypatch):
     monkeypatch.setattr(bench, "bench_predict", lambda **kw: {"case": "c", "rust_field_us": 1.0, "rust_generic_us": 1.0,
                                                                "numpy_us": 2.0, "ratio_field": 2.0, "ratio_generic": 2.0,
                                                                "rust_fast_us": 1.0, "fast_cutoff": 1e-3, "ratio_fast": 2.0,
-                                                               "ratio_fast_to_field": 1.0})
+                                                               "ratio_fast_to_field": 1.0,
+                                                               "fast": [{"cutoff": 1e-3, "us": 1.0, "ratio_to_field": 1.0}]})
     monkeypatch.setattr(bench, "bench_plan", lambda **kw: [])
     # The env timings (seconds of stepping each), the scaling curve (a process
     # per thread count) and --against (a build of another commit) as stand-ins too.

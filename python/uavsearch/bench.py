@@ -13,8 +13,10 @@ from .reference import predict_numpy
 from .scenario import Scenario
 from .world import CONTROL_STEPS, World
 
-#: The cut-off of the fast physics row (maps.force_cutoff; docs/assumptions.md, "Fast physics").
+#: The cut-off of the fast physics rows of the envs (maps.force_cutoff; docs/assumptions.md, "Fast physics").
 FAST_CUTOFF = 1e-3
+#: The cut-offs of Eq 10's fast physics rows: the envs' and the largest validation accepts.
+FAST_CUTOFFS = (FAST_CUTOFF, 0.1)
 
 #: Last controls of the three paper UAVs in the predict benchmark: NE, SE, E.
 PREDICT_CONTROLS = (1, 7, 0)
@@ -30,11 +32,13 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
     """One Eq 10 step on the 80 x 80 paper map with three UAVs."""
     s = scenario or Scenario.paper()
     controls = list(PREDICT_CONTROLS[: len(s.uavs)])
-    fast_s = s.replace(**{"maps.force_cutoff": FAST_CUTOFF})
-    field, fast = [], []
-    for _ in range(5):  # the exact and the fast path alternately, so that the load falls on both alike
+    fast_s = [s.replace(**{"maps.force_cutoff": c}).to_json() for c in FAST_CUTOFFS]
+    field: list[float] = []
+    fasts: list[list[float]] = [[] for _ in FAST_CUTOFFS]
+    for _ in range(5):  # the exact and the fast paths alternately, so that the load falls on all alike
         field += _core.bench_predict(s.to_json(), controls, max(repeats // 5, 1), "field")
-        fast += _core.bench_predict(fast_s.to_json(), controls, max(repeats // 5, 1), "field")
+        for f, js in zip(fasts, fast_s):
+            f += _core.bench_predict(js, controls, max(repeats // 5, 1), "field")
     generic = _core.bench_predict(s.to_json(), controls, repeats, "generic")
     w = World(s, seed=0)
     p, uavs, headings = w.probability, w.uav_positions, _headings(controls)
@@ -46,7 +50,9 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
         t = time.perf_counter()
         predict_numpy(p, uavs, headings, **kw)
         ref.append(time.perf_counter() - t)
-    f_med, g_med, n_med, x_med = median(field), median(generic), median(ref), median(fast)
+    f_med, g_med, n_med = median(field), median(generic), median(ref)
+    x_meds = [median(f) for f in fasts]
+    x_med = x_meds[0]
     return {
         "case": f"predict {w.probability.shape[0]}x{w.probability.shape[1]}, {len(uavs)} UAVs",
         "rust_field_us": f_med * 1e6,
@@ -58,6 +64,8 @@ def bench_predict(repeats: int = 200, numpy_repeats: int = 30, scenario: Scenari
         "fast_cutoff": FAST_CUTOFF,
         "ratio_fast": n_med / x_med,
         "ratio_fast_to_field": f_med / x_med,
+        # Each cut-off of FAST_CUTOFFS (the first is the one above).
+        "fast": [{"cutoff": c, "us": x * 1e6, "ratio_to_field": f_med / x} for c, x in zip(FAST_CUTOFFS, x_meds)],
         "repeats": repeats,
         "numpy_repeats": numpy_repeats,
     }

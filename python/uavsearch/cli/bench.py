@@ -72,8 +72,9 @@ def bench(
         t.add_column(col)
     t.add_row("Rust core, world path (force tables)", f"{r['rust_field_us']:.0f} µs", f"{r['ratio_field']:.1f}x")
     t.add_row("Rust core, model.predict (any UAV pose)", f"{r['rust_generic_us']:.0f} µs", f"{r['ratio_generic']:.1f}x")
-    t.add_row(f"Rust core, fast physics (maps.force_cutoff = {r['fast_cutoff']:g}; {r['ratio_fast_to_field']:.2f}x the exact path)",
-              f"{r['rust_fast_us']:.0f} µs", f"{r['ratio_fast']:.1f}x")
+    for x in r["fast"]:
+        t.add_row(f"Rust core, fast physics (maps.force_cutoff = {x['cutoff']:g}; {x['ratio_to_field']:.2f}x the exact path)",
+                  f"{x['us']:.0f} µs", f"{r['numpy_us'] / x['us']:.1f}x")
     t.add_row("numpy transcription", f"{r['numpy_us']:.0f} µs", "1.0x")
     out.print(t)
     if rows:

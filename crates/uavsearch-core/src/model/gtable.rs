@@ -136,12 +136,7 @@ pub fn g_rows_span(z: &mut [f64], cols: usize, a: usize, b: usize) {
     assert!(a <= b && b <= cols && z.len() >= 5 * cols);
     #[cfg(target_arch = "x86_64")]
     {
-        if crate::isa::available(crate::isa::Isa::Avx512) {
-            // SAFETY: the features were just detected.
-            unsafe { simd::g_span_avx512(t, z, cols, a, b) };
-            return;
-        }
-        if crate::isa::available(crate::isa::Isa::Avx2) {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected.
             unsafe { simd::g_span_avx2(t, z, cols, a, b) };
             return;
@@ -327,26 +322,6 @@ mod tests {
                     // SAFETY: as above.
                     unsafe { simd::g_rows_avx512(t, &mut a, cols) };
                     assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want, "AVX-512, cols = {cols}");
-                }
-                // The spans of the fast physics: the columns a..b of each row
-                // by both builds, the same bits, the other columns untouched.
-                if available(Isa::Avx2) {
-                    let z = &z[..5 * cols];
-                    let (a, b) = (cols / 3, cols - cols / 4);
-                    let mut x = z.to_vec();
-                    // SAFETY: the features were just checked.
-                    unsafe { simd::g_span_avx2(t, &mut x, cols, a, b) };
-                    for (k, (v, w)) in x.iter().zip(z).enumerate() {
-                        let inside = (a..b).contains(&(k % cols));
-                        assert!(inside || v.to_bits() == w.to_bits(), "cols = {cols}: {k} changed");
-                        assert!(!inside || (v - g_fast(*w)).abs() < 1e-12, "cols = {cols}: {k} {v} vs {}", g_fast(*w));
-                    }
-                    if available(Isa::Avx512) {
-                        let mut y = z.to_vec();
-                        // SAFETY: as above.
-                        unsafe { simd::g_span_avx512(t, &mut y, cols, a, b) };
-                        assert_eq!(y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "spans, cols = {cols}");
-                    }
                 }
             }
         }

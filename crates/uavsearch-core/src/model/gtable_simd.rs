@@ -257,15 +257,6 @@ pub(super) unsafe fn g_rows_avx512(t: &Table, z: &mut [f64], cols: usize) {
     }
 }
 
-/// [`g_span_avx2`] eight lanes at a time (AVX-512), bit for bit.
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-pub(super) unsafe fn g_span_avx512(t: &Table, z: &mut [f64], cols: usize, a: usize, b: usize) {
-    let base = t.coef.as_ptr() as *const f64;
-    for j in 0..5 {
-        points8(base, &mut z[j * cols + a..j * cols + b], !(1..=3).contains(&j));
-    }
-}
-
 /// [`super::g_rows_span`]: the columns `a..b` of each row.
 #[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn g_span_avx2(t: &Table, z: &mut [f64], cols: usize, a: usize, b: usize) {
