@@ -293,6 +293,8 @@ def test_bench_json_has_the_env_figures(capsys):
     # The fast physics row: the same env at maps.force_cutoff, its ratio to the exact one.
     assert out["env"]["fast_cutoff"] > 0 and out["env"]["env_steps_per_s_fast"] > 0
     assert out["env"]["ratio_fast"] == pytest.approx(out["env"]["env_steps_per_s_fast"] / out["env_steps_per_s"])
+    assert out["env"]["fastest_cutoff"] == 0.1 and out["env"]["env_steps_per_s_fastest"] > 0
+    assert out["env"]["ratio_fastest"] == pytest.approx(out["env"]["env_steps_per_s_fastest"] / out["env_steps_per_s"])
     # Eq 10's fast physics rows: each cut-off of the bench's, the first the one of the envs.
     fast = out["predict"]["fast"]
     assert [x["cutoff"] for x in fast] == [out["env"]["fast_cutoff"], 0.1]

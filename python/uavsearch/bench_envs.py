@@ -23,7 +23,7 @@ from statistics import median
 import numpy as np
 
 from . import _core
-from .bench import FAST_CUTOFF
+from .bench import FAST_CUTOFF, FAST_CUTOFFS
 from .scenario import Scenario
 
 PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
@@ -127,20 +127,23 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     agents = env.possible_agents
     # The same env with the opt-in fast physics of Eq 10 (maps.force_cutoff).
     fast = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFF}))
+    # And at the largest cut-off of the bench's (the largest validation accepts).
+    fastest = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFFS[-1]}))
     vec = VectorSearchEnv(batch, s)
     # The same N envs as a loop of plain ones: Gymnasium's SyncVectorEnv of SearchEnv.
     sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    cases = ("env", "fast", "world", "batched", "pinned", "sync", "dsse")
+    cases = ("env", "fast", "fastest", "world", "batched", "pinned", "sync", "dsse")
     wall: dict[str, list[float]] = {k: [] for k in cases}
     cpu: dict[str, list[float]] = {k: [] for k in cases}
     was_pinned = _core.threads_pinned()
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
-    fast.reset(seed=0)
-    _time_parallel(fast, agents, listed[:50])
+    for f in (fast, fastest):
+        f.reset(seed=0)
+        _time_parallel(f, agents, listed[:50])
     vec.reset(seed=0)
     _time_vector(vec, vec_actions[:3])
     sync.reset(seed=0)
@@ -156,11 +159,12 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_parallel(env, agents, listed)
         wall["env"].append(steps / w)
         cpu["env"].append(steps / c)
-        _time_parallel(fast, agents, listed[:WARM])
-        fast.reset(seed=r)
-        w, c = _time_parallel(fast, agents, listed)
-        wall["fast"].append(steps / w)
-        cpu["fast"].append(steps / c)
+        for case, f in (("fast", fast), ("fastest", fastest)):
+            _time_parallel(f, agents, listed[:WARM])
+            f.reset(seed=r)
+            w, c = _time_parallel(f, agents, listed)
+            wall[case].append(steps / w)
+            cpu[case].append(steps / c)
         _time_world(s.to_json(), moves[:WARM])
         w, c = _time_world(s.to_json(), moves)
         wall["world"].append(n_world / w)
@@ -211,6 +215,11 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "env_steps_per_s_fast": m["fast"],
         "env_steps_per_cpu_s_fast": mc["fast"],
         "ratio_fast": m["fast"] / one,
+        # The same at the largest cut-off of the bench's.
+        "fastest_cutoff": FAST_CUTOFFS[-1],
+        "env_steps_per_s_fastest": m["fastest"],
+        "env_steps_per_cpu_s_fastest": mc["fastest"],
+        "ratio_fastest": m["fastest"] / one,
         "dsse_steps_per_s": m["dsse"],
         "env_steps_per_cpu_s": mc["env"],
         # Batched steps per second of CPU time over all threads: the work a step
