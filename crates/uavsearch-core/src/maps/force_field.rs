@@ -88,6 +88,21 @@ impl ForceField {
         }
     }
 
+    /// [`Self::add_row`] into rows of zeros, without reading them: each value
+    /// is `0.0 + F` (so a force of -0.0 gives 0.0, as the addition does).
+    #[inline(always)]
+    pub fn set_row(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {
+        let i = fr + self.off_r - ur * self.gamma_t;
+        let start = i * self.cols + self.off_c - uc * self.gamma_t;
+        let n = fx.len();
+        for (o, f) in fx.iter_mut().zip(&self.tx[control][start..start + n]) {
+            *o = 0.0 + f;
+        }
+        for (o, f) in fy.iter_mut().zip(&self.ty[control][start..start + n]) {
+            *o = 0.0 + f;
+        }
+    }
+
     /// [`Self::add_row`] as it was at 8f46c54 (the oracle of `prediction_reference`).
     #[cfg(test)]
     pub(crate) fn add_row_reference(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {

@@ -463,9 +463,16 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                     }
                     continue;
                 }
-                s.clear_force();
-                for &(ur, uc, u) in poses.iter() {
-                    field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+                // The first UAV's force written (0 + F, the sum's first
+                // term: the same bits as clearing and adding), the others added.
+                match poses.split_first() {
+                    None => s.clear_force(),
+                    Some((&(ur, uc, u), rest)) => {
+                        field.set_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+                        for &(ur, uc, u) in rest {
+                            field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+                        }
+                    }
                 }
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
