@@ -18,7 +18,7 @@ pub use likelihood::{
 };
 pub use prediction::{predict, predict_with_field, predict_with_field_cut, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_entropy, existence_of};
-pub use response::{response_decay, response_visit};
+pub use response::{response_decay, response_power, response_visit, response_visit_with};
 
 use crate::grid::Grid;
 use crate::scenario::{LikelihoodModel, MapParams};
@@ -111,6 +111,9 @@ impl SearchMaps {
                 self.response[cell] = response_decay(self.response[cell], params.eta_r2);
             }
         }
+        // Eq 16-17's power of each (p^D, alarm) of the step, computed once:
+        // a window has few distinct p^D (its places at the same distance).
+        let mut powers: Vec<(u64, bool, f64)> = Vec::with_capacity(16);
         for o in obs {
             let l = reading_likelihood(model, o.p_d, o.p_false);
             let (r, c) = self.grid.row_col(o.cell);
@@ -122,7 +125,16 @@ impl SearchMaps {
                 }
             }
             self.certainty[o.cell] = certainty_visit(self.certainty[o.cell], o.p_d);
-            self.response[o.cell] = response_visit(self.response[o.cell], o.p_d, o.alarm, params.eta_r1);
+            let key = (o.p_d.to_bits(), o.alarm);
+            let power = match powers.iter().find(|e| (e.0, e.1) == key) {
+                Some(e) => e.2,
+                None => {
+                    let w = response_power(o.p_d, o.alarm, params.eta_r1);
+                    powers.push((key.0, key.1, w));
+                    w
+                }
+            };
+            self.response[o.cell] = response_visit_with(self.response[o.cell], o.alarm, power);
         }
     }
 
