@@ -76,3 +76,19 @@ def test_targets_found_per_step_over_40_paired_seeds_are_not_distinguishable():
     for k in range(0, exact.shape[1], 5):
         dk = paired_difference(fast[:, k], exact[:, k], lo=0.0, hi=float(s.n_targets), warn=False)
         assert dk.low <= 0.0 <= dk.high or dk.width == 0.0, (k, dk)
+
+
+def test_the_user_guide_turns_it_on_as_written():
+    """The user guide's snippet (Throughput) makes an env on the fast physics at 0.1."""
+    import re
+    from pathlib import Path
+
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "user-guide.md").read_text()
+    section = guide[guide.index("### Throughput"):]
+    (code,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)[:1]
+    scope: dict = {}
+    exec(compile(code, "user-guide.md", "exec"), scope)
+    env = scope["env"]
+    assert env.scenario.maps.force_cutoff == 0.1
+    obs, _ = env.reset(seed=0)
+    assert set(obs) == set(env.possible_agents)
