@@ -3,6 +3,7 @@
 //! the stencil of no force; chunks of [`CHUNK`] cells all cut are not computed.
 
 use super::*;
+use crate::model::fastmath::pick;
 
 /// Columns per chunk that is skipped when all its cells are cut.
 const CHUNK: usize = 8;
@@ -159,20 +160,13 @@ fn cut_span(p_row: &[f64], s: &mut RowScratch, r: usize, rows: usize, keep_wy: b
         let (wx, sw) = (&mut src.wx[k][1 + a..1 + b], &mut src.sw[k][1 + a..1 + b]);
         let (sx, sy) = (&swx[k][1 + a..1 + b], &swy[k][a..b]);
         for ((((wx, sw), (&sx, &sy)), &m), &p) in wx.iter_mut().zip(sw.iter_mut()).zip(sx.iter().zip(sy)).zip(cut).zip(p_row) {
-            let m = (m as u64).wrapping_neg();
             *wx = pick(m, sx, *wx);
             *sw = pick(m, p * sy, *sw);
         }
         if keep_wy {
             for ((wy, &sy), &m) in wy[k][a..b].iter_mut().zip(sy).zip(cut) {
-                *wy = pick((m as u64).wrapping_neg(), sy, *wy);
+                *wy = pick(m, sy, *wy);
             }
         }
     }
-}
-
-/// `a` where the mask `m` is all ones, else `b`, by their bits (no branch).
-#[inline(always)]
-fn pick(m: u64, a: f64, b: f64) -> f64 {
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }

@@ -168,3 +168,11 @@ mod tests {
         }
     }
 }
+
+/// `a` if `c`, else `b`, by their bits: no branch, so that a loop of it
+/// stays a vector loop (the objective's and the fast physics' selects).
+#[inline(always)]
+pub fn pick(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}

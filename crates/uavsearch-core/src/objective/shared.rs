@@ -14,6 +14,7 @@
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
 use crate::maps::{cap_at_one, certainty_visit, predict_with_field_cut, RowScratch};
+use crate::model::fastmath::pick;
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
 /// previous plan shifted by one step) or by UAVs holding their cells.
@@ -158,13 +159,6 @@ fn cell_products<const G: usize>(cell: &[f64], k: f64, p_d: f64, x: f64) -> (f64
         h *= 1.0 - v * (1.0 - x);
     }
     (e, h)
-}
-
-/// `a` if `c`, else `b`, by their bits (no branch).
-#[inline(always)]
-fn pick(c: bool, a: f64, b: f64) -> f64 {
-    let m = (c as u64).wrapping_neg();
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 /// Where an evaluation starts ([`super::prefix`]): after step `from` (0: at
