@@ -229,7 +229,7 @@ fn row_weights_span<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usi
 
 /// [`row_weights_span`] without the masked edges.
 #[inline(always)]
-pub(super) fn row_weights_bare<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, a: usize, b: usize) {
+fn row_weights_bare<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, a: usize, b: usize) {
     let (top, bottom) = (r > 0, r + 1 < rows);
     let RowScratch { gx, gy, wy, ring, .. } = s;
     let src = &mut ring[r % 3];
