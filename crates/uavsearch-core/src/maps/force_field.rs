@@ -77,13 +77,11 @@ impl ForceField {
     /// `control`, on every cell of fine row `fr`, into `fx` and `fy` (one per fine column).
     #[inline(always)]
     pub fn add_row(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {
-        let i = fr + self.off_r - ur * self.gamma_t;
-        let start = i * self.cols + self.off_c - uc * self.gamma_t;
-        let n = fx.len();
-        for (o, f) in fx.iter_mut().zip(&self.tx[control][start..start + n]) {
+        let (tx, ty) = self.row(control, ur, uc, fr, fx.len());
+        for (o, f) in fx.iter_mut().zip(tx) {
             *o += f;
         }
-        for (o, f) in fy.iter_mut().zip(&self.ty[control][start..start + n]) {
+        for (o, f) in fy.iter_mut().zip(ty) {
             *o += f;
         }
     }
@@ -92,15 +90,22 @@ impl ForceField {
     /// is `0.0 + F` (so a force of -0.0 gives 0.0, as the addition does).
     #[inline(always)]
     pub fn set_row(&self, control: usize, ur: usize, uc: usize, fr: usize, fx: &mut [f64], fy: &mut [f64]) {
+        let (tx, ty) = self.row(control, ur, uc, fr, fx.len());
+        for (o, f) in fx.iter_mut().zip(tx) {
+            *o = 0.0 + f;
+        }
+        for (o, f) in fy.iter_mut().zip(ty) {
+            *o = 0.0 + f;
+        }
+    }
+
+    /// The tables' F_x and F_y of fine row `fr`, `n` columns from the map's
+    /// first, for a UAV in mission cell (`ur`, `uc`) that last applied `control`.
+    #[inline(always)]
+    fn row(&self, control: usize, ur: usize, uc: usize, fr: usize, n: usize) -> (&[f64], &[f64]) {
         let i = fr + self.off_r - ur * self.gamma_t;
         let start = i * self.cols + self.off_c - uc * self.gamma_t;
-        let n = fx.len();
-        for (o, f) in fx.iter_mut().zip(&self.tx[control][start..start + n]) {
-            *o = 0.0 + f;
-        }
-        for (o, f) in fy.iter_mut().zip(&self.ty[control][start..start + n]) {
-            *o = 0.0 + f;
-        }
+        (&self.tx[control][start..start + n], &self.ty[control][start..start + n])
     }
 
     /// [`Self::add_row`] as it was at 8f46c54 (the oracle of `prediction_reference`).

@@ -49,6 +49,54 @@ fn motion(strength: f64) -> MotionParams {
     MotionParams { a_a: strength, a_b: 0.8 * strength, ..MotionParams::default() }
 }
 
+/// A grid of `nx` x `ny` mission cells of gamma_T = `gt`, with a triangular
+/// no-fly zone if `masked` (and the grid has room for one).
+struct Shape {
+    nx: usize,
+    ny: usize,
+    gt: usize,
+    masked: bool,
+}
+
+/// A field-path case: the scenario, grid, force tables, map and UAVs.
+type FieldCase = (Scenario, Grid, ForceField, Vec<f64>, Vec<UavPose>);
+
+/// A field-path case on `shape`: the scenario, its grid and force tables, a
+/// map of zeros on masked cells, and `n_uavs` UAVs on free cells; None when
+/// no cell is free. With `short_step`, L_Tmax at most 0.8 L_T.
+fn field_case(shape: Shape, seed: u64, zero_rows: usize, strength: f64, n_uavs: usize, short_step: bool) -> Option<FieldCase> {
+    let Shape { nx, ny, gt, masked } = shape;
+    let l_u = 100.0;
+    let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
+    let mut sc = Scenario { area, ..Scenario::paper() };
+    sc.motion = motion(strength);
+    if short_step {
+        sc.motion.l_tmax = sc.motion.l_tmax.min(0.8 * sc.area.l_t);
+    }
+    if masked && nx > 2 && ny > 2 {
+        let (w, h) = (sc.area.width, sc.area.height);
+        sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
+    }
+    let grid = Grid::of(&sc);
+    let field = ForceField::new(&grid, &sc.motion);
+    let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
+    if free.is_empty() {
+        return None;
+    }
+    let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
+    if let Some(m) = grid.mask.as_deref() {
+        for fr in 0..grid.my {
+            for fc in 0..grid.mx {
+                if !m.fine_free(fr as i64, fc as i64) {
+                    p[fr * grid.mx + fc] = 0.0;
+                }
+            }
+        }
+    }
+    let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
+    Some((sc, grid, field, p, poses))
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -58,29 +106,9 @@ proptest! {
         strength in prop::sample::select(vec![0.0, 0.3, 1.0, 5.0, 40.0]),
         masked in any::<bool>(), n_uavs in 0usize..4,
     ) {
-        let l_u = 100.0;
-        let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
-        let mut sc = Scenario { area, ..Scenario::paper() };
-        sc.motion = motion(strength);
-        if masked && nx > 2 && ny > 2 {
-            let (w, h) = (sc.area.width, sc.area.height);
-            sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
-        }
-        let grid = Grid::of(&sc);
-        let field = ForceField::new(&grid, &sc.motion);
-        let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
-        prop_assume!(!free.is_empty());
-        let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
-        if let Some(m) = grid.mask.as_deref() {
-            for fr in 0..grid.my {
-                for fc in 0..grid.mx {
-                    if !m.fine_free(fr as i64, fc as i64) {
-                        p[fr * grid.mx + fc] = 0.0;
-                    }
-                }
-            }
-        }
-        let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
+        let case = field_case(Shape { nx, ny, gt, masked }, seed, zero_rows, strength, n_uavs, false);
+        prop_assume!(case.is_some());
+        let Some((sc, grid, field, p, poses)) = case else { unreachable!() };
         let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
         let mut s = RowScratch::default();
         predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
@@ -104,34 +132,11 @@ proptest! {
         // columns: at others the exact path evaluates the last G of a row
         // by the scalar code, which differs from the vector code by rounding
         // (model::gtable), and the fast path evaluates every G by the vector code.
-        let l_u = 100.0;
-        let mx = nx * gt;
-        let nx = if mx % 4 == 0 { nx } else { 4 * nx.div_ceil(4) };
-        let gt = if (nx * gt) % 4 == 0 { gt } else { 4 };
-        let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
-        let mut sc = Scenario { area, ..Scenario::paper() };
-        sc.motion = motion(strength);
-        sc.motion.l_tmax = sc.motion.l_tmax.min(0.8 * sc.area.l_t);
-        if masked && nx > 2 && ny > 2 {
-            let (w, h) = (sc.area.width, sc.area.height);
-            sc.no_fly = vec![NoFlyZone { polygon: vec![[0.3 * w, 0.3 * h], [0.7 * w, 0.35 * h], [0.5 * w, 0.8 * h]] }];
-        }
-        let grid = Grid::of(&sc);
+        let nx = if (nx * gt) % 4 == 0 { nx } else { 4 * nx.div_ceil(4) };
+        let case = field_case(Shape { nx, ny, gt, masked }, seed, zero_rows, strength, n_uavs, true);
+        prop_assume!(case.is_some());
+        let Some((sc, grid, field, mut p, poses)) = case else { unreachable!() };
         prop_assert_eq!(grid.mx % 4, 0);
-        let field = ForceField::new(&grid, &sc.motion);
-        let free: Vec<usize> = (0..grid.n_cells()).filter(|&c| grid.is_free(c)).collect();
-        prop_assume!(!free.is_empty());
-        let mut p = map(grid.n_fine(), seed, zero_rows, grid.mx);
-        if let Some(m) = grid.mask.as_deref() {
-            for fr in 0..grid.my {
-                for fc in 0..grid.mx {
-                    if !m.fine_free(fr as i64, fc as i64) {
-                        p[fr * grid.mx + fc] = 0.0;
-                    }
-                }
-            }
-        }
-        let poses: Vec<UavPose> = (0..n_uavs).map(|i| UavPose { cell: free[(seed as usize * 31 + i * 17) % free.len()], control: (seed as usize + 5 * i) % 9 }).collect();
         let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
         let mut s = RowScratch::default();
         for _ in 0..2 {
