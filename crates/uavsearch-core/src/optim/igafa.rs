@@ -31,6 +31,11 @@ pub struct Igafa {
     w: Vec<f64>,
     /// exp(-w) of each entry (Eq 32's unnormalised softmax), kept with W.
     ew: Vec<f64>,
+    /// Position-major running sums of `ew` over the candidates, `cum[n * len + m]`,
+    /// for Eq 32's draw at position n ([`ops::sample_cumulative`]), formed
+    /// when first needed after W changed at n (`cum_ok[n]`).
+    cum: Vec<f64>,
+    cum_ok: Vec<bool>,
     /// Candidate index of each mission cell, or -1 if not a candidate.
     cand: Vec<i32>,
     /// c_t of Eq 27 at the current iteration.
@@ -41,7 +46,19 @@ pub struct Igafa {
 
 impl Igafa {
     pub fn new(params: IgafaParams) -> Self {
-        Igafa { params, phase: Phase::Initial, t: 0, pop: Vec::new(), w: Vec::new(), ew: Vec::new(), cand: Vec::new(), c_t: 0.0, seeds: Vec::new() }
+        Igafa {
+            params,
+            phase: Phase::Initial,
+            t: 0,
+            pop: Vec::new(),
+            w: Vec::new(),
+            ew: Vec::new(),
+            cum: Vec::new(),
+            cum_ok: Vec::new(),
+            cand: Vec::new(),
+            c_t: 0.0,
+            seeds: Vec::new(),
+        }
     }
 
     fn n_it(&self) -> usize {
@@ -73,18 +90,23 @@ impl Igafa {
     }
 
     /// Eq 32: the new gene for position n, drawn from softmax(-w_n).
-    fn mutate_gene(&self, space: &SearchSpace, n: usize, rng: &mut Pcg64) -> u32 {
+    fn mutate_gene(&mut self, space: &SearchSpace, n: usize, rng: &mut Pcg64) -> u32 {
         let cands = &space.reachable;
         let u: f64 = rng.random();
         if !self.params.use_weights || self.w.is_empty() {
             return cands[((u * cands.len() as f64) as usize).min(cands.len() - 1)];
         }
-        let n_l = space.n_l;
-        cands[ops::sample_proportional((0..cands.len()).map(|m| self.ew[m * n_l + n]), u)]
+        let (n_l, len) = (space.n_l, cands.len());
+        let cum = &mut self.cum[n * len..(n + 1) * len];
+        if !self.cum_ok[n] {
+            ops::running_sums((0..len).map(|m| self.ew[m * n_l + n]), cum);
+            self.cum_ok[n] = true;
+        }
+        cands[ops::sample_cumulative(cum, u)]
     }
 
     /// Table 1, lines 5-7: the children of one iteration.
-    fn children(&self, space: &SearchSpace, rng: &mut Pcg64) -> Vec<Vec<u32>> {
+    fn children(&mut self, space: &SearchSpace, rng: &mut Pcg64) -> Vec<Vec<u32>> {
         let (np, n_l) = (self.params.n_p as f64, space.n_l);
         let n_sexual = 2 * (np * self.params.p_c1 / 2.0).ceil() as usize;
         let n_asexual = (np * self.params.p_c2).ceil() as usize;
@@ -138,6 +160,8 @@ impl Igafa {
         if self.w.is_empty() {
             self.w = vec![0.0; space.reachable.len() * n_l];
             self.ew = vec![1.0; space.reachable.len() * n_l];
+            self.cum = vec![0.0; space.reachable.len() * n_l];
+            self.cum_ok = vec![false; n_l];
             self.cand = vec![-1; space.nx * space.ny];
             for (m, &c) in space.reachable.iter().enumerate() {
                 self.cand[c as usize] = m as i32;
@@ -163,6 +187,7 @@ impl Igafa {
         }
         for i in changed {
             self.ew[i] = (-self.w[i]).exp();
+            self.cum_ok[i % n_l] = false;
         }
     }
 

@@ -44,7 +44,9 @@ pub fn shift(p: &[u32], ra: usize, rb: usize, nx: usize) -> Vec<u32> {
 }
 
 /// Draw an index with probability proportional to its weight, by the uniform
-/// `u` in [0, 1). With weights exp(-w) this is Eq 32's softmax(-w).
+/// `u` in [0, 1). With weights exp(-w) this is Eq 32's softmax(-w). A scan:
+/// the reference of [`sample_cumulative`], which the optimizer draws with.
+#[cfg(test)]
 pub fn sample_proportional(weights: impl Iterator<Item = f64> + Clone, u: f64) -> usize {
     let total: f64 = weights.clone().sum();
     let target = u * total;
@@ -60,9 +62,43 @@ pub fn sample_proportional(weights: impl Iterator<Item = f64> + Clone, u: f64) -
     last
 }
 
+/// [`sample_proportional`] from the running sums of the weights (`cum[i]`:
+/// the sum of weights 0..=i, added in order from the first): the same index,
+/// by a binary search. The sums are those the scan forms, and they never
+/// decrease (the weights are not negative), so the first sum above the target
+/// is the scan's stop; with none (or a NaN target) the scan ends at the last.
+pub fn sample_cumulative(cum: &[f64], u: f64) -> usize {
+    let total = cum.last().copied().unwrap_or(0.0);
+    let target = u * total;
+    cum.partition_point(|&a| !(a > target)).min(cum.len().saturating_sub(1))
+}
+
+/// The running sums of `weights` for [`sample_cumulative`], into `out`.
+pub fn running_sums(weights: impl Iterator<Item = f64>, out: &mut [f64]) {
+    let mut acc = 0.0;
+    for (o, x) in out.iter_mut().zip(weights) {
+        acc += x;
+        *o = acc;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_search_of_the_running_sums_draws_the_scans_index(
+            w in proptest::collection::vec(prop_oneof![Just(0.0), 0.0f64..1.0, 1e-300f64..1e-290, 1.0f64..1e300], 1..60),
+            u in prop_oneof![Just(0.0), 0.0f64..1.0, Just(1.0 - f64::EPSILON / 2.0)],
+        ) {
+            let mut cum = vec![0.0; w.len()];
+            running_sums(w.iter().copied(), &mut cum);
+            prop_assert_eq!(cum.last().unwrap().to_bits(), w.iter().copied().sum::<f64>().to_bits(), "the last sum is the total");
+            prop_assert_eq!(sample_cumulative(&cum, u), sample_proportional(w.iter().copied(), u));
+        }
+    }
 
     #[test]
     fn eq33_to_36_on_hand_made_lists() {
