@@ -75,7 +75,9 @@ def cluster(tmp_path):
             os.killpg(head.pid, signal.SIGTERM)
         except ProcessLookupError:
             pass
-        deadline = time.time() + 15
+        # A few seconds to exit on SIGTERM; Ray's processes that outlast them are
+        # killed (waiting longer only held the test: 15 s went by every run).
+        deadline = time.time() + 3
         while time.time() < deadline and _ours(temp):
             time.sleep(0.5)
         try:
