@@ -115,10 +115,9 @@ def _print_envs(e: dict) -> None:
     t.add_row("World.step alone", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x",
               f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
     t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
-    t.add_row(f"one env, fast physics (maps.force_cutoff = {e['fast_cutoff']:g})", f"{e['env_steps_per_s_fast']:.0f}",
-              f"{e['ratio_fast']:.2f}x", f"{e['env_steps_per_cpu_s_fast']:.0f}", f"{e['env_steps_per_cpu_s_fast'] / one_cpu:.2f}x")
-    t.add_row(f"one env, fast physics (maps.force_cutoff = {e['fastest_cutoff']:g})", f"{e['env_steps_per_s_fastest']:.0f}",
-              f"{e['ratio_fastest']:.2f}x", f"{e['env_steps_per_cpu_s_fastest']:.0f}", f"{e['env_steps_per_cpu_s_fastest'] / one_cpu:.2f}x")
+    for k in ("fast", "fastest"):
+        t.add_row(f"one env, fast physics (maps.force_cutoff = {e[f'{k}_cutoff']:g})", f"{e[f'env_steps_per_s_{k}']:.0f}",
+                  f"{e[f'ratio_{k}']:.2f}x", f"{e[f'env_steps_per_cpu_s_{k}']:.0f}", f"{e[f'env_steps_per_cpu_s_{k}'] / one_cpu:.2f}x")
     t.add_row(f"{e['batch']} envs batched, {e['threads']} threads", f"{e['env_steps_per_s_batched']:.0f}",
               f"{e['ratio_batched']:.2f}x", f"{e['env_steps_per_cpu_s_batched']:.0f}", f"{e['batch_cpu_efficiency']:.2f}x")
     if e.get("env_steps_per_s_batched_pinned"):

@@ -65,6 +65,19 @@ struct SourceRow {
     edges: Vec<EdgeTerm>,
 }
 
+impl SourceRow {
+    /// The masked-edge sources (columns `edges`) out of the plain sum: their
+    /// terms are scattered on their own ([`EdgeTerm`]).
+    #[inline(always)]
+    fn clear_edges(&mut self, edges: &[usize]) {
+        for &c in edges {
+            for sw in self.sw.iter_mut() {
+                sw[c + 1] = 0.0;
+            }
+        }
+    }
+}
+
 /// Scratch space of the rows, reused across rows and calls (structure of arrays).
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
@@ -220,11 +233,7 @@ fn row_weights(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: u
 #[allow(clippy::too_many_arguments)]
 fn row_weights_span<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usize, r: usize, rows: usize, edges: &[usize], a: usize, b: usize) {
     row_weights_bare::<WY>(p_row, s, cols, r, rows, a, b);
-    for &c in edges {
-        for sw in s.ring[r % 3].sw.iter_mut() {
-            sw[c + 1] = 0.0;
-        }
-    }
+    s.ring[r % 3].clear_edges(edges);
 }
 
 /// [`row_weights_span`] without the masked edges.

@@ -115,11 +115,7 @@ pub(super) fn compute_cut(p_row: &[f64], s: &mut RowScratch, shape: FineShape, r
     s.spans = spans;
     let src = &mut s.ring[r % 3];
     src.live = true;
-    for &c in edges {
-        for sw in src.sw.iter_mut() {
-            sw[c + 1] = 0.0;
-        }
-    }
+    src.clear_edges(edges);
 }
 
 /// Fast physics: the columns `a..b` of row r (all cut) take the weights of no force.

@@ -111,6 +111,14 @@ pub fn tanh_pos_lanes(x: &[f64; LANES]) -> [f64; LANES] {
     })
 }
 
+/// `a` if `c`, else `b`, by their bits: no branch, so that a loop of it
+/// stays a vector loop (the objective's and the fast physics' selects).
+#[inline(always)]
+pub fn pick(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,12 +175,4 @@ mod tests {
             assert!((a - b).abs() <= 1e-14 * b.max(1e-300), "x = {x}: {a} vs {b}");
         }
     }
-}
-
-/// `a` if `c`, else `b`, by their bits: no branch, so that a loop of it
-/// stays a vector loop (the objective's and the fast physics' selects).
-#[inline(always)]
-pub fn pick(c: bool, a: f64, b: f64) -> f64 {
-    let m = (c as u64).wrapping_neg();
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
