@@ -194,6 +194,36 @@ def test_a_planner_s_convergence_is_checked(conv, evals, needle):
         us.run_mission(us.Scenario.paper(), planner=P(), steps=1)
 
 
+@pytest.mark.parametrize("kw,needle", [
+    ({"evaluations": -1}, r"evaluations = -1 is out of range: must be an integer in \[0, 2\*\*63 - 1\]"),
+    ({"evaluations": 2**63}, r"evaluations = 9223372036854775808 is out of range"),
+    ({"evaluations": 10**400}, r"evaluations = 1000.* is out of range"),  # the fuzz found this one: OverflowError
+    ({"evaluations": True}, r"evaluations = True is out of range"),
+    ({"plan": np.full((3, 2), 2**63, dtype=np.uint64)}, r"plan: expected controls in \[0, 8\], got values in \[9223372036854775808, "),
+    ({"plan": np.full((3, 2), -1)}, r"plan: expected controls in \[0, 8\]"),
+    ({"convergence": [1.0], "convergence_evaluations": np.array([2**63], dtype=np.uint64)}, r"in \[0, 2\*\*63 - 1\]"),
+    ({"convergence": [1.0, 2.0], "convergence_evaluations": np.array([5, 3], dtype=np.uint64)}, "never decrease"),
+    ({"convergence": [1.0], "convergence_evaluations": [2**70]}, "never decrease"),
+])
+def test_a_planner_s_counts_and_plan_outside_what_the_results_hold_are_one_planner_error(kw, needle):
+    class P:
+        def plan(self, view):
+            return PlanResult([8] * len(view.searching), **kw)
+
+    with pytest.raises(us.PlannerError, match=needle):
+        us.run_mission(us.Scenario.paper(), planner=P(), steps=1)
+
+
+def test_the_largest_count_is_kept_as_given():
+    class P:
+        def plan(self, view):
+            return PlanResult([8] * len(view.searching), evaluations=2**63 - 1, plan=np.full((3, 2), 8, dtype=np.uint64),
+                              convergence=[1.0], convergence_evaluations=np.array([2**63 - 1], dtype=np.uint64))
+
+    r = us.run_mission(us.Scenario.paper(), planner=P(), steps=1)
+    assert r.evaluations.tolist() == [2**63 - 1] and r.convergence_evaluations[0].tolist() == [2**63 - 1]
+
+
 def test_a_good_convergence_is_kept():
     class P:
         def plan(self, view):

@@ -219,6 +219,8 @@ def _plan_values(res: PlanResult, view: MissionView) -> list[int] | None:
     if p.ndim != 2 or p.shape[0] != len(view.searching) or not np.issubdtype(p.dtype, np.integer):
         raise PlannerError(f"step {view.step}: plan: expected integers of shape (N_S, N_K) = ({len(view.searching)}, N_K), "
                            f"got {p.dtype} of shape {p.shape}")
+    if p.size and not (0 <= p.min() and p.max() <= 8):  # here: the core takes 64-bit integers, uint64 may not fit
+        raise PlannerError(f"step {view.step}: plan: expected controls in [0, 8], got values in [{p.min()}, {p.max()}]")
     return p.reshape(-1).tolist()
 
 
@@ -242,9 +244,14 @@ def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -
                              _plan_values(res, view))
 
 
+# The largest count a planner may report: the results hold counts as int64.
+COUNT_MAX = 2**63 - 1
+
+
 def _count(v: Any, what: str, view: MissionView) -> int:
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or int(v) < 0:
-        raise PlannerError(f"step {view.step}: {what} = {v!r} is out of range: must be an integer >= 0")
+    """A count a planner reported: an integer the results' int64 columns hold."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or not 0 <= int(v) <= COUNT_MAX:
+        raise PlannerError(f"step {view.step}: {what} = {v!r} is out of range: must be an integer in [0, 2**63 - 1]")
     return int(v)
 
 
@@ -260,9 +267,9 @@ def _convergence(res: PlanResult, view: MissionView) -> tuple[list[float], list[
     if curve.size and (curve.ndim != 1 or curve.dtype.kind not in "iuf" or not np.isfinite(curve).all()):
         raise PlannerError(f"{where}.convergence: expected finite real numbers, one per iteration "
                            f"(got {curve.dtype} of shape {curve.shape}{', with NaN or inf' if curve.dtype.kind == 'f' else ''})")
-    if evals.size and (evals.ndim != 1 or evals.dtype.kind not in "iu" or (evals < 0).any()
-                       or (np.diff(evals) < 0).any()):
-        raise PlannerError(f"{where}.convergence_evaluations: expected integers >= 0 that never decrease "
+    if evals.size and (evals.ndim != 1 or evals.dtype.kind not in "iu" or (evals < 0).any() or (evals > COUNT_MAX).any()
+                       or (np.diff(evals.astype(np.int64)) < 0).any()):
+        raise PlannerError(f"{where}.convergence_evaluations: expected integers in [0, 2**63 - 1] that never decrease "
                            f"(got {evals.dtype} of shape {evals.shape})")
     if evals.size != curve.size and evals.size:
         raise PlannerError(f"{where}: {curve.size} convergence values but {evals.size} convergence_evaluations "
