@@ -92,6 +92,9 @@ def test_booleans_and_floats_are_never_integers(tmp_path):
                     view.legal_controls(bad)
             with pytest.raises(us.PlannerError):
                 view.legal_controls(0, [0.5, 1, 2])
+            for uav, cells in ((-1, None), (2**70, None), (10**400, None), (3, None), (0, [2**70, 1, 2]), (0, [-1, 1, 2])):
+                with pytest.raises(us.PlannerError, match=r"legal_controls: .*uav must be in \[0, 3\)"):
+                    view.legal_controls(uav, cells)  # the fuzz's OverflowError before: never a traceback
             seen.append(view.legal_controls(np.int64(1)))
             return [8] * len(view.searching)
 

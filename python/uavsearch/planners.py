@@ -137,6 +137,9 @@ class MissionView:
         def whole(v, what):
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
                 raise PlannerError(f"legal_controls: {what} = {v!r} is not an integer")
+            if not 0 <= int(v) < 2**63:  # the core checks the ranges (below 2**63 it takes the value to check)
+                raise PlannerError(f"legal_controls: {what} = {int(v)} is out of range: uav must be in "
+                                   f"[0, {len(self.tracking)}) and cells one mission cell index >= 0 per UAV")
             return int(v)
 
         return list(self._m.legal_controls(whole(uav, "uav"),
