@@ -71,6 +71,7 @@ FORGERIES = {
     "a bare NaN": lambda r: json.dumps(r).replace('"wall_s": ', '"wall_s": NaN, "x": '),
     "coverage above 1": lambda r: r.update(covered_per_step=[2.0] * (r["steps_run"] + 1)),
     "a UAV outside the grid": lambda r: r.update(final_uav_cells=[10**9] * 3),
+    "two UAVs in one cell": lambda r: r.update(final_uav_cells=[r["final_uav_cells"][0]] * 3),
     "an early end without every target": lambda r: r.update(steps_run=1, planning_ms=[1.0], evaluations=[1]),
 }
 

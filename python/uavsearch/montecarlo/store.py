@@ -175,8 +175,8 @@ def _check_values(r: dict, spec: RunSpec) -> str:
         return "covered_per_step is not steps_run + 1 shares in [0, 1]"
     cells_at_end = r.get("final_uav_cells")
     if not isinstance(cells_at_end, list) or len(cells_at_end) != n_u \
-            or not all(_is_int(c) and 0 <= c < cells for c in cells_at_end):
-        return f"final_uav_cells is not {n_u} mission cells"
+            or not all(_is_int(c) and 0 <= c < cells for c in cells_at_end) or len(set(cells_at_end)) != n_u:
+        return f"final_uav_cells is not {n_u} distinct mission cells (at most one UAV holds a cell)"
     wall = r.get("wall_s")
     if wall is not None and not (_is_num(wall) and wall >= 0):
         return "wall_s is not a finite time >= 0"
