@@ -107,8 +107,14 @@ def test_the_cross_entropy_example_and_pymoo_run_on_the_budget():
 
 
 @pytest.mark.parametrize("ask,match", [(lambda spec: np.zeros((4, spec.n_var + 1)), "expected a batch of shape"),
-                                       (lambda spec: np.zeros((0, spec.n_var)), "expected a batch of shape")])
-def test_bad_batches_name_the_step(ask, match):
+                                       (lambda spec: np.zeros((0, spec.n_var)), "expected a batch of shape"),
+                                       (lambda spec: np.full((2, spec.n_var), np.nan), "with nan at variable 0"),
+                                       (lambda spec: np.zeros((2, spec.n_var), dtype=bool), "bool candidates"),
+                                       # a uint64 beyond int64 was cast to -2**63 and named so
+                                       (lambda spec: np.full((2, spec.n_var), 2**63, dtype=np.uint64),
+                                        "candidate 0 with 9223372036854775808 at variable 0: expected finite numbers")])
+@pytest.mark.parametrize("encoding", ["real", "priority"])
+def test_bad_batches_name_the_step(ask, match, encoding):
     class Bad:
         def __init__(self, spec):
             self.spec = spec
@@ -120,7 +126,7 @@ def test_bad_batches_name_the_step(ask, match):
             pass
 
     with pytest.raises(PlannerError, match="step 0: .*" + match):
-        run_mission(Scenario.paper().replace(**FAST), planner=OptimizerPlanner(Bad), steps=2)
+        run_mission(Scenario.paper().replace(**FAST), planner=OptimizerPlanner(Bad, encoding=encoding), steps=2)
     with pytest.raises(PlannerError, match="encoding"):
         OptimizerPlanner(Bad, encoding="binary")
 

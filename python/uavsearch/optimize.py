@@ -93,7 +93,7 @@ class OptimizerPlanner:
                 raise PlannerError(f"step {view.step}: the optimizer asked {x.shape}: expected a batch of shape (n >= 1, {n_var})")
             if x.dtype.kind not in "iuf":  # complex, boolean, strings, objects: never cast silently
                 raise PlannerError(f"step {view.step}: the optimizer asked {x.dtype} candidates: expected real numbers")
-            if x.dtype.kind == "f" and not (np.abs(x.astype(np.float64)) < 2.0**53).all():  # NaN fails too
+            if not (np.abs(x.astype(np.float64)) < 2.0**53).all():  # NaN fails too; so does a uint64 that int64 would wrap
                 r, c = map(int, np.argwhere(~(np.abs(x.astype(np.float64)) < 2.0**53))[0])
                 raise PlannerError(f"step {view.step}: the optimizer asked candidate {r} with {x[r, c]} at variable {c}: "
                                    "expected finite numbers (of magnitude below 2^53)")
