@@ -1,7 +1,7 @@
 """Issue 18: fuzzers of the new surfaces, at sizes that keep `make test` fast
 (UAVSEARCH_FUZZ_EXAMPLES=N for longer runs): GeoJSON documents, env actions
-and seeds, a Python planner's return values, forged store results and damaged
-sweep tables. Each input is either used as given or refused by one of the
+and seeds, a Python planner's return values, an outside optimizer's batches,
+forged store results and damaged sweep tables. Each input is either used as given or refused by one of the
 package's errors; a forged result is never believed; nothing raises anything
 else."""
 
@@ -109,6 +109,46 @@ def test_planner_output_fuzz(out):
 
     try:
         r = us.run_mission(us.Scenario.paper(), planner=P(), steps=1)
+    except us.PlannerError:
+        return
+    assert r.steps_run == 1
+
+
+batches = st.one_of(
+    junk,
+    st.tuples(st.sampled_from(["int64", "uint64", "float64", "float32", "bool", "complex128", "int8", "object"]),
+              st.integers(0, 3), st.sampled_from([0, -1, 1]), st.one_of(st.integers(-2**64, 2**64), st.floats(allow_nan=True))))
+
+
+@FUZZ
+@given(batch=batches, encoding=st.sampled_from(["real", "priority"]))
+def test_optimizer_batch_fuzz(batch, encoding):
+    """An outside optimizer's ask() (uavsearch.optimize): any array, of any
+    dtype, shape and value, is evaluated or refused by a PlannerError."""
+    from uavsearch.optimize import OptimizerPlanner
+
+    class Opt:
+        def __init__(self, spec):
+            self.spec = spec
+
+        def ask(self):
+            if not isinstance(batch, tuple):
+                return batch
+            dtype, rows, extra, value = batch
+            a = np.full((rows, self.spec.n_var + extra), 0, dtype=dtype)
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):  # a float beyond float32 is inf: fine, it is junk
+                    a.flat[::3] = value
+            except (OverflowError, ValueError, TypeError):  # numpy refuses the value for this dtype: keep the zeros
+                pass
+            return a
+
+        def tell(self, x, f):
+            assert len(f) == len(x) and np.isfinite(f).all()
+
+    try:
+        r = us.run_mission(us.Scenario.paper().replace(**FAST), planner=OptimizerPlanner(Opt, encoding=encoding, budget=4),
+                           steps=1)
     except us.PlannerError:
         return
     assert r.steps_run == 1
