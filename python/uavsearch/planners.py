@@ -49,11 +49,12 @@ class PlanResult:
 
     #: The next control of each searching UAV, in ``view.searching`` order.
     controls: Sequence[int]
-    #: The whole plan over the horizon, shape (N_S, N_K), for records (optional).
+    #: The whole plan over the horizon, shape (N_S, N_K), controls in [0, 8], for records (optional).
     plan: Any = None
-    #: Candidates evaluated this step (the optimizer's budget used).
+    #: Candidates evaluated this step (the optimizer's budget used), in [0, 2**63 - 1].
     evaluations: int = 0
-    #: The best objective after each iteration, and the candidates up to each.
+    #: The best objective after each iteration (finite), and the candidates up
+    #: to each (as many, in [0, 2**63 - 1], never decreasing).
     convergence: Sequence[float] = ()
     convergence_evaluations: Sequence[int] = ()
 
