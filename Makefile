@@ -78,8 +78,11 @@ demo: build
 
 # The core's tests (the binding crate has none: it is tested from Python, and
 # compiling its empty test harness built PyO3 and numpy a second time).
+# MAKEFLAGS is cleared: make passes its jobserver's descriptors only to recipes
+# it runs as sub-makes, so rustdoc (the doc tests) warned in every `make test`
+# that it could not open them ("the build environment is likely misconfigured").
 rust-test:
-	cargo test --profile test-release -p uavsearch-core -q
+	MAKEFLAGS= cargo test --profile test-release -p uavsearch-core -q
 
 system-deps:
 	@mkdir -p $(BUILD)
