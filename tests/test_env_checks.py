@@ -198,11 +198,11 @@ def test_a_planner_s_convergence_is_checked(conv, evals, needle):
 
 
 @pytest.mark.parametrize("kw,needle", [
-    ({"evaluations": -1}, r"evaluations = -1 is out of range: must be an integer in \[0, 2\*\*63 - 1\]"),
+    ({"evaluations": -1}, r"step 0: PlanResult.evaluations = -1 is out of range: must be an integer in \[0, 2\*\*63 - 1\]"),
     ({"evaluations": 2**63}, r"evaluations = 9223372036854775808 is out of range"),
     ({"evaluations": 10**400}, r"evaluations = 1000.* is out of range"),  # the fuzz found this one: OverflowError
     ({"evaluations": True}, r"evaluations = True is out of range"),
-    ({"plan": np.full((3, 2), 2**63, dtype=np.uint64)}, r"plan: expected controls in \[0, 8\], got values in \[9223372036854775808, "),
+    ({"plan": np.full((3, 2), 2**63, dtype=np.uint64)}, r"step 0: PlanResult.plan: expected controls in \[0, 8\], got values in \[9223372036854775808, "),
     ({"plan": np.full((3, 2), -1)}, r"plan: expected controls in \[0, 8\]"),
     ({"convergence": [1.0], "convergence_evaluations": np.array([2**63], dtype=np.uint64)}, r"in \[0, 2\*\*63 - 1\]"),
     ({"convergence": [1.0, 2.0], "convergence_evaluations": np.array([5, 3], dtype=np.uint64)}, "never decrease"),

@@ -221,10 +221,10 @@ def _plan_values(res: PlanResult, view: MissionView) -> list[int] | None:
         return None
     p = np.asarray(res.plan)
     if p.ndim != 2 or p.shape[0] != len(view.searching) or not np.issubdtype(p.dtype, np.integer):
-        raise PlannerError(f"step {view.step}: plan: expected integers of shape (N_S, N_K) = ({len(view.searching)}, N_K), "
+        raise PlannerError(f"step {view.step}: PlanResult.plan: expected integers of shape (N_S, N_K) = ({len(view.searching)}, N_K), "
                            f"got {p.dtype} of shape {p.shape}")
     if p.size and not (0 <= p.min() and p.max() <= 8):  # here: the core takes 64-bit integers, uint64 may not fit
-        raise PlannerError(f"step {view.step}: plan: expected controls in [0, 8], got values in [{p.min()}, {p.max()}]")
+        raise PlannerError(f"step {view.step}: PlanResult.plan: expected controls in [0, 8], got values in [{p.min()}, {p.max()}]")
     return p.reshape(-1).tolist()
 
 
@@ -244,7 +244,7 @@ def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -
     ms = (time.perf_counter() - t0) * 1e3
     controls, res = _controls(out, view, name)
     curve, curve_evals = _convergence(res, view)
-    return mission.step_with(controls, ms, _count(res.evaluations, "evaluations", view), curve, curve_evals,
+    return mission.step_with(controls, ms, _count(res.evaluations, "PlanResult.evaluations", view), curve, curve_evals,
                              _plan_values(res, view))
 
 
