@@ -1,6 +1,6 @@
 //! Criterion benchmarks of a CSMTPE planning step (shared mode) on the paper's
 //! cases 3:2 (N_K 10) and 6:2 (N_K 20), and of World.step on the paper scenario.
-//! For `perf`: `cargo bench -p uavsearch-core --bench plan -- NAME --profile-time 10`.
+//! For `perf`: `cargo bench -p uavsearch-bench --bench plan -- NAME --profile-time 10`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
