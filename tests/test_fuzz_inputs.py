@@ -1,9 +1,9 @@
 """Issue 18: fuzzers of the new surfaces, at sizes that keep `make test` fast
 (UAVSEARCH_FUZZ_EXAMPLES=N for longer runs): GeoJSON documents, env actions
 and seeds, a Python planner's return values, an outside optimizer's batches,
-forged store results and damaged sweep tables. Each input is either used as given or refused by one of the
-package's errors; a forged result is never believed; nothing raises anything
-else."""
+forged store results and damaged sweep tables. Each input is either used as
+given or refused by one of the package's errors; a forged result is used only
+where it is a possible run of its spec; nothing raises anything else."""
 
 import json
 import os
@@ -168,7 +168,7 @@ def store(tmp_path_factory):
 @given(field=st.sampled_from(["found_per_step", "found_step", "false_locks", "steps_run", "planning_ms", "evaluations",
                               "covered_per_step", "final_uav_cells", "wall_s"]),
        value=st.one_of(junk, st.lists(st.one_of(st.integers(-3, 9), st.floats(-1, 3), st.none()), max_size=7)))
-def test_forged_results_are_never_believed(store, tmp_path_factory, field, value):
+def test_a_forged_result_is_used_only_where_it_is_a_possible_run(store, tmp_path_factory, field, value):
     """A forged field is believed only where the row is still a possible run of
     its spec (store.check_row: a forgery such as false_locks = 1 where the run
     had none cannot be told from a run, as the store has nothing else to go

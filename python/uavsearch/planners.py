@@ -250,12 +250,13 @@ def plan_step(mission, planner: Any, scenario: Scenario, seed: int, name: str) -
 
 # The largest count a planner may report: the results hold counts as int64.
 COUNT_MAX = 2**63 - 1
+COUNT_RANGE = "[0, 2**63 - 1]"
 
 
 def _count(v: Any, what: str, view: MissionView) -> int:
     """A count a planner reported: an integer the results' int64 columns hold."""
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or not 0 <= int(v) <= COUNT_MAX:
-        raise PlannerError(f"step {view.step}: {what} = {v!r} is out of range: must be an integer in [0, 2**63 - 1]")
+        raise PlannerError(f"step {view.step}: {what} = {v!r} is out of range: must be an integer in {COUNT_RANGE}")
     return int(v)
 
 
@@ -273,7 +274,7 @@ def _convergence(res: PlanResult, view: MissionView) -> tuple[list[float], list[
                            f"(got {curve.dtype} of shape {curve.shape}{', with NaN or inf' if curve.dtype.kind == 'f' else ''})")
     if evals.size and (evals.ndim != 1 or evals.dtype.kind not in "iu" or (evals < 0).any() or (evals > COUNT_MAX).any()
                        or (np.diff(evals.astype(np.int64)) < 0).any()):
-        raise PlannerError(f"{where}.convergence_evaluations: expected integers in [0, 2**63 - 1] that never decrease "
+        raise PlannerError(f"{where}.convergence_evaluations: expected integers in {COUNT_RANGE} that never decrease "
                            f"(got {evals.dtype} of shape {evals.shape})")
     if evals.size != curve.size and evals.size:
         raise PlannerError(f"{where}: {curve.size} convergence values but {evals.size} convergence_evaluations "
