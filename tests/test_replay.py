@@ -242,6 +242,20 @@ def test_importing_the_package_picks_no_matplotlib_backend():
     assert out.stdout.strip() == "None"
 
 
+@pytest.mark.parametrize("loaded", [False, True])
+def test_the_cli_draws_with_agg_and_loads_matplotlib_only_to_draw(loaded):
+    # Another backend asked for by the environment, matplotlib loaded before the CLI runs or not.
+    code = ("import sys\n" + ("import matplotlib\n" if loaded else "") +
+            "from uavsearch.cli.app import main\n"
+            "assert main(['--version']) in (0, None)\n"
+            "print('matplotlib' in sys.modules)\n"
+            "import matplotlib\n"
+            "print(matplotlib.get_backend())")
+    env = dict(__import__("os").environ, MPLBACKEND="TkAgg")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip().splitlines()[-2:] == [str(loaded), "Agg"]
+
+
 def test_record_is_a_plain_npz(recorded):
     _, path = recorded
     with zipfile.ZipFile(path) as z:

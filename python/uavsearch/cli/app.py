@@ -129,15 +129,25 @@ def _experiment_help(command) -> None:
                       + ", ".join(f"{g} ({len(v)} experiments)" for g, v in GROUPS.items()) + ".")
 
 
+def _use_agg() -> None:
+    """The CLI only writes files: matplotlib's Agg backend, whatever MPLBACKEND
+    says (the library itself picks none). Set in the environment when matplotlib
+    is not loaded yet, so that a command that draws nothing does not import it
+    (0.3 s of every `uavsearch --help`); else switched to."""
+    loaded = sys.modules.get("matplotlib")
+    if loaded is None:
+        os.environ["MPLBACKEND"] = "Agg"
+    else:
+        loaded.use("Agg")
+
+
 def main(argv: Optional[list[str]] = None) -> int:
     """Entry point: runs the app and turns every error into one line: exit 2
     for a usage or input error, 1 for a runtime failure (never a traceback)."""
     import signal
     import threading
 
-    import matplotlib
-
-    matplotlib.use("Agg")  # the CLI only writes files; the library itself picks no backend
+    _use_agg()
     command = typer.main.get_command(app)
     args = sys.argv[1:] if argv is None else list(argv)
     if "reproduce" in args and any(a in ("--help", "-h") for a in args):
