@@ -16,10 +16,6 @@ from .spaces import (DEFAULTS, RENDER_MODES, EnvError, check_observation, check_
                      core_options, no_bools, observation_box, scenario_of, to_image)
 
 
-def central_observation(core) -> np.ndarray:
-    return core.observe("central")
-
-
 class SearchEnv(gym.Env):
     """The search of a scenario as a ``gymnasium.Env`` with
     ``MultiDiscrete([9] * N_U)`` actions and a (3 + N_U, N_y, N_x) float32

@@ -194,9 +194,7 @@ class SearchParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """The whole team's view, (3 + N_U, N_y, N_x): the centralised observation."""
-        from .gym import central_observation
-
-        return central_observation(self._core)
+        return self._core.observe("central")
 
 
 def _copy_space(s: spaces.Space) -> spaces.Space:

@@ -23,6 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
+from ..provenance import scenario_hash
+from ..scenario import Scenario
+
 #: Record arrays: (dtype kind, shape of one frame as names, or None for a per-record array).
 ARRAYS = {
     "step": ("i", ()), "prob": ("f", ("my", "mx")), "certainty": ("f", ("ny", "nx")),
@@ -42,6 +46,25 @@ META_TYPES = {"format": str, "method": str, "scenario_name": str, "scenario_toml
               "found_step": list, "false_locks": int}
 
 
+def grid_meta(scenario) -> dict[str, Any]:
+    """A record's "grid" metadata: the area and grid sizes of `scenario` (what a record is checked against)."""
+    a, s = scenario.area, scenario.sensing
+    return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
+            "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
+            "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d),
+            **masked_meta(scenario), **({"geo": a.geo.model_dump(mode="json")} if a.geo is not None else {})}
+
+
+def masked_meta(scenario) -> dict[str, Any]:
+    """The masked mission cells (row-major, row 0 at y = 0) of an area with a
+    boundary or no-fly zones, under "masked"; nothing for the paper's square."""
+    if not scenario.area.boundary and not scenario.no_fly:
+        return {}
+
+    free = _core.free_mask(scenario.to_json())
+    return {"masked": np.flatnonzero(~free.ravel()).tolist()}
+
+
 def _no_constant(name: str):
     raise ValueError(f"bare {name} is not JSON")
 
@@ -59,11 +82,6 @@ def parse_meta(text: str, bad) -> dict[str, Any]:
 
 def check_meta(meta: dict[str, Any], bad) -> dict[str, Any]:
     """The metadata's fields and their types; returns the grid sizes used by :func:`check_arrays`."""
-    from .. import _core
-    from ..provenance import scenario_hash
-    from ..scenario import Scenario
-    from .record import _grid
-
     for k, t in META_TYPES.items():
         v = meta.get(k)
         if not isinstance(v, t) or (t is int and isinstance(v, bool)):
@@ -92,7 +110,7 @@ def check_meta(meta: dict[str, Any], bad) -> dict[str, Any]:
         scenario = Scenario.from_dict(values)
     except (ValueError, TypeError) as e:  # ScenarioError is a ValueError
         raise bad(f"metadata: scenario_toml does not load: {e}") from None
-    grid = _grid(scenario)
+    grid = grid_meta(scenario)
     if {k: meta["grid"].get(k) for k in grid} != grid or set(meta["grid"]) - set(grid):
         raise bad("metadata: grid is not the grid of its scenario_toml")
     for k, v in (("n_uavs", scenario.n_uavs), ("n_targets", scenario.n_targets)):

@@ -58,6 +58,13 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
+from .._core import __version__
+from ..files import atomic_path, temp_dir
+from ..provenance import code_version, scenario_hash
+from ..scenario import Scenario
+from .check import check_arrays, check_meta, grid_meta, parse_meta
+
 FORMAT = "uavsearch-record"
 FORMAT_VERSION = 1
 MAPS = ("prob", "certainty", "response")
@@ -69,25 +76,6 @@ HEARD = ("heard_cell", "heard_step")
 
 class RecordError(ValueError):
     """A file that is not a readable mission record."""
-
-
-def _grid(scenario) -> dict[str, Any]:
-    a, s = scenario.area, scenario.sensing
-    return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
-            "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
-            "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d),
-            **_masked(scenario), **({"geo": a.geo.model_dump(mode="json")} if a.geo is not None else {})}
-
-
-def _masked(scenario) -> dict[str, Any]:
-    """The masked mission cells (row-major, row 0 at y = 0) of an area with a
-    boundary or no-fly zones, under "masked"; nothing for the paper's square."""
-    if not scenario.area.boundary and not scenario.no_fly:
-        return {}
-    from .. import _core
-
-    free = _core.free_mask(scenario.to_json())
-    return {"masked": np.flatnonzero(~free.ravel()).tolist()}
 
 
 def _pad(rows, width: int) -> np.ndarray:
@@ -127,15 +115,13 @@ def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int
               made: dict | None = None) -> dict[str, Any]:
     """A record's metadata; ``made`` adds what made the run beyond the package
     (a Python planner's code version, its method text, arguments and fingerprint)."""
-    from .. import __version__
-    from ..provenance import code_version, scenario_hash
 
     extra = {k: v for k, v in (made or {}).items() if v is not None}
     return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
             "code_version": code_version(), "scenario_hash": scenario_hash(scenario.to_json()),
             "method": method, "seed": int(seed), "options": dict(options or {}),
             "scenario_name": scenario.name, "scenario_toml": scenario.to_toml(), "step_limit": int(limit),
-            "grid": _grid(scenario), "n_uavs": scenario.n_uavs, "n_targets": scenario.n_targets,
+            "grid": grid_meta(scenario), "n_uavs": scenario.n_uavs, "n_targets": scenario.n_targets,
             "created": datetime.now(timezone.utc).isoformat(timespec="seconds"), **extra}
 
 
@@ -155,7 +141,6 @@ class RecordWriter:
         self.meta = make_meta(scenario, method, seed, options, scenario.steps if limit is None else limit, made)
         self.n_k = scenario.horizon
         self.window = scenario.max_window  # UAVs that differ: the largest window
-        from ..files import temp_dir
 
         # Named for its writer: one left by a killed process is removed by the next writer of this record.
         self._dir = temp_dir(self.path)
@@ -180,7 +165,6 @@ class RecordWriter:
         """Pack the frames and the metadata into the ``.npz``; returns its path."""
         meta = dict(self.meta, found_step=[None if f is None else int(f) for f in found_step],
                     false_locks=int(false_locks), steps_run=int(steps_run), frames=self.frames)
-        from ..files import atomic_path
 
         for f in self._files.values():
             f.close()
@@ -242,8 +226,6 @@ class Record:
         is a RecordError naming what is wrong. A record that would unpack to
         more than the memory budget (``UAVSEARCH_MEMORY_BUDGET``) is refused
         before it is unpacked."""
-        from .. import _core
-        from .check import check_arrays, check_meta, parse_meta
 
         path = Path(path)
         if not path.exists():
@@ -305,7 +287,6 @@ class Record:
 
     def save(self, path: str | Path) -> Path:
         """Write this record to ``path`` (``.npz``, the same format as the writer's)."""
-        from ..files import atomic_path
 
         path = Path(path)
         with atomic_path(path) as tmp:
@@ -339,7 +320,6 @@ class Record:
     @property
     def scenario(self):
         """The scenario of the mission (options applied), rebuilt from its TOML."""
-        from ..scenario import Scenario
 
         data = tomllib.loads(self.meta["scenario_toml"])
         # A record written before planner.lambda_g existed ran the paper's J.
