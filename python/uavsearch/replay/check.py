@@ -52,15 +52,14 @@ def grid_meta(scenario) -> dict[str, Any]:
     return {"width": a.width, "height": a.height, "l_u": a.l_u, "l_t": a.l_t,
             "nx": int(round(a.width / a.l_u)), "ny": int(round(a.height / a.l_u)),
             "mx": int(round(a.width / a.l_t)), "my": int(round(a.height / a.l_t)), "gamma_d": int(s.gamma_d),
-            **masked_meta(scenario), **({"geo": a.geo.model_dump(mode="json")} if a.geo is not None else {})}
+            **_masked_meta(scenario), **({"geo": a.geo.model_dump(mode="json")} if a.geo is not None else {})}
 
 
-def masked_meta(scenario) -> dict[str, Any]:
+def _masked_meta(scenario) -> dict[str, Any]:
     """The masked mission cells (row-major, row 0 at y = 0) of an area with a
     boundary or no-fly zones, under "masked"; nothing for the paper's square."""
     if not scenario.area.boundary and not scenario.no_fly:
         return {}
-
     free = _core.free_mask(scenario.to_json())
     return {"masked": np.flatnonzero(~free.ravel()).tolist()}
 

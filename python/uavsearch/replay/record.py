@@ -115,7 +115,6 @@ def make_meta(scenario, method: str, seed: int, options: dict | None, limit: int
               made: dict | None = None) -> dict[str, Any]:
     """A record's metadata; ``made`` adds what made the run beyond the package
     (a Python planner's code version, its method text, arguments and fingerprint)."""
-
     extra = {k: v for k, v in (made or {}).items() if v is not None}
     return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
             "code_version": code_version(), "scenario_hash": scenario_hash(scenario.to_json()),
@@ -165,7 +164,6 @@ class RecordWriter:
         """Pack the frames and the metadata into the ``.npz``; returns its path."""
         meta = dict(self.meta, found_step=[None if f is None else int(f) for f in found_step],
                     false_locks=int(false_locks), steps_run=int(steps_run), frames=self.frames)
-
         for f in self._files.values():
             f.close()
         try:
@@ -226,7 +224,6 @@ class Record:
         is a RecordError naming what is wrong. A record that would unpack to
         more than the memory budget (``UAVSEARCH_MEMORY_BUDGET``) is refused
         before it is unpacked."""
-
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"record not found: {path}")
@@ -287,7 +284,6 @@ class Record:
 
     def save(self, path: str | Path) -> Path:
         """Write this record to ``path`` (``.npz``, the same format as the writer's)."""
-
         path = Path(path)
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as f:
@@ -320,7 +316,6 @@ class Record:
     @property
     def scenario(self):
         """The scenario of the mission (options applied), rebuilt from its TOML."""
-
         data = tomllib.loads(self.meta["scenario_toml"])
         # A record written before planner.lambda_g existed ran the paper's J.
         data.setdefault("planner", {}).setdefault("lambda_g", 0.0)
