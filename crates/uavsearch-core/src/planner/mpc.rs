@@ -245,14 +245,15 @@ impl Planner for MpcPlanner {
             };
         }
         let sc = &mut self.scorer;
+        let (steps_shared, steps_computed) = sc.steps_shared_and_computed();
         let mut out = PlanOutput {
             horizon: nk,
             best: sc.best,
             plan: std::mem::take(&mut sc.best_plan),
             evaluations: sc.evaluations,
             objective_calls: sc.objective_calls,
-            steps_shared: sc.prefixes().steps_shared,
-            steps_computed: sc.prefixes().steps_computed,
+            steps_shared,
+            steps_computed,
             convergence: std::mem::take(&mut sc.convergence),
             convergence_evaluations: std::mem::take(&mut sc.convergence_evaluations),
             ..PlanOutput::default()

@@ -9,8 +9,11 @@
 //! thread pool and no wake-ups. With more, on the process's pool of that many
 //! threads; with 0, on its default pool (every core): [`crate::threads`],
 //! looked up at each batch, so a scorer made before a `fork` works in the
-//! child. A plan's J does not depend on where it is computed, so the results
-//! are the same on any thread count.
+//! child. The sorted batch is cut into one run of neighbours per thread, and
+//! each thread keeps its own prefix tree ([`Prefixes`]) and scratch across the
+//! step's batches, so plans share their first steps on any thread count. A
+//! plan's J does not depend on where it is computed, nor on which plans were
+//! computed before it, so the results are the same on any thread count.
 
 use crate::objective::{EvalScratch, PlanProblem, Prefixes};
 use crate::fasthash::FastMap;
@@ -39,6 +42,8 @@ pub struct BatchScorer {
     scratch: EvalScratch,
     /// On the calling thread: the step's prefixes ([`Prefixes`]).
     prefixes: Prefixes,
+    /// On a pool: each thread's scratch and prefixes (one per thread).
+    lanes: Vec<(EvalScratch, Prefixes)>,
     /// Candidates scored (the budget used), distinct plans computed.
     pub evaluations: usize,
     pub objective_calls: usize,
@@ -62,6 +67,7 @@ impl BatchScorer {
             cache: PlanCache::default(),
             scratch: EvalScratch::default(),
             prefixes: Prefixes::default(),
+            lanes: Vec::new(),
             evaluations: 0,
             objective_calls: 0,
             best: f64::INFINITY,
@@ -71,15 +77,20 @@ impl BatchScorer {
         }
     }
 
-    /// The step's prefix tree (its counts of steps shared and computed).
-    pub fn prefixes(&self) -> &Prefixes {
-        &self.prefixes
+    /// Steps of the step's plans resumed from a shared prefix, and steps
+    /// computed, over every thread's prefix tree ([`Prefixes`]).
+    pub fn steps_shared_and_computed(&self) -> (usize, usize) {
+        let trees = std::iter::once(&self.prefixes).chain(self.lanes.iter().map(|l| &l.1));
+        trees.fold((0, 0), |(s, c), p| (s + p.steps_shared, c + p.steps_computed))
     }
 
     /// Start a new planning step (forget the plans scored and the best).
     pub fn reset(&mut self) {
         self.cache.clear();
         self.prefixes.clear();
+        for (_, p) in &mut self.lanes {
+            p.clear();
+        }
         self.evaluations = 0;
         self.objective_calls = 0;
         self.best = f64::INFINITY;
@@ -103,7 +114,22 @@ impl BatchScorer {
                 let (sc, pre) = (&mut self.scratch, &mut self.prefixes);
                 todo.iter().map(|c| pre.evaluate(pb, c, sc)).collect()
             }
-            Workers::Pool(n) => crate::threads::pool(n).install(|| todo.par_iter().map_init(EvalScratch::default, |sc, c| pb.evaluate(c, sc)).collect()),
+            Workers::Pool(n) => {
+                let pool = crate::threads::pool(n);
+                let parts = pool.current_num_threads().max(1);
+                self.lanes.resize_with(parts, Default::default);
+                // One run of sorted neighbours per thread (the last may be shorter).
+                let size = todo.len().div_ceil(parts).max(1);
+                let lanes = &mut self.lanes;
+                let runs: Vec<Vec<f64>> = pool.install(|| {
+                    lanes
+                        .par_iter_mut()
+                        .zip(todo.par_chunks(size))
+                        .map(|((sc, pre), run)| run.iter().map(|c| pre.evaluate(pb, c, sc)).collect())
+                        .collect()
+                });
+                runs.concat()
+            }
         };
         self.objective_calls += todo.len();
         for (c, v) in todo.into_iter().zip(values) {
@@ -132,7 +158,7 @@ mod tests {
 
     /// The 6v2 case at N_K 20 (the bench's), its first planning step: the
     /// prefixes are shared (a step logged on Dec 24 shared 37% of its steps),
-    /// and the threads' scorers, which keep no tree, find the same plan.
+    /// and on 2 and 3 threads, each with its own tree, too, with the same plan.
     #[test]
     fn a_planning_step_shares_the_first_steps_of_its_plans() {
         let mut s = Scenario::paper();
@@ -146,8 +172,13 @@ mod tests {
         let o = build("csmtpe", &s).unwrap().plan(&req);
         assert_eq!(o.steps_shared + o.steps_computed, o.objective_calls * 20);
         assert!(o.steps_shared * 5 > o.steps_computed, "shared {} of {}", o.steps_shared, o.steps_shared + o.steps_computed);
-        s.planner.threads = 2;
-        let p = build("csmtpe", &s).unwrap().plan(&req);
-        assert_eq!((p.steps_shared, p.best.to_bits(), &p.plan), (0, o.best.to_bits(), &o.plan));
+        for threads in [2, 3] {
+            s.planner.threads = threads;
+            let p = build("csmtpe", &s).unwrap().plan(&req);
+            assert_eq!((p.best.to_bits(), &p.plan, &p.convergence), (o.best.to_bits(), &o.plan, &o.convergence));
+            assert_eq!((p.objective_calls, p.steps_shared + p.steps_computed), (o.objective_calls, o.objective_calls * 20));
+            // Cut into runs, a thread's tree misses the prefixes of the others'.
+            assert!(p.steps_shared * 5 > p.steps_computed && p.steps_shared <= o.steps_shared, "{threads} threads: shared {}", p.steps_shared);
+        }
     }
 }
