@@ -160,6 +160,47 @@ mod affinity {
     }
 }
 
+/// `f` of each item, on the calling thread and on the `threads - 1` workers of
+/// this process's pool of that many (`threads` 0: as many as the default pool
+/// has), each item taken by whichever thread is free next; the results in the
+/// items' order. The caller works instead of waiting for a worker to wake up
+/// (on this 2-core virtual machine, handing a batch to a sleeping worker and
+/// back cost about 100 us, measured on a batch of one env); with one thread or
+/// one item, everything runs on the calling thread.
+pub fn map_with_caller<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = items.len();
+    let t = if threads == 0 { pool(0).current_num_threads() } else { threads }.min(n);
+    if t <= 1 {
+        return items.into_iter().map(f).collect();
+    }
+    let slots: Vec<Mutex<Option<T>>> = items.into_iter().map(|x| Mutex::new(Some(x))).collect();
+    let out: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
+    let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let lane = || loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= n {
+            break;
+        }
+        let x = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take().expect("each item is taken once");
+        let r = f(x);
+        *out[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+        done.fetch_add(1, Ordering::Release);
+    };
+    pool(t - 1).in_place_scope(|s| {
+        for _ in 1..t {
+            s.spawn(|_| lane());
+        }
+        lane();
+        // The items the workers still hold: wait for them awake (a short
+        // while, at most one item each) rather than asleep.
+        while done.load(Ordering::Acquire) < n {
+            std::hint::spin_loop();
+        }
+    });
+    out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every item is done")).collect()
+}
+
 /// `f` on this process's default pool (`pool(0)`): its parallel iterators run there.
 pub fn install<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     pool(0).install(f)
@@ -177,6 +218,45 @@ mod tests {
         assert_eq!(pool(3).current_num_threads(), 3);
         assert_eq!(pool(0).current_num_threads(), rayon::ThreadPoolBuilder::new().build().unwrap().current_num_threads());
         assert_eq!(install(rayon::current_num_threads), pool(0).current_num_threads());
+    }
+
+    #[test]
+    fn the_caller_and_the_workers_map_every_item_once_in_order() {
+        let caller = std::thread::current().id();
+        for threads in [0, 1, 2, 3, 5] {
+            for n in [0, 1, 2, 7, 64] {
+                let items: Vec<(usize, Vec<u64>)> = (0..n).map(|i| (i, vec![i as u64; 3])).collect();
+                let seen = Mutex::new(Vec::new());
+                let out = map_with_caller(threads, items, |(i, v)| {
+                    seen.lock().unwrap().push((i, std::thread::current().id()));
+                    // Some items take longer, so that threads overtake each other.
+                    std::hint::black_box((0..(i % 3) * 20_000).map(|k| k as u64 % 7).sum::<u64>());
+                    (i, v.iter().sum::<u64>())
+                });
+                assert_eq!(out, (0..n).map(|i| (i, 3 * i as u64)).collect::<Vec<_>>(), "threads {threads}, n {n}");
+                let mut seen = seen.into_inner().unwrap();
+                seen.sort_by_key(|s| s.0);
+                assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), (0..n).collect::<Vec<_>>(), "each item once");
+                if threads == 1 || n == 1 {
+                    assert!(seen.iter().all(|s| s.1 == caller), "one thread or one item: all on the calling thread");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_mutable_item_is_changed_by_the_thread_that_takes_it() {
+        let mut data: Vec<Vec<f64>> = (0..40).map(|i| vec![i as f64; 100]).collect();
+        let work: Vec<(usize, &mut Vec<f64>)> = data.iter_mut().enumerate().collect();
+        let sums = map_with_caller(2, work, |(i, v)| {
+            v.iter_mut().for_each(|x| *x = x.sqrt());
+            (i, v.iter().sum::<f64>())
+        });
+        for (i, (j, s)) in sums.into_iter().enumerate() {
+            let expected: f64 = (0..100).map(|_| (i as f64).sqrt()).sum();
+            assert_eq!((j, s.to_bits()), (i, expected.to_bits()));
+            assert!(data[i].iter().all(|&x| x == (i as f64).sqrt()));
+        }
     }
 
     /// Each worker's CPUs, by worker index.

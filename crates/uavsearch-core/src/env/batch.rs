@@ -1,5 +1,7 @@
-//! Many envs stepped together across threads (rayon), for learning: one call
-//! steps every env, the caller (the binding) releases the GIL around it.
+//! Many envs stepped together across threads, for learning: one call steps
+//! every env, on the calling thread and the workers of a pool, each env taken
+//! by whichever is free next ([`crate::threads::map_with_caller`]); the caller
+//! (the binding) releases the GIL around it.
 
 use super::{Layout, SearchEnv, StepOutcome};
 use crate::error::PlannerError;
@@ -172,13 +174,9 @@ impl EnvBatch {
         };
         let per = self.envs.first().map_or(1, |e| layout.map_or(1, |l| e.obs_len(l))).max(1);
         let (envs, pending) = (&mut self.envs, &self.pending);
-        let out: Vec<((StepOutcome, bool), Option<Vec<f32>>)> = crate::threads::install(|| {
-            let work = envs.par_iter_mut().zip(pending.par_iter()).zip(actions.par_chunks(n_u.max(1)));
-            match observe {
-                None => work.map(|((e, &p), a)| one(e, p, a, None)).collect(),
-                Some((_, obs)) => work.zip(obs.par_chunks_mut(per)).map(|(((e, &p), a), o)| one(e, p, a, Some(o))).collect(),
-            }
-        });
+        let mut obs = observe.map(|(_, o)| o.chunks_mut(per));
+        let work: Vec<_> = envs.iter_mut().zip(pending.iter()).zip(actions.chunks(n_u.max(1))).map(|((e, &p), a)| (e, p, a, obs.as_mut().and_then(Iterator::next))).collect();
+        let out = crate::threads::map_with_caller(0, work, |(e, p, a, o)| one(e, p, a, o));
         let (out, finals): (Vec<_>, Vec<_>) = out.into_iter().unzip();
         self.finals = finals;
         for (p, (o, reset)) in self.pending.iter_mut().zip(&out) {

@@ -6,18 +6,18 @@
 //!
 //! Threads: with `planner.threads = 1` (the default) the plans are scored on
 //! the calling thread, in order, with one scratch kept across batches: no
-//! thread pool and no wake-ups. With more, on the process's pool of that many
-//! threads; with 0, on its default pool (every core): [`crate::threads`],
-//! looked up at each batch, so a scorer made before a `fork` works in the
-//! child. The sorted batch is cut into one run of neighbours per thread, and
-//! each thread keeps its own prefix tree ([`Prefixes`]) and scratch across the
-//! step's batches, so plans share their first steps on any thread count. A
+//! thread pool and no wake-ups. With N > 1, on the calling thread and N - 1
+//! workers of the process's pools; with 0, as many threads as cores
+//! ([`crate::threads::map_with_caller`], the pool looked up at each batch, so
+//! a scorer made before a `fork` works in the child). The sorted batch is cut
+//! into one run of neighbours per thread; run i of every batch is scored with
+//! lane i's prefix tree ([`Prefixes`]) and scratch, kept across the step's
+//! batches, so plans share their first steps on any thread count. A
 //! plan's J does not depend on where it is computed, nor on which plans were
 //! computed before it, so the results are the same on any thread count.
 
 use crate::objective::{EvalScratch, PlanProblem, Prefixes};
 use crate::fasthash::FastMap;
-use rayon::prelude::*;
 
 type PlanCache = FastMap<Vec<u8>, f64>;
 
@@ -42,7 +42,7 @@ pub struct BatchScorer {
     scratch: EvalScratch,
     /// On the calling thread: the step's prefixes ([`Prefixes`]).
     prefixes: Prefixes,
-    /// On a pool: each thread's scratch and prefixes (one per thread).
+    /// On more threads: each lane's scratch and prefixes (one lane per thread).
     lanes: Vec<(EvalScratch, Prefixes)>,
     /// Candidates scored (the budget used), distinct plans computed.
     pub evaluations: usize,
@@ -115,19 +115,12 @@ impl BatchScorer {
                 todo.iter().map(|c| pre.evaluate(pb, c, sc)).collect()
             }
             Workers::Pool(n) => {
-                let pool = crate::threads::pool(n);
-                let parts = pool.current_num_threads().max(1);
+                let parts = if n == 0 { crate::threads::pool(0).current_num_threads() } else { n }.max(1);
                 self.lanes.resize_with(parts, Default::default);
                 // One run of sorted neighbours per thread (the last may be shorter).
                 let size = todo.len().div_ceil(parts).max(1);
-                let lanes = &mut self.lanes;
-                let runs: Vec<Vec<f64>> = pool.install(|| {
-                    lanes
-                        .par_iter_mut()
-                        .zip(todo.par_chunks(size))
-                        .map(|((sc, pre), run)| run.iter().map(|c| pre.evaluate(pb, c, sc)).collect())
-                        .collect()
-                });
+                let work: Vec<_> = self.lanes.iter_mut().zip(todo.chunks(size)).collect();
+                let runs = crate::threads::map_with_caller(parts, work, |((sc, pre), run)| run.iter().map(|c| pre.evaluate(pb, c, sc)).collect::<Vec<f64>>());
                 runs.concat()
             }
         };
