@@ -201,11 +201,6 @@ pub fn map_with_caller<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl 
     out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every item is done")).collect()
 }
 
-/// `f` on this process's default pool (`pool(0)`): its parallel iterators run there.
-pub fn install<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    pool(0).install(f)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,7 +212,7 @@ mod tests {
         assert!(!Arc::ptr_eq(&pool(2), &pool(3)));
         assert_eq!(pool(3).current_num_threads(), 3);
         assert_eq!(pool(0).current_num_threads(), rayon::ThreadPoolBuilder::new().build().unwrap().current_num_threads());
-        assert_eq!(install(rayon::current_num_threads), pool(0).current_num_threads());
+        assert_eq!(pool(0).install(rayon::current_num_threads), pool(0).current_num_threads());
     }
 
     #[test]

@@ -7,7 +7,6 @@ use super::{Layout, SearchEnv, StepOutcome};
 use crate::error::PlannerError;
 use crate::world::CreateError;
 use crate::Scenario;
-use rayon::prelude::*;
 
 /// When an env of a batch whose episode ended starts its next one
 /// (Gymnasium 1.x's autoreset modes `NEXT_STEP` and `SAME_STEP`).
@@ -72,7 +71,7 @@ pub fn check_batch_memory(s: &Scenario, n: usize) -> Result<(), crate::error::Sc
 impl EnvBatch {
     pub fn new(scenario: &Scenario, options: super::EnvOptions, seeds: &[u64]) -> Result<Self, CreateError> {
         check_batch_memory(scenario, seeds.len())?;
-        let envs = crate::threads::install(|| seeds.par_iter().map(|&s| SearchEnv::new(scenario, options.clone(), s)).collect::<Result<Vec<_>, _>>())?;
+        let envs = crate::threads::map_with_caller(0, seeds.to_vec(), |s| SearchEnv::new(scenario, options.clone(), s)).into_iter().collect::<Result<Vec<_>, _>>()?;
         Ok(Self::of(envs, Autoreset::NextStep))
     }
 
@@ -106,8 +105,8 @@ impl EnvBatch {
 
     /// Reset every env, env i on `seeds[i]`.
     pub fn reset(&mut self, seeds: &[u64]) -> Result<(), CreateError> {
-        let envs = &mut self.envs;
-        crate::threads::install(|| envs.par_iter_mut().zip(seeds).try_for_each(|(e, &s)| e.reset(s)))?;
+        let work: Vec<_> = self.envs.iter_mut().zip(seeds.iter().copied()).collect();
+        crate::threads::map_with_caller(0, work, |(e, s)| e.reset(s)).into_iter().collect::<Result<(), _>>()?;
         self.pending.fill(false);
         self.finals.fill(None);
         Ok(())
@@ -191,8 +190,8 @@ impl EnvBatch {
         if per == 0 {
             return;
         }
-        let envs = &self.envs;
-        crate::threads::install(|| envs.par_iter().zip(out.par_chunks_mut(per)).for_each(|(e, o)| e.observe(layout, o)));
+        let work: Vec<_> = self.envs.iter().zip(out.chunks_mut(per)).collect();
+        crate::threads::map_with_caller(0, work, |(e, o)| e.observe(layout, o));
     }
 
     /// Every env's action masks, env after env (`N_U * 9` each).

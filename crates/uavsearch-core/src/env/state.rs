@@ -105,13 +105,12 @@ impl EnvBatch {
 
     /// A batch from [`EnvBatch::to_state`]'s text.
     pub fn from_state(text: &str) -> Result<EnvBatch, CreateError> {
-        use rayon::prelude::*;
         let s: BatchState = serde_json::from_str(text).map_err(|e| bad(format!("a batch state written by to_state ({e})")))?;
         let autoreset = state_choice::<Autoreset>(&s.autoreset)?;
         if s.envs.is_empty() || s.pending.len() != s.envs.len() {
             return Err(bad("a batch state with one pending flag per env".into()));
         }
-        let envs = crate::threads::install(|| s.envs.par_iter().map(|t| SearchEnv::from_state(t)).collect::<Result<Vec<_>, _>>())?;
+        let envs = crate::threads::map_with_caller(0, s.envs.iter().collect(), |t: &String| SearchEnv::from_state(t)).into_iter().collect::<Result<Vec<_>, _>>()?;
         let mut b = EnvBatch::of(envs, autoreset);
         b.pending = s.pending;
         Ok(b)
