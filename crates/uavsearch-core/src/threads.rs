@@ -168,30 +168,44 @@ mod affinity {
 /// back cost about 100 us, measured on a batch of one env); with one thread or
 /// one item, everything runs on the calling thread.
 pub fn map_with_caller<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    map_on_lanes(threads, items, |_, x| f(x))
+}
+
+/// The lanes [`map_on_lanes`] runs on for `threads` threads and `n` items: the
+/// calling thread (lane 0) and at most `threads - 1` workers, no more than items.
+pub fn lanes(threads: usize, n: usize) -> usize {
+    if threads == 0 { pool(0).current_num_threads() } else { threads }.min(n).max(1)
+}
+
+/// [`map_with_caller`], with `f` told the lane it runs on (0: the calling
+/// thread; 1.. [`lanes`] - 1: a worker each), so that it can keep state per
+/// lane that two threads never use at once.
+pub fn map_on_lanes<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(usize, T) -> R + Sync) -> Vec<R> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let n = items.len();
-    let t = if threads == 0 { pool(0).current_num_threads() } else { threads }.min(n);
+    let t = lanes(threads, n);
     if t <= 1 {
-        return items.into_iter().map(f).collect();
+        return items.into_iter().map(|x| f(0, x)).collect();
     }
     let slots: Vec<Mutex<Option<T>>> = items.into_iter().map(|x| Mutex::new(Some(x))).collect();
     let out: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
     let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let lane = || loop {
+    let lane = |l: usize| loop {
         let i = next.fetch_add(1, Ordering::Relaxed);
         if i >= n {
             break;
         }
         let x = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take().expect("each item is taken once");
-        let r = f(x);
+        let r = f(l, x);
         *out[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
         done.fetch_add(1, Ordering::Release);
     };
+    let lane = &lane;
     pool(t - 1).in_place_scope(|s| {
-        for _ in 1..t {
-            s.spawn(|_| lane());
+        for l in 1..t {
+            s.spawn(move |_| lane(l));
         }
-        lane();
+        lane(0);
         // The items the workers still hold: wait for them awake (a short
         // while, at most one item each) rather than asleep.
         while done.load(Ordering::Acquire) < n {
@@ -237,6 +251,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_lane_is_used_by_one_thread_at_a_time() {
+        for threads in [1, 2, 3] {
+            let busy: Vec<std::sync::atomic::AtomicBool> = (0..lanes(threads, 50)).map(|_| Default::default()).collect();
+            let out = map_on_lanes(threads, (0..50).collect(), |l, i: u64| {
+                assert!(!busy[l].swap(true, std::sync::atomic::Ordering::SeqCst), "lane {l} used twice at once");
+                std::hint::black_box((0..20_000).sum::<u64>());
+                busy[l].store(false, std::sync::atomic::Ordering::SeqCst);
+                (l, i * i)
+            });
+            assert!(out.iter().all(|&(l, _)| l < lanes(threads, 50)));
+            assert_eq!(out.iter().map(|o| o.1).collect::<Vec<_>>(), (0..50).map(|i| i * i).collect::<Vec<_>>());
+        }
+        assert_eq!((lanes(2, 1), lanes(3, 2), lanes(1, 9), lanes(4, 0)), (1, 2, 1, 1));
     }
 
     #[test]

@@ -10,9 +10,10 @@
 //! workers of the process's pools; with 0, as many threads as cores
 //! ([`crate::threads::map_with_caller`], the pool looked up at each batch, so
 //! a scorer made before a `fork` works in the child). The sorted batch is cut
-//! into one run of neighbours per thread; run i of every batch is scored with
-//! lane i's prefix tree ([`Prefixes`]) and scratch, kept across the step's
-//! batches, so plans share their first steps on any thread count. A
+//! into a few runs of neighbours per thread, each taken by the next thread
+//! free and scored with that thread's lane: a prefix tree ([`Prefixes`]) and
+//! a scratch, kept across the step's batches, so plans share their first
+//! steps on any thread count. A
 //! plan's J does not depend on where it is computed, nor on which plans were
 //! computed before it, so the results are the same on any thread count.
 
@@ -20,6 +21,11 @@ use crate::objective::{EvalScratch, PlanProblem, Prefixes};
 use crate::fasthash::FastMap;
 
 type PlanCache = FastMap<Vec<u8>, f64>;
+
+/// On more threads than one: runs of a batch per thread (so that a thread
+/// that starts late or runs slower takes fewer), and the fewest plans a run holds.
+const RUNS_PER_THREAD: usize = 4;
+const MIN_RUN: usize = 2;
 
 /// A plan's controls step by step: `[s * N_K + q]` read q-major.
 fn step_major(plan: &[u8], nk: usize) -> impl Iterator<Item = u8> + '_ {
@@ -42,8 +48,8 @@ pub struct BatchScorer {
     scratch: EvalScratch,
     /// On the calling thread: the step's prefixes ([`Prefixes`]).
     prefixes: Prefixes,
-    /// On more threads: each lane's scratch and prefixes (one lane per thread).
-    lanes: Vec<(EvalScratch, Prefixes)>,
+    /// On more threads: each lane's scratch and prefixes (one lane per thread, [`crate::threads::map_on_lanes`]).
+    lanes: Vec<std::sync::Mutex<(EvalScratch, Prefixes)>>,
     /// Candidates scored (the budget used), distinct plans computed.
     pub evaluations: usize,
     pub objective_calls: usize,
@@ -80,16 +86,19 @@ impl BatchScorer {
     /// Steps of the step's plans resumed from a shared prefix, and steps
     /// computed, over every thread's prefix tree ([`Prefixes`]).
     pub fn steps_shared_and_computed(&self) -> (usize, usize) {
-        let trees = std::iter::once(&self.prefixes).chain(self.lanes.iter().map(|l| &l.1));
-        trees.fold((0, 0), |(s, c), p| (s + p.steps_shared, c + p.steps_computed))
+        let lanes = self.lanes.iter().map(|l| {
+            let l = l.lock().unwrap_or_else(|e| e.into_inner());
+            (l.1.steps_shared, l.1.steps_computed)
+        });
+        std::iter::once((self.prefixes.steps_shared, self.prefixes.steps_computed)).chain(lanes).fold((0, 0), |(s, c), (a, b)| (s + a, c + b))
     }
 
     /// Start a new planning step (forget the plans scored and the best).
     pub fn reset(&mut self) {
         self.cache.clear();
         self.prefixes.clear();
-        for (_, p) in &mut self.lanes {
-            p.clear();
+        for l in &mut self.lanes {
+            l.get_mut().unwrap_or_else(|e| e.into_inner()).1.clear();
         }
         self.evaluations = 0;
         self.objective_calls = 0;
@@ -115,12 +124,19 @@ impl BatchScorer {
                 todo.iter().map(|c| pre.evaluate(pb, c, sc)).collect()
             }
             Workers::Pool(n) => {
-                let parts = if n == 0 { crate::threads::pool(0).current_num_threads() } else { n }.max(1);
-                self.lanes.resize_with(parts, Default::default);
-                // One run of sorted neighbours per thread (the last may be shorter).
-                let size = todo.len().div_ceil(parts).max(1);
-                let work: Vec<_> = self.lanes.iter_mut().zip(todo.chunks(size)).collect();
-                let runs = crate::threads::map_with_caller(parts, work, |((sc, pre), run)| run.iter().map(|c| pre.evaluate(pb, c, sc)).collect::<Vec<f64>>());
+                let parts = crate::threads::lanes(n, usize::MAX);
+                if self.lanes.len() != parts {
+                    self.lanes = (0..parts).map(|_| Default::default()).collect();
+                }
+                // Runs of sorted neighbours, a few per thread, each taken by
+                // the next thread free and scored with that thread's lane.
+                let size = todo.len().div_ceil(RUNS_PER_THREAD * parts).max(MIN_RUN);
+                let lanes = &self.lanes;
+                let runs = crate::threads::map_on_lanes(n, todo.chunks(size).collect(), |l, run| {
+                    let mut lane = lanes[l].lock().unwrap_or_else(|e| e.into_inner());
+                    let (sc, pre) = &mut *lane;
+                    run.iter().map(|c| pre.evaluate(pb, c, sc)).collect::<Vec<f64>>()
+                });
                 runs.concat()
             }
         };
