@@ -190,15 +190,23 @@ pub fn map_on_lanes<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(
     let slots: Vec<Mutex<Option<T>>> = items.into_iter().map(|x| Mutex::new(Some(x))).collect();
     let out: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
     let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    /// Counts an item done when dropped, also when `f` panicked on it (the
+    /// caller then stops waiting, and the scope passes the panic on).
+    struct Done<'a>(&'a AtomicUsize);
+    impl Drop for Done<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_add(1, Ordering::Release);
+        }
+    }
     let lane = |l: usize| loop {
         let i = next.fetch_add(1, Ordering::Relaxed);
         if i >= n {
             break;
         }
+        let _done = Done(&done);
         let x = slots[i].lock().unwrap_or_else(|e| e.into_inner()).take().expect("each item is taken once");
         let r = f(l, x);
         *out[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-        done.fetch_add(1, Ordering::Release);
     };
     let lane = &lane;
     pool(t - 1).in_place_scope(|s| {
@@ -207,9 +215,16 @@ pub fn map_on_lanes<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(
         }
         lane(0);
         // The items the workers still hold: wait for them awake (a short
-        // while, at most one item each) rather than asleep.
+        // while, at most one item each) rather than asleep; after a while,
+        // yielding, in case a worker waits for this thread's CPU.
+        let mut spins = 0u32;
         while done.load(Ordering::Acquire) < n {
-            std::hint::spin_loop();
+            if spins < 4096 {
+                spins += 1;
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
         }
     });
     out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every item is done")).collect()
@@ -267,6 +282,40 @@ mod tests {
             assert_eq!(out.iter().map(|o| o.1).collect::<Vec<_>>(), (0..50).map(|i| i * i).collect::<Vec<_>>());
         }
         assert_eq!((lanes(2, 1), lanes(3, 2), lanes(1, 9), lanes(4, 0)), (1, 2, 1, 1));
+    }
+
+    #[test]
+    fn a_panic_on_any_thread_reaches_the_caller_and_hangs_nothing() {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::time::{Duration, Instant};
+        for on_worker in [true, false] {
+            // In a thread of its own, so that a hang fails the test instead of hanging it.
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let caller = std::thread::current().id();
+                let joined = AtomicBool::new(false);
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    map_with_caller(2, (0..40).collect(), |i: usize| {
+                        let here = std::thread::current().id() == caller;
+                        if !here {
+                            joined.store(true, Ordering::SeqCst);
+                        }
+                        // The caller waits for the worker to take an item (10 s at most).
+                        let t = Instant::now();
+                        while here && !joined.load(Ordering::SeqCst) && t.elapsed() < Duration::from_secs(10) {
+                            std::hint::spin_loop();
+                        }
+                        assert!(here == on_worker, "item {i} fails on the {}", if here { "caller" } else { "worker" });
+                        i
+                    })
+                }));
+                let _ = tx.send((r.is_err(), joined.load(Ordering::SeqCst)));
+            });
+            let got = rx.recv_timeout(Duration::from_secs(60));
+            assert_eq!(got, Ok((true, true)), "a panic on the {} is passed on, without a hang", if on_worker { "worker" } else { "caller" });
+        }
+        // The pool still works afterwards.
+        assert_eq!(map_with_caller(2, vec![1, 2, 3], |i: i32| i * 2), vec![2, 4, 6]);
     }
 
     #[test]
