@@ -1,9 +1,15 @@
 """Each experiment of Section 6 at a tiny size produces its files."""
 
+import contextlib
+import io
+
 import pytest
 
 from uavsearch.cli import main
 from uavsearch.experiments import EXPERIMENTS, GROUPS, SECTION6
+
+# One worker runs this module, so that the groups below run once.
+pytestmark = pytest.mark.xdist_group("experiments")
 
 TINY = ["--runs", "2", "--steps", "3", "--workers", "1", "--set", "planner.horizon=4", "--set", "igafa.n_p=6",
         "--set", "igafa.n_it=2"]
@@ -11,10 +17,30 @@ TINY = ["--runs", "2", "--steps", "3", "--workers", "1", "--set", "planner.horiz
 PICTURES = set(EXPERIMENTS)
 
 
+@pytest.fixture(scope="module")
+def groups(tmp_path_factory):
+    """`reproduce all`, `ablations` and `comms` at the tiny size, once each (every experiment
+    is in one of them): group -> (exit code, its --out folder, what it printed). A group runs
+    its experiments through the same loop as a single name (cli/reproduce.py)."""
+    out = {}
+    for group in ("all", "ablations", "comms"):
+        folder, printed = tmp_path_factory.mktemp(group), io.StringIO()
+        with contextlib.redirect_stdout(printed):
+            code = main(["reproduce", group, "--out", str(folder)] + TINY)
+        out[group] = (code, folder, printed.getvalue())
+    return out
+
+
+def test_the_groups_hold_every_experiment_once():
+    names = [n for g in ("all", "ablations", "comms") for n in GROUPS[g]]
+    assert sorted(names) == sorted(EXPERIMENTS)
+
+
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
-def test_each_experiment_writes_its_files(name, tmp_path, capsys):
-    assert main(["reproduce", name, "--out", str(tmp_path)] + TINY) == 0
-    folder = tmp_path / name
+def test_each_experiment_writes_its_files(name, groups):
+    code, root, printed = groups[next(g for g in ("all", "ablations", "comms") if name in GROUPS[g])]
+    assert code == 0
+    folder = root / name
     md = folder / f"{name}.md"
     assert md.exists() and "|" in md.read_text()
     if name not in ("fig8", "fig11"):
@@ -24,12 +50,13 @@ def test_each_experiment_writes_its_files(name, tmp_path, capsys):
         assert (folder / f"{name}.png").stat().st_size > 10_000
     if name == "table7":
         assert (folder / "fig16.png").exists()
-    assert name in capsys.readouterr().out
+    assert name in printed
 
 
 @pytest.mark.slow
-def test_all_writes_the_summary(tmp_path):
-    assert main(["reproduce", "all", "--out", str(tmp_path)] + TINY) == 0
+def test_all_writes_the_summary(groups):
+    code, tmp_path, _ = groups["all"]
+    assert code == 0
     text = (tmp_path / "reproduction.md").read_text()
     assert "uavsearch reproduce all --runs 2" in text
     for name in SECTION6:
@@ -38,8 +65,9 @@ def test_all_writes_the_summary(tmp_path):
 
 
 @pytest.mark.slow
-def test_ablations_write_their_summary(tmp_path):
-    assert main(["reproduce", "ablations", "--out", str(tmp_path)] + TINY) == 0
+def test_ablations_write_their_summary(groups):
+    code, tmp_path, _ = groups["ablations"]
+    assert code == 0
     text = (tmp_path / "ablations.md").read_text()
     for name in GROUPS["ablations"]:
         assert (tmp_path / name / f"{name}.csv").exists()
@@ -65,8 +93,9 @@ def test_the_docs_are_assembled_from_the_outputs(tmp_path):
     assert "![table4](r/table4.png)" in text and (tmp_path / "docs" / "r" / "table4.png").exists()
 
 
-def test_comms_writes_its_summary_and_pictures(tmp_path):
-    assert main(["reproduce", "comms", "--out", str(tmp_path)] + TINY) == 0
+def test_comms_writes_its_summary_and_pictures(groups):
+    code, tmp_path, _ = groups["comms"]
+    assert code == 0
     text = (tmp_path / "comms.md").read_text()
     assert "uavsearch reproduce comms --runs 2" in text and "(paired)" in text
     for name in GROUPS["comms"]:
