@@ -13,17 +13,17 @@
 //! into a few runs of neighbours per thread, each taken by the next thread
 //! free and scored with that thread's lane: a prefix tree ([`Prefixes`]) and
 //! a scratch, kept across the step's batches, so plans share their first
-//! steps on any thread count. A
-//! plan's J does not depend on where it is computed, nor on which plans were
-//! computed before it, so the results are the same on any thread count.
+//! steps on any thread count (one thread: every run in order, with lane 0).
+//! A plan's J does not depend on where it is computed, nor on which plans
+//! were computed before it, so the results are the same on any thread count.
 
 use crate::objective::{EvalScratch, PlanProblem, Prefixes};
 use crate::fasthash::FastMap;
 
 type PlanCache = FastMap<Vec<u8>, f64>;
 
-/// On more threads than one: runs of a batch per thread (so that a thread
-/// that starts late or runs slower takes fewer), and the fewest plans a run holds.
+/// Runs of a batch per thread (so that a thread that starts late or runs
+/// slower takes fewer), and the fewest plans a run holds.
 const RUNS_PER_THREAD: usize = 4;
 const MIN_RUN: usize = 2;
 
@@ -33,22 +33,13 @@ fn step_major(plan: &[u8], nk: usize) -> impl Iterator<Item = u8> + '_ {
     (0..nk).flat_map(move |q| (0..ns).map(move |s| plan[s * nk + q]))
 }
 
-/// Where a scorer computes: here, or on the process's pool of that many
-/// threads (0: the default pool, every core).
-#[derive(Clone, Copy)]
-enum Workers {
-    Here,
-    Pool(usize),
-}
-
 /// Scores batches of plans for one planning step and keeps the best.
 pub struct BatchScorer {
-    workers: Workers,
+    /// `planner.threads` (0: every core).
+    threads: usize,
     cache: PlanCache,
-    scratch: EvalScratch,
-    /// On the calling thread: the step's prefixes ([`Prefixes`]).
-    prefixes: Prefixes,
-    /// On more threads: each lane's scratch and prefixes (one lane per thread, [`crate::threads::map_on_lanes`]).
+    /// Each thread's scratch and the step's prefixes ([`Prefixes`]): one lane
+    /// per thread ([`crate::threads::map_on_lanes`]; lane 0, the calling thread's).
     lanes: Vec<std::sync::Mutex<(EvalScratch, Prefixes)>>,
     /// Candidates scored (the budget used), distinct plans computed.
     pub evaluations: usize,
@@ -64,15 +55,9 @@ pub struct BatchScorer {
 impl BatchScorer {
     /// A scorer on `threads` threads (`planner.threads`: 0 all cores).
     pub fn new(threads: i64) -> Self {
-        let workers = match threads {
-            1 => Workers::Here,
-            t => Workers::Pool(t.max(0) as usize),
-        };
         BatchScorer {
-            workers,
+            threads: threads.max(0) as usize,
             cache: PlanCache::default(),
-            scratch: EvalScratch::default(),
-            prefixes: Prefixes::default(),
             lanes: Vec::new(),
             evaluations: 0,
             objective_calls: 0,
@@ -86,17 +71,15 @@ impl BatchScorer {
     /// Steps of the step's plans resumed from a shared prefix, and steps
     /// computed, over every thread's prefix tree ([`Prefixes`]).
     pub fn steps_shared_and_computed(&self) -> (usize, usize) {
-        let lanes = self.lanes.iter().map(|l| {
+        self.lanes.iter().fold((0, 0), |(s, c), l| {
             let l = l.lock().unwrap_or_else(|e| e.into_inner());
-            (l.1.steps_shared, l.1.steps_computed)
-        });
-        std::iter::once((self.prefixes.steps_shared, self.prefixes.steps_computed)).chain(lanes).fold((0, 0), |(s, c), (a, b)| (s + a, c + b))
+            (s + l.1.steps_shared, c + l.1.steps_computed)
+        })
     }
 
     /// Start a new planning step (forget the plans scored and the best).
     pub fn reset(&mut self) {
         self.cache.clear();
-        self.prefixes.clear();
         for l in &mut self.lanes {
             l.get_mut().unwrap_or_else(|e| e.into_inner()).1.clear();
         }
@@ -118,28 +101,21 @@ impl BatchScorer {
         let nk = pb.horizon.max(1);
         todo.sort_by(|a, b| step_major(a, nk).cmp(step_major(b, nk)));
         todo.dedup();
-        let values: Vec<f64> = match self.workers {
-            Workers::Here => {
-                let (sc, pre) = (&mut self.scratch, &mut self.prefixes);
-                todo.iter().map(|c| pre.evaluate(pb, c, sc)).collect()
-            }
-            Workers::Pool(n) => {
-                let parts = crate::threads::lanes(n, usize::MAX);
-                if self.lanes.len() != parts {
-                    self.lanes = (0..parts).map(|_| Default::default()).collect();
-                }
-                // Runs of sorted neighbours, a few per thread, each taken by
-                // the next thread free and scored with that thread's lane.
-                let size = todo.len().div_ceil(RUNS_PER_THREAD * parts).max(MIN_RUN);
-                let lanes = &self.lanes;
-                let runs = crate::threads::map_on_lanes(n, todo.chunks(size).collect(), |l, run| {
-                    let mut lane = lanes[l].lock().unwrap_or_else(|e| e.into_inner());
-                    let (sc, pre) = &mut *lane;
-                    run.iter().map(|c| pre.evaluate(pb, c, sc)).collect::<Vec<f64>>()
-                });
-                runs.concat()
-            }
-        };
+        let parts = crate::threads::lanes(self.threads, usize::MAX);
+        if self.lanes.len() != parts {
+            self.lanes = (0..parts).map(|_| Default::default()).collect();
+        }
+        // Runs of sorted neighbours, a few per thread, each taken by the next
+        // thread free and scored with that thread's lane (one thread: all of
+        // them in order on the calling thread, with lane 0).
+        let size = todo.len().div_ceil(RUNS_PER_THREAD * parts).max(MIN_RUN);
+        let lanes = &self.lanes;
+        let runs = crate::threads::map_on_lanes(self.threads, todo.chunks(size).collect(), |l, run| {
+            let mut lane = lanes[l].lock().unwrap_or_else(|e| e.into_inner());
+            let (sc, pre) = &mut *lane;
+            run.iter().map(|c| pre.evaluate(pb, c, sc)).collect::<Vec<f64>>()
+        });
+        let values = runs.concat();
         self.objective_calls += todo.len();
         for (c, v) in todo.into_iter().zip(values) {
             self.cache.insert(c.clone(), v);
