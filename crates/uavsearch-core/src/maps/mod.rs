@@ -26,6 +26,12 @@ use crate::scenario::{LikelihoodModel, MapParams};
 /// Cap existence probabilities at 1 after a prediction (Eq 10 transports mass
 /// and may pile more than one target's worth into a cell). Returns the mass removed.
 pub fn cap_at_one(prob: &mut [f64]) -> f64 {
+    // Most maps hold no value above 1: a scan that the compiler vectorises
+    // (eight cells at a time, no branch per cell) finds those, which change
+    // nothing and remove 0.
+    if !prob.chunks(8).any(|c| c.iter().fold(false, |a, &v| a | (v > 1.0))) {
+        return 0.0;
+    }
     let mut removed = 0.0;
     for v in prob.iter_mut() {
         if *v > 1.0 {

@@ -101,11 +101,11 @@ pub struct RowScratch {
     still: [([Vec<f64>; 3], [Vec<f64>; 3]); 3],
     /// What `still` was computed for: (rows, cols, L_T bits, L_Tmax bits).
     still_for: Option<(usize, usize, u64, u64)>,
-    /// Fast physics: the columns of a chunk of `cut::CHUNK` columns that are all
-    /// cut (nothing of Eq 5-9 is computed for them).
-    dead: Vec<bool>,
-    /// Fast physics: the spans of columns computed.
-    spans: Vec<(usize, usize)>,
+    /// Fast physics: the columns of the row not cut, ascending (the first `n_kept`).
+    kept: Vec<u32>,
+    n_kept: usize,
+    /// Fast physics: the cells of the whole map not cut, computed together.
+    cells: cut::KeptCells,
     /// The row length the vectors are sized for.
     sized_for: Option<usize>,
 }
@@ -124,10 +124,10 @@ impl RowScratch {
             return;
         }
         self.sized_for = Some(cols);
-        for v in [&mut self.cut, &mut self.dead] {
-            v.clear();
-            v.resize(cols, false);
-        }
+        self.cut.clear();
+        self.cut.resize(cols, false);
+        self.kept.clear();
+        self.kept.resize(cols, 0);
         let singles = [&mut self.fx, &mut self.fy, &mut self.sx, &mut self.sy, &mut self.inv];
         for v in singles.into_iter().chain(self.wy.iter_mut()) {
             v.clear();
@@ -162,6 +162,26 @@ fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
 /// [`row_z`] for the columns `a..b` of the row only.
 #[inline(always)]
 fn row_z_span(s: &mut RowScratch, cols: usize, a: usize, b: usize, cell: f64, l_tmax: f64) {
+    let RowScratch { fx, fy, sx, sy, inv, gx, gy, .. } = s;
+    z_run(ZRun { fx, fy, sx, sy, inv, gx, gy, stride: cols }, a, b, cell, l_tmax)
+}
+
+/// The vectors that Eq 5 and Eq 8 read (the forces) and write for a run of
+/// cells; the five rows of z values of each axis are `stride` long.
+pub(super) struct ZRun<'a> {
+    pub fx: &'a [f64],
+    pub fy: &'a [f64],
+    pub sx: &'a mut [f64],
+    pub sy: &'a mut [f64],
+    pub inv: &'a mut [f64],
+    pub gx: &'a mut [f64],
+    pub gy: &'a mut [f64],
+    pub stride: usize,
+}
+
+/// Eq 5 and the z values of Eq 8 for the cells `a..b` of a run.
+#[inline(always)]
+pub(super) fn z_run(z: ZRun<'_>, a: usize, b: usize, cell: f64, l_tmax: f64) {
     let third = l_tmax / 3.0;
     // sigma's floor keeps 1 / sigma <= 1e100 / L_T, so that the z values and
     // the raw weights (of order L_T / sigma) stay finite; the stencil at
@@ -169,8 +189,9 @@ fn row_z_span(s: &mut RowScratch, cols: usize, a: usize, b: usize, cell: f64, l_
     // of 1e-200 and p / (sx sy) the product overflowed once tanh |F| rounded
     // to 1, |F| >= 19, and the cell's mass was lost.)
     let floor = cell * 1e-100;
-    let (fx, fy) = (&s.fx[..b], &s.fy[..b]);
-    let (sxv, syv, invv) = (&mut s.sx[..b], &mut s.sy[..b], &mut s.inv[..b]);
+    let stride = z.stride;
+    let (fx, fy) = (&z.fx[..b], &z.fy[..b]);
+    let (sxv, syv, invv) = (&mut z.sx[..b], &mut z.sy[..b], &mut z.inv[..b]);
     // In three passes (norm, tanh, the rest), so that each loop's body is
     // short and the CPU overlaps many cells' long chains (exp's polynomial,
     // the divisions); each value is computed exactly as in one pass.
@@ -198,8 +219,8 @@ fn row_z_span(s: &mut RowScratch, cols: usize, a: usize, b: usize, cell: f64, l_
     // The five points of Eq 8 along each axis: z_j = (j L_T - shift) / sigma, j = -2..2.
     for j in 0..5 {
         let o = (j as f64 - 2.0) * cell;
-        let zx = &mut s.gx[j * cols..(j + 1) * cols];
-        let zy = &mut s.gy[j * cols..(j + 1) * cols];
+        let zx = &mut z.gx[j * stride..(j + 1) * stride];
+        let zy = &mut z.gy[j * stride..(j + 1) * stride];
         for c in a..b {
             zx[c] = (o - sxv[c]) * invv[c];
             zy[c] = (o - syv[c]) * invv[c];
@@ -257,36 +278,45 @@ fn row_weights_bare<const WY: bool>(p_row: &[f64], s: &mut RowScratch, cols: usi
         // Offsets outside the map take no mass (Eq 9 at the border).
         let lx = if c > 0 { 1.0 } else { 0.0 };
         let rx = if c + 1 < cols { 1.0 } else { 0.0 };
-        let x0 = (g2[c] - 2.0 * g1[c] + g0[c]).max(0.0);
-        let x1 = (g3[c] - 2.0 * g2[c] + g1[c]).max(0.0);
-        let x2 = (g4[c] - 2.0 * g3[c] + g2[c]).max(0.0);
-        let y0 = (h2[c] - 2.0 * h1[c] + h0[c]).max(0.0);
-        let y1 = (h3[c] - 2.0 * h2[c] + h1[c]).max(0.0);
-        let y2 = (h4[c] - 2.0 * h3[c] + h2[c]).max(0.0);
-        // A weight below NOISE of its axis's total is the rounding of the
-        // second difference, not mass (see diffusion::NOISE).
-        let (cx, cy) = (NOISE * (x0 + x1 + x2), NOISE * (y0 + y1 + y2));
-        let keep = |w: f64, cut: f64| if w > cut { w } else { 0.0 };
-        let (x0, x1, x2) = (lx * keep(x0, cx), keep(x1, cx), rx * keep(x2, cx));
-        let (y0, y1, y2) = (ty * keep(y0, cy), keep(y1, cy), by * keep(y2, cy));
-        let (sx, sy) = (x0 + x1 + x2, y0 + y1 + y2);
-        // All of an axis's weight outside the map (a one-cell-wide map, or a
-        // saturated step of exactly L_Tmax = L_T outwards): keep it in place,
-        // the limit of shorter steps.
-        let (x1, sx) = if sx > 0.0 { (x1, sx) } else { (1.0, 1.0) };
-        let (y1, sy) = if sy > 0.0 { (y1, sy) } else { (1.0, 1.0) };
-        // Eq 9: renormalise the stencil to 1, each axis on its own: the raw
-        // weights are of order L_T / sigma (up to 1e100 where the force
-        // saturates), so neither their product nor p / product may be formed.
-        let (ix, iy) = (1.0 / sx, 1.0 / sy);
-        (wx0[c], wx1[c], wx2[c]) = (x0 * ix, x1 * ix, x2 * ix);
-        let (v0, v1, v2) = (y0 * iy, y1 * iy, y2 * iy);
+        let ([x0, x1, x2], [v0, v1, v2]) = cell_weights([g0[c], g1[c], g2[c], g3[c], g4[c]], [h0[c], h1[c], h2[c], h3[c], h4[c]], [lx, rx, ty, by]);
+        (wx0[c], wx1[c], wx2[c]) = (x0, x1, x2);
         if WY {
             (wy0[c], wy1[c], wy2[c]) = (v0, v1, v2);
         }
         let p = p_row[c];
         (sw0[c], sw1[c], sw2[c]) = (p * v0, p * v1, p * v2);
     }
+}
+
+/// Eq 8's second differences and Eq 9's renormalisation for one source
+/// cell: its x and y weights from the five G values of each axis, `inside`
+/// being 1 (else 0) where the offsets left, right, up and down lie in the map.
+#[inline(always)]
+fn cell_weights(g: [f64; 5], h: [f64; 5], inside: [f64; 4]) -> ([f64; 3], [f64; 3]) {
+    let [lx, rx, ty, by] = inside;
+    let x0 = (g[2] - 2.0 * g[1] + g[0]).max(0.0);
+    let x1 = (g[3] - 2.0 * g[2] + g[1]).max(0.0);
+    let x2 = (g[4] - 2.0 * g[3] + g[2]).max(0.0);
+    let y0 = (h[2] - 2.0 * h[1] + h[0]).max(0.0);
+    let y1 = (h[3] - 2.0 * h[2] + h[1]).max(0.0);
+    let y2 = (h[4] - 2.0 * h[3] + h[2]).max(0.0);
+    // A weight below NOISE of its axis's total is the rounding of the
+    // second difference, not mass (see diffusion::NOISE).
+    let (cx, cy) = (NOISE * (x0 + x1 + x2), NOISE * (y0 + y1 + y2));
+    let keep = |w: f64, cut: f64| if w > cut { w } else { 0.0 };
+    let (x0, x1, x2) = (lx * keep(x0, cx), keep(x1, cx), rx * keep(x2, cx));
+    let (y0, y1, y2) = (ty * keep(y0, cy), keep(y1, cy), by * keep(y2, cy));
+    let (sx, sy) = (x0 + x1 + x2, y0 + y1 + y2);
+    // All of an axis's weight outside the map (a one-cell-wide map, or a
+    // saturated step of exactly L_Tmax = L_T outwards): keep it in place,
+    // the limit of shorter steps.
+    let (x1, sx) = if sx > 0.0 { (x1, sx) } else { (1.0, 1.0) };
+    let (y1, sy) = if sy > 0.0 { (y1, sy) } else { (1.0, 1.0) };
+    // Eq 9: renormalise the stencil to 1, each axis on its own: the raw
+    // weights are of order L_T / sigma (up to 1e100 where the force
+    // saturates), so neither their product nor p / product may be formed.
+    let (ix, iy) = (1.0 / sx, 1.0 / sy);
+    ([x0 * ix, x1 * ix, x2 * ix], [y0 * iy, y1 * iy, y2 * iy])
 }
 
 /// Eq 9-10 for the sources of row `r` whose stencil reaches a masked cell:
@@ -420,12 +450,6 @@ enum Forces<'a> {
 
 #[cfg(not(test))]
 mod tests {
-    /// Chunks all cut are skipped (the tests can turn it off).
-    #[inline(always)]
-    pub(super) fn every_chunk_computed() -> bool {
-        false
-    }
-
     /// The fast physics as its own path (the tests can turn it into its
     /// definition: the exact path on the forces with the cut cells' set to 0).
     #[inline(always)]
@@ -436,21 +460,21 @@ mod tests {
 
 #[path = "prediction_cut.rs"]
 mod cut;
-use cut::{compute_cut, mark_cut, still_weights};
+use cut::{mark_cut, predict_cut, CutForces};
 
 /// Eq 10 over the whole map (the loop of both entry points). Rows of zeros
 /// are skipped by the field path (as before; the generic path computes every row).
 #[inline(always)]
 fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     let FineShape { rows, cols, cell } = shape;
-    s.reset(cols);
     let cutoff = match forces {
-        Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => {
-            still_weights(shape, l_tmax, s);
-            *cutoff
-        }
+        Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => *cutoff,
         _ => 0.0,
     };
+    if let (Forces::Field { field, poses, mask, .. }, true) = (forces, cutoff > 0.0 && !tests::cut_by_zero_force()) {
+        return predict_cut(p, shape, l_tmax, &CutForces { field, poses, mask: *mask, cutoff }, s, out);
+    }
+    s.reset(cols);
     for r in 0..rows {
         let p_row = &p[r * cols..(r + 1) * cols];
         let src = r % 3;
@@ -472,37 +496,23 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                     }
                     continue;
                 }
-                // The first UAV's force written (0 + F, the sum's first
-                // term: the same bits as clearing and adding), the others added.
-                match poses.split_first() {
-                    None => s.clear_force(),
-                    Some((&(ur, uc, u), rest)) => {
-                        field.set_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
-                        for &(ur, uc, u) in rest {
-                            field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
-                        }
-                    }
-                }
+                force_row(field, poses, r, s);
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
-        let mut any_cut = cutoff > 0.0 && mark_cut(s, cols, cutoff);
-        if any_cut && tests::cut_by_zero_force() {
+        // The fast physics by its definition (a test's): the exact path with
+        // no force on the cut cells.
+        if cutoff > 0.0 && mark_cut(s, cols, cutoff) {
             for c in 0..cols {
                 if s.cut[c] {
                     (s.fx[c], s.fy[c]) = (0.0, 0.0);
                 }
             }
-            any_cut = false;
         }
-        if any_cut {
-            compute_cut(p_row, s, shape, r, l_tmax, edges);
-        } else {
-            row_z(s, cols, cell, l_tmax);
-            g_rows_in_place(&mut s.gx, cols);
-            g_rows_in_place(&mut s.gy, cols);
-            row_weights(p_row, s, cols, r, rows, edges);
-        }
+        row_z(s, cols, cell, l_tmax);
+        g_rows_in_place(&mut s.gx, cols);
+        g_rows_in_place(&mut s.gy, cols);
+        row_weights(p_row, s, cols, r, rows, edges);
         if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
             edge_terms(p_row, r, s, m, edges);
         }
@@ -512,6 +522,22 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
     }
     if rows >= 1 {
         emit_row(s, rows - 1, rows, cols, out);
+    }
+}
+
+/// The force on each cell of fine row `r` from the UAVs at `poses`: the
+/// first UAV's written (0 + F, the sum's first term: the same bits as
+/// clearing and adding), the others added.
+#[inline(always)]
+fn force_row(field: &ForceField, poses: &[(usize, usize, usize)], r: usize, s: &mut RowScratch) {
+    match poses.split_first() {
+        None => s.clear_force(),
+        Some((&(ur, uc, u), rest)) => {
+            field.set_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+            for &(ur, uc, u) in rest {
+                field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
+            }
+        }
     }
 }
 

@@ -7,7 +7,6 @@ use crate::scenario::{AreaParams, NoFlyZone, Scenario};
 use proptest::prelude::*;
 
 thread_local! {
-    static EVERY_CHUNK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     static BY_ZERO_FORCE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
@@ -15,19 +14,6 @@ thread_local! {
 /// exact path, with no force on the cut cells).
 pub(super) fn cut_by_zero_force() -> bool {
     BY_ZERO_FORCE.with(|c| c.get())
-}
-
-/// In a test that asks for it, no chunk is skipped as all cut.
-pub(super) fn every_chunk_computed() -> bool {
-    EVERY_CHUNK.with(|c| c.get())
-}
-
-/// The fast map with every chunk computed and the cut cells then given
-/// the weights of no force (what chunk skipping must not change).
-fn predict_cells_cut_one_by_one(w: &crate::World, poses: &[UavPose], cutoff: f64, out: &mut [f64]) {
-    EVERY_CHUNK.with(|c| c.set(true));
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, poses, 40.0, cutoff, out, &mut RowScratch::default());
-    EVERY_CHUNK.with(|c| c.set(false));
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -218,17 +204,18 @@ fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
     predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
     assert!(bits(&cut) == bits(&none), "the cut map differs from the map of no UAV");
-    // Each cell cut or not, whatever its chunk: a chunk of eight columns
-    // with one cell above the cut-off is computed, and its cut cells still
-    // take the weights of no force. So the fast map is that of the cells
-    // cut one by one (here: against the map with every chunk computed, by
-    // a cut-off no chunk is all below).
+    // Each cell cut or not, wherever it lies: only the cells not cut are
+    // computed (gathered to the front of the scratch), and the map is that
+    // of the definition, the exact path with no force on the cut cells (80
+    // fine columns: the exact path's G is the vector evaluation's throughout).
     let mid = 2e-3;
     predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut cut, &mut s);
-    assert!(s.dead.iter().any(|&d| d), "the last row has a chunk all cut");
-    let mut one_by_one = vec![0.0; n];
-    predict_cells_cut_one_by_one(&w, &poses, mid, &mut one_by_one);
-    assert!(bits(&cut) == bits(&one_by_one), "chunking changed the fast map");
+    assert!(s.n_kept > 0 && s.n_kept < w.grid.mx, "the last row has cells cut and cells kept");
+    let mut defined = vec![0.0; n];
+    BY_ZERO_FORCE.with(|c| c.set(true));
+    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut defined, &mut RowScratch::default());
+    BY_ZERO_FORCE.with(|c| c.set(false));
+    assert!(bits(&cut) == bits(&defined), "the fast map is not its definition");
     // In between: close to the exact map, mass kept, and not the same.
     predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
     let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -241,14 +228,14 @@ fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
 #[test]
 fn the_cells_cut_on_the_paper_map() {
     // How much of the paper map the fast physics cuts at the start (the
-    // three UAVs, controls E, NE, S), and the chunks all cut (nothing of
-    // Eq 5-9 computed): docs/assumptions.md, "Fast physics". Run with
-    // --nocapture to see the counts.
+    // three UAVs, controls E, NE, S), and the rows all cut (nothing of
+    // Eq 5-9 computed; elsewhere only the kept cells are): docs/assumptions.md,
+    // "Fast physics". Run with --nocapture to see the counts.
     let w = crate::World::new(Scenario::paper(), 0).unwrap();
     let g = &w.grid;
     let mut last = (0, 0);
     for cutoff in [1e-3, 1e-2, 0.1] {
-        let (mut cut, mut dead) = (0, 0);
+        let (mut cut, mut rows_cut) = (0, 0);
         let mut s = RowScratch::default();
         s.reset(g.mx);
         for r in 0..g.my {
@@ -257,14 +244,17 @@ fn the_cells_cut_on_the_paper_map() {
                 let (ur, uc) = g.row_col(cell);
                 w.field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
             }
-            if mark_cut(&mut s, g.mx, cutoff) {
-                cut += s.cut.iter().filter(|&&x| x).count();
-                dead += s.dead.iter().filter(|&&x| x).count();
-            }
+            let any = mark_cut(&mut s, g.mx, cutoff);
+            // The kept columns are those not cut, in order.
+            let kept: Vec<usize> = (0..g.mx).filter(|&c| !s.cut[c]).collect();
+            assert_eq!(s.kept[..s.n_kept].iter().map(|&c| c as usize).collect::<Vec<_>>(), kept);
+            assert_eq!(any, kept.len() < g.mx);
+            cut += g.mx - kept.len();
+            rows_cut += kept.is_empty() as usize;
         }
-        eprintln!("cut-off {cutoff}: {cut} cells cut, {dead} in chunks all cut, of {}", g.n_fine());
-        assert!(dead <= cut && cut > last.0 && dead > last.1, "{cutoff}: {cut} {dead} after {last:?}");
-        last = (cut, dead);
+        eprintln!("cut-off {cutoff}: {cut} cells cut of {}; {rows_cut} rows all cut", g.n_fine());
+        assert!(cut > last.0 && rows_cut >= last.1, "{cutoff}: {cut} {rows_cut} after {last:?}");
+        last = (cut, rows_cut);
     }
 }
 
