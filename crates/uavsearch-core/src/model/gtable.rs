@@ -126,7 +126,8 @@ pub fn g_rows_in_place(z: &mut [f64], cols: usize) {
 
 /// G at the columns `a..b` of each of the five rows of `z` (as
 /// [`g_rows_in_place`] lays them out), the others left as they are: each
-/// value by the vector evaluation (where the CPU has AVX2), so as
+/// value by the vector evaluation (where the CPU has AVX2; eight lanes at a
+/// time where it has AVX-512, the same bits), so as
 /// [`g_rows_in_place`] gives it but for the scalar tail of a row of
 /// 5 `cols` values that is not a multiple of four (there the two differ by
 /// rounding). For the fast physics of Eq 10 (`maps::prediction`).
@@ -136,6 +137,11 @@ pub fn g_rows_span(z: &mut [f64], cols: usize, a: usize, b: usize) {
     assert!(a <= b && b <= cols && z.len() >= 5 * cols);
     #[cfg(target_arch = "x86_64")]
     {
+        if crate::isa::available(crate::isa::Isa::Avx512) {
+            // SAFETY: the features were just detected.
+            unsafe { simd::g_span_avx512(t, z, cols, a, b) };
+            return;
+        }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected.
             unsafe { simd::g_span_avx2(t, z, cols, a, b) };
@@ -285,6 +291,36 @@ mod tests {
             g_rows_in_place(&mut a, cols);
             reference::g_in_place(&mut b);
             assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "cols = {cols}");
+        }
+    }
+
+    #[test]
+    fn the_avx2_and_avx512_spans_give_the_same_bits() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use crate::isa::{available, Isa};
+            if !(available(Isa::Avx2) && available(Isa::Avx512)) {
+                return;
+            }
+            let mut rng = crate::rng::from_seed(7);
+            use rand::RngExt;
+            let t = table();
+            for cols in 1..70 {
+                // Points inside and outside the table, at both of its ends and at 0.
+                let mut z: Vec<f64> = (0..5 * cols).map(|_| (rng.random::<f64>() - 0.5) * 2.4 * Z_MAX).collect();
+                for (k, v) in [Z_MAX, -Z_MAX, 0.0, -0.0].into_iter().enumerate() {
+                    z[(k * 7) % (5 * cols)] = v;
+                }
+                for (a, b) in [(0, cols), (cols / 3, cols), (0, cols / 2), (cols / 4, cols / 4 + cols / 2)] {
+                    let (mut x, mut y) = (z.clone(), z.clone());
+                    // SAFETY: the features were just checked.
+                    unsafe { simd::g_span_avx2(t, &mut x, cols, a, b) };
+                    unsafe { simd::g_span_avx512(t, &mut y, cols, a, b) };
+                    let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&x), bits(&y), "cols = {cols}, {a}..{b}");
+                    assert!(x != z || a == b, "the span was evaluated");
+                }
+            }
         }
     }
 

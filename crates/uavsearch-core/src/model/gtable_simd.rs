@@ -266,6 +266,15 @@ pub(super) unsafe fn g_span_avx2(t: &Table, z: &mut [f64], cols: usize, a: usize
     }
 }
 
+/// [`g_span_avx2`] eight lanes at a time (AVX-512), bit for bit.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+pub(super) unsafe fn g_span_avx512(t: &Table, z: &mut [f64], cols: usize, a: usize, b: usize) {
+    let base = t.coef.as_ptr() as *const f64;
+    for j in 0..5 {
+        points8(base, &mut z[j * cols + a..j * cols + b], !(1..=3).contains(&j));
+    }
+}
+
 /// [`g_in_place_avx2`] with the five rows of `cols` points each taken
 /// apart: the middle three without the check for points outside (theirs are inside).
 #[target_feature(enable = "avx2,fma")]
