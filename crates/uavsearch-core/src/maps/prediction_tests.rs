@@ -161,7 +161,8 @@ proptest! {
 #[test]
 fn every_build_gives_the_same_bits() {
     // The portable, AVX2 and AVX-512 builds of the body (those this CPU
-    // runs), on the field path with and without a mask and on the generic path.
+    // runs), on the field path with and without a mask (exact and with the
+    // fast physics) and on the generic path.
     let mut sc = Scenario::paper();
     sc.no_fly = vec![NoFlyZone { polygon: vec![[1200.0, 1200.0], [2800.0, 1400.0], [2000.0, 3100.0]] }];
     for sc in [Scenario::paper(), sc] {
@@ -171,9 +172,11 @@ fn every_build_gives_the_same_bits() {
         let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
         let xs: Vec<f64> = (0..shape.cols).map(|c| (c as f64 + 0.5) * shape.cell).collect();
         let (uavs, headings) = (w.uav_positions(), [[1.0, 0.0], [0.6, 0.8], [0.0, -1.0]]);
-        let field = Forces::Field { field: &w.field, poses: &tuples, mask: w.grid.mask.as_deref(), cutoff: 0.0 };
+        let field = |cutoff| Forces::Field { field: &w.field, poses: &tuples, mask: w.grid.mask.as_deref(), cutoff };
         let generic = Forces::Generic { xs: &xs, uavs: &uavs, headings: &headings, motion: &w.scenario.motion };
-        for forces in [&field, &generic] {
+        // The exact path, and the fast physics (its rows put by each build).
+        let (exact, cut, cut_far) = (field(0.0), field(1e-3), field(0.1));
+        for forces in [&exact, &cut, &cut_far, &generic] {
             let run = |isa| {
                 let (mut out, mut s) = (vec![0.0; w.maps.prob.len()], RowScratch::default());
                 predict_rows_on(isa, &w.maps.prob, shape, 40.0, forces, &mut s, &mut out);
