@@ -32,6 +32,11 @@ pub struct Prefixes {
     children: FastMap<(u32, u64), u32>,
     /// The running sums of J_E, J_H and J_R after each node's step.
     sums: Vec<[f64; 3]>,
+    /// The last candidate's controls and the nodes of its steps (`path[q]`:
+    /// its prefix of q steps): a sorted batch's next candidate shares its
+    /// first steps, found by comparing controls instead of looking them up.
+    last: Vec<u8>,
+    path: Vec<u32>,
     /// Steps replayed and steps computed (for the tests and the bench).
     pub steps_shared: usize,
     pub steps_computed: usize,
@@ -42,6 +47,8 @@ impl Prefixes {
     pub fn clear(&mut self) {
         self.children.clear();
         self.sums.clear();
+        self.last.clear();
+        self.path.clear();
         self.steps_shared = 0;
         self.steps_computed = 0;
     }
@@ -64,11 +71,23 @@ impl Prefixes {
             self.sums.push([0.0; 3]);
         }
         let (mut node, mut from) = (0u32, 0usize);
+        // The steps shared with the last candidate are its nodes (the tree
+        // would give the same ones, step by step).
+        if self.last.len() == controls.len() && self.path.len() == nk + 1 {
+            while from < nk && (0..ns).all(|si| self.last[si * nk + from] == controls[si * nk + from]) {
+                from += 1;
+            }
+            node = self.path[from];
+        } else {
+            self.path.clear();
+            self.path.resize(nk + 1, 0);
+        }
         while from < nk {
             match self.children.get(&(node, Self::key(controls, ns, nk, from))) {
                 Some(&child) => {
                     node = child;
                     from += 1;
+                    self.path[from] = child;
                 }
                 None => break,
             }
@@ -81,7 +100,10 @@ impl Prefixes {
             self.sums.push(s.sums[q + 1]);
             self.children.insert((node, Self::key(controls, ns, nk, q)), child);
             node = child;
+            self.path[q + 1] = child;
         }
+        self.last.clear();
+        self.last.extend_from_slice(controls);
         j
     }
 }
@@ -245,10 +267,17 @@ mod tests {
             }
             plans.shuffle(&mut rng);
             let (mut pre, mut sa, mut sb) = (Prefixes::default(), EvalScratch::default(), EvalScratch::default());
+            // The same tree found by lookups alone (no last candidate to compare with).
+            let mut walked = Prefixes::default();
             for plan in &plans {
                 let a = pre.evaluate(&pb, plan, &mut sa);
                 let b = pb.evaluate(plan, &mut sb);
                 prop_assert_eq!(a.to_bits(), b.to_bits(), "{} vs {}", a, b);
+                walked.last.clear();
+                let before = walked.steps_shared;
+                prop_assert_eq!(walked.evaluate(&pb, plan, &mut sb).to_bits(), b.to_bits());
+                // Each candidate resumes after the longest prefix either way.
+                prop_assert_eq!(walked.steps_shared, pre.steps_shared, "after {} shared", before);
             }
             prop_assert_eq!(pre.steps_shared + pre.steps_computed, plans.len() * nk as usize);
         }
