@@ -214,11 +214,18 @@ fn kept_forces(p: &[f64], shape: FineShape, f: &CutForces<'_>, s: &mut RowScratc
                 k.kind.push(RowKind::Whole);
             } else {
                 k.kind.push(RowKind::Cut);
-                for &c in &s.kept[..s.n_kept] {
-                    k.fx.push(s.fx[c as usize]);
-                    k.fy.push(s.fy[c as usize]);
-                    k.row.push(r as u32);
-                    k.col.push(c);
+                // Grown once, then written in place (no push per cell).
+                let (at, kept) = (k.fx.len(), &s.kept[..s.n_kept]);
+                let end = at + kept.len();
+                k.fx.resize(end, 0.0);
+                k.fy.resize(end, 0.0);
+                k.row.resize(end, r as u32);
+                k.col.resize(end, 0);
+                let (fx, fy, col) = (&mut k.fx[at..end], &mut k.fy[at..end], &mut k.col[at..end]);
+                for (i, &c) in kept.iter().enumerate() {
+                    fx[i] = s.fx[c as usize];
+                    fy[i] = s.fy[c as usize];
+                    col[i] = c;
                 }
             }
         }
