@@ -467,13 +467,12 @@ use cut::{mark_cut, predict_cut, CutForces};
 #[inline(always)]
 fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     let FineShape { rows, cols, cell } = shape;
+    // Only the definition of the fast physics (a test's) comes here with a
+    // cut-off; the fast physics itself is compiled apart ([`fast_forces`]).
     let cutoff = match forces {
         Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => *cutoff,
         _ => 0.0,
     };
-    if let (Forces::Field { field, poses, mask, .. }, true) = (forces, cutoff > 0.0 && !tests::cut_by_zero_force()) {
-        return predict_cut(p, shape, l_tmax, &CutForces { field, poses, mask: *mask, cutoff }, s, out);
-    }
     s.reset(cols);
     for r in 0..rows {
         let p_row = &p[r * cols..(r + 1) * cols];
@@ -553,6 +552,29 @@ unsafe fn predict_avx512(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forc
     predict_body(p, shape, l_tmax, forces, s, out)
 }
 
+/// The fast physics (`maps.force_cutoff` > 0) as its own functions, so that
+/// its code does not share one function with the exact path's.
+fn fast_forces<'a>(forces: &Forces<'a>, shape: FineShape) -> Option<CutForces<'a>> {
+    match forces {
+        Forces::Field { field, poses, mask, cutoff } if *cutoff > 0.0 && shape.rows > 0 && !tests::cut_by_zero_force() => {
+            Some(CutForces { field, poses, mask: *mask, cutoff: *cutoff })
+        }
+        _ => None,
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn predict_cut_avx2(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_cut(p, shape, l_tmax, f, s, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+unsafe fn predict_cut_avx512(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_cut(p, shape, l_tmax, f, s, out)
+}
+
 /// The same code compiled three times: for any x86-64 CPU, for AVX2 and for
 /// AVX-512 (eight lanes a vector). Every operation is per element and Rust
 /// never contracts or reorders float operations, so all three give the same
@@ -563,6 +585,17 @@ fn predict_rows(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
 
 fn predict_rows_on(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     use crate::isa::Isa;
+    if let Some(f) = fast_forces(forces, shape) {
+        return match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `isa::available` has checked the features of each build.
+            Isa::Avx512 if crate::isa::available(isa) => unsafe { predict_cut_avx512(p, shape, l_tmax, &f, s, out) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Isa::Avx2 if crate::isa::available(isa) => unsafe { predict_cut_avx2(p, shape, l_tmax, &f, s, out) },
+            _ => predict_cut(p, shape, l_tmax, &f, s, out),
+        };
+    }
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `isa::available` has checked the features of each build.
