@@ -293,16 +293,17 @@ mod tests {
             let (tx, rx) = std::sync::mpsc::channel();
             std::thread::spawn(move || {
                 let caller = std::thread::current().id();
-                let joined = AtomicBool::new(false);
+                let (joined, took) = (AtomicBool::new(false), AtomicBool::new(false));
                 let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     map_with_caller(2, (0..40).collect(), |i: usize| {
                         let here = std::thread::current().id() == caller;
-                        if !here {
-                            joined.store(true, Ordering::SeqCst);
-                        }
-                        // The caller waits for the worker to take an item (10 s at most).
+                        // Each thread waits for the other to take an item (10 s at
+                        // most), so that both take one: a worker already awake
+                        // could otherwise take every item before the caller does.
+                        let (mine, other) = if here { (&took, &joined) } else { (&joined, &took) };
+                        mine.store(true, Ordering::SeqCst);
                         let t = Instant::now();
-                        while here && !joined.load(Ordering::SeqCst) && t.elapsed() < Duration::from_secs(10) {
+                        while !other.load(Ordering::SeqCst) && t.elapsed() < Duration::from_secs(10) {
                             std::hint::spin_loop();
                         }
                         assert!(here == on_worker, "item {i} fails on the {}", if here { "caller" } else { "worker" });
