@@ -153,6 +153,14 @@ fn row_z(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
     row_z_span(s, cols, 0, cols, cell, l_tmax)
 }
 
+/// Eq 5 and G of Eq 8 at the five points of each axis, for a whole row.
+#[inline(always)]
+fn row_g(s: &mut RowScratch, cols: usize, cell: f64, l_tmax: f64) {
+    row_z(s, cols, cell, l_tmax);
+    g_rows_in_place(&mut s.gx, cols);
+    g_rows_in_place(&mut s.gy, cols);
+}
+
 /// [`row_z`] for the columns `a..b` of the row only.
 #[inline(always)]
 fn row_z_span(s: &mut RowScratch, cols: usize, a: usize, b: usize, cell: f64, l_tmax: f64) {
@@ -431,9 +439,7 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                 }
             }
         }
-        row_z(s, cols, cell, l_tmax);
-        g_rows_in_place(&mut s.gx, cols);
-        g_rows_in_place(&mut s.gy, cols);
+        row_g(s, cols, cell, l_tmax);
         row_weights(p_row, s, cols, r, rows, edges);
         if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
             edge_terms(p_row, r, s, m, edges);

@@ -32,9 +32,7 @@ pub(super) fn still_weights(shape: FineShape, l_tmax: f64, s: &mut RowScratch) {
     let zeros = vec![0.0; cols];
     for (class, r) in [(0, 0), (1, 1.min(rows - 1)), (2, rows - 1)] {
         s.clear_force();
-        row_z(s, cols, cell, l_tmax);
-        g_rows_in_place(&mut s.gx, cols);
-        g_rows_in_place(&mut s.gy, cols);
+        row_g(s, cols, cell, l_tmax);
         row_weights_span::<true>(&zeros, s, cols, r, rows, &[], 0, cols);
         let (wx, wy) = (s.ring[r % 3].wx.clone(), s.wy.clone());
         s.still[class] = (wx, wy);
@@ -156,9 +154,7 @@ pub(super) fn predict_cut(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForce
                 }
                 RowKind::Whole => {
                     force_row(f.field, f.poses, r, s);
-                    row_z(s, cols, cell, l_tmax);
-                    g_rows_in_place(&mut s.gx, cols);
-                    g_rows_in_place(&mut s.gy, cols);
+                    row_g(s, cols, cell, l_tmax);
                     row_weights(p_row, s, cols, r, rows, edges);
                 }
                 RowKind::Cut => {
