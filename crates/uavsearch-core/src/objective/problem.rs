@@ -47,10 +47,12 @@ pub struct PlanProblem {
     /// eta_H^j and eta_R2^j for j = 0..=N_K (lazy decay, Eq 15 and 18).
     pub pow_h: Vec<f64>,
     pub pow_r2: Vec<f64>,
-    /// Shared mode: the predicted map at t_{k+q}, q = 1..=N_K, at index q - 1.
-    pub base: Vec<Vec<f64>>,
-    /// Shared mode: `base` packed by mission cell and step, each fine
-    /// value beside its odds p / (1 - p) ([`super::shared::Packed`]).
+    /// Shared mode: the predicted map at t_{k+N_K}, the last of the shared
+    /// maps (empty in rollout mode).
+    pub base_end: Vec<f64>,
+    /// Shared mode: the predicted maps at t_{k+q}, q = 1..=N_K, packed by
+    /// mission cell and step, each fine value beside its odds p / (1 - p)
+    /// ([`super::shared::Packed`]).
     pub packed: super::shared::Packed,
 }
 
@@ -105,22 +107,22 @@ impl PlanProblem {
             omega: (0..=horizon).map(|q| influence(q as f64, horizon as f64)).collect(),
             pow_h: (0..=horizon).map(|j| scenario.maps.eta_h.powi(j as i32)).collect(),
             pow_r2: (0..=horizon).map(|j| scenario.maps.eta_r2.powi(j as i32)).collect(),
-            base: Vec::new(),
+            base_end: Vec::new(),
             packed: Default::default(),
         };
         if prob.mode == EvalMode::Shared {
-            prob.base = super::shared::base_sequence(&prob, driving);
-            prob.packed = super::shared::Packed::new(&prob.grid, &prob.base);
+            let mut packed = super::shared::Packed::with_steps(&prob.grid, horizon);
+            prob.base_end = super::shared::base_sequence(&prob, driving, Some(&mut packed));
+            prob.packed = packed;
         }
         if prob.lambda_g > 0.0 {
             // The predicted map at t_{k+N_K}: the shared one, or (rollout) with the UAVs holding their cells.
             let held;
-            let end = match prob.base.last() {
-                Some(b) => b,
-                None => {
-                    held = super::shared::base_sequence(&prob, None);
-                    held.last().unwrap_or(&prob.maps.prob)
-                }
+            let end = if prob.mode == EvalMode::Shared {
+                &prob.base_end
+            } else {
+                held = super::shared::base_sequence(&prob, None, None);
+                &held
             };
             let start: Vec<usize> = prob.searching.iter().map(|&i| prob.uavs[i].cell).collect();
             // The scenario's window sizes the guidance (docs/assumptions.md, "UAVs that differ").

@@ -17,8 +17,10 @@ use crate::maps::{cap_at_one, certainty_visit, predict_with_field_cut, RowScratc
 use crate::model::fastmath::pick;
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
-/// previous plan shifted by one step) or by UAVs holding their cells.
-pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec<f64>> {
+/// previous plan shifted by one step) or by UAVs holding their cells: each
+/// put into `packed` (when given) as soon as it is predicted, while it is in
+/// cache; returns the last, p^-(t_{k+N_K}).
+pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>, mut packed: Option<&mut Packed>) -> Vec<f64> {
     let g = &pb.grid;
     let nk = pb.horizon;
     let mut poses = pb.uavs.clone();
@@ -30,7 +32,6 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec
     let mut p = pb.maps.prob.clone();
     let mut p2 = vec![0.0; p.len()];
     let mut rows = RowScratch::default();
-    let mut out = Vec::with_capacity(nk);
     for q in 0..nk {
         for (si, &uav) in pb.searching.iter().enumerate() {
             let u = driving.map_or(STAY, |d| d[si * nk + q] as usize);
@@ -48,9 +49,11 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>) -> Vec<Vec
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }
-        out.push(p.clone());
+        if let Some(pk) = packed.as_deref_mut() {
+            pk.put_step(g, q, &p);
+        }
     }
-    out
+    p
 }
 
 /// A candidate's own state of one mission cell, once its windows have covered it.
@@ -82,26 +85,31 @@ pub struct Packed {
 }
 
 impl Packed {
-    pub(super) fn new(grid: &crate::grid::Grid, base: &[Vec<f64>]) -> Self {
-        let (gt, mx, nk) = (grid.gamma_t, grid.mx, base.len());
-        let g = gt * gt;
+    /// Room for `nk` steps of the grid's maps, each filled by [`Packed::put_step`].
+    pub(super) fn with_steps(grid: &crate::grid::Grid, nk: usize) -> Self {
+        let g = grid.gamma_t * grid.gamma_t;
         let len = 2 * g * grid.n_cells() * nk;
-        let mut out = Packed { lines: vec![Line::default(); len.div_ceil(8)], len, nk };
-        let flat = out.flat_mut();
-        for c in 0..grid.n_cells() {
-            let (row, col) = grid.row_col(c);
-            for (q, b) in base.iter().enumerate() {
-                let at = (c * nk + q) * 2 * g;
-                for i in 0..gt {
-                    for j in 0..gt {
-                        let p = b[(row * gt + i) * mx + col * gt + j];
-                        flat[at + i * gt + j] = p;
-                        flat[at + g + i * gt + j] = p / (1.0 - p);
-                    }
+        Packed { lines: vec![Line::default(); len.div_ceil(8)], len, nk }
+    }
+
+    /// The map `b` (fine cells, row-major) of step q (0-based): read row by
+    /// row, each fine value and its odds put in its mission cell's place.
+    pub(super) fn put_step(&mut self, grid: &crate::grid::Grid, q: usize, b: &[f64]) {
+        let (gt, mx, nx, nk) = (grid.gamma_t, grid.mx, grid.nx, self.nk);
+        let g = gt * gt;
+        assert!(q < nk && b.len() == mx * grid.my && mx == nx * gt);
+        let flat = self.flat_mut();
+        for (fr, line) in b.chunks_exact(mx).enumerate() {
+            let (row, i) = (fr / gt, fr % gt);
+            for (col, fine) in line.chunks_exact(gt).enumerate() {
+                // The cell's place for step q, then fine row i of its values and of their odds.
+                let at = ((row * nx + col) * nk + q) * 2 * g + i * gt;
+                for (j, &p) in fine.iter().enumerate() {
+                    flat[at + j] = p;
+                    flat[at + g + j] = p / (1.0 - p);
                 }
             }
         }
-        out
     }
 
     /// The values, as one slice.
