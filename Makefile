@@ -11,6 +11,14 @@ export PATH := $(VENV)/bin:$(PATH)
 export MPLCONFIGDIR := $(BUILD)/mpl
 export MPLBACKEND := Agg
 export RAY_AUTH_MODE := disabled
+# Python caches the bytecode it compiles (`__pycache__`, ignored by git) even
+# where the environment says not to (PYTHONDONTWRITEBYTECODE, set on this
+# machine): uv installs the sources only, so otherwise every Python process
+# (each pytest worker, each command-line test, each Ray or sweep worker)
+# compiled again every module it imported. Measured here (Dec 2026):
+# collecting the tests took 12.6-13.5 s a process without the cache and
+# 4.0-4.2 s with it; `uavsearch --version` 0.77 s and 0.47 s.
+export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: demo test build test-deps rl-deps bench peer rust-test py-test system-deps clean
 
