@@ -8,7 +8,6 @@ is allocated."""
 import errno
 import json
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -18,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from limits import file_size_limit
 
 import uavsearch as us
 from uavsearch.cli import main
@@ -37,13 +37,6 @@ def record(tmp_path_factory):
     return us.run_mission(us.Scenario.paper(), "greedy", 0, steps=3, options=FAST, record_to=d / "r.npz").record_path
 
 
-def _limited(nbytes):
-    def pre():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
-    return pre
-
-
 @pytest.mark.parametrize("kind", ["html", "gif", "record", "plot"])
 def test_a_full_disk_leaves_no_half_written_output(record, tmp_path, kind):
     out = tmp_path / "o"
@@ -59,7 +52,7 @@ def test_a_full_disk_leaves_no_half_written_output(record, tmp_path, kind):
     for existed in (False, True):
         if existed:  # an older output of that name is kept whole
             target.write_bytes(b"OLD")
-        p = subprocess.run(argv, capture_output=True, text=True, timeout=300, preexec_fn=_limited(limit))
+        p = subprocess.run(argv, capture_output=True, text=True, timeout=300, **file_size_limit(limit))
         lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
         assert p.returncode == 1 and len(lines) == 1 and lines[0].startswith("error: "), p.stderr[-400:]
         assert "internal error" not in lines[0]

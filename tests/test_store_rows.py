@@ -7,8 +7,6 @@ one store say which runs each computed."""
 
 import json
 import os
-import resource
-import signal
 import socket
 import sqlite3
 import subprocess
@@ -17,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+from limits import file_size_limit
 
 import uavsearch as us
 from uavsearch.cli import main
@@ -164,18 +163,11 @@ def test_seeds_beyond_63_bits_are_stored_and_read_back(tmp_path, capsys):
     assert "0 computed, 3 from the store" in capsys.readouterr().out
 
 
-def _limited(nbytes):
-    def pre():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
-    return pre
-
-
 def test_a_full_disk_during_a_sweep_is_one_line_and_keeps_the_rows(tmp_path):
     out = tmp_path / "sw"
     argv = [sys.executable, "-m", "uavsearch.cli", "sweep", "paper", "--methods", "greedy", "--seeds", "0:400",
             "--steps", "2", "--out", str(out), "--workers", "1", *FAST_ARGS]
-    p = subprocess.run(argv, capture_output=True, text=True, timeout=300, preexec_fn=_limited(150_000))
+    p = subprocess.run(argv, capture_output=True, text=True, timeout=300, **file_size_limit(150_000))
     lines = [ln for ln in p.stderr.splitlines() if ln.startswith("error")]
     assert p.returncode == 1 and len(lines) == 1 and "internal error" not in lines[0], p.stderr[-500:]
     assert "cannot write the run store" in lines[0] or "File too large" in lines[0], lines
