@@ -522,6 +522,37 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
 
+        /// The packed maps against the layout as documented: for cell c and
+        /// step q, its fine values (row-major in the cell) at
+        /// `(c N_K + q) 2 g`, then their odds p / (1 - p).
+        #[test]
+        fn each_step_is_packed_by_cell_then_step(gt in 1usize..5, cols in 1usize..7, rows in 1usize..6, nk in 1usize..5, seed in 0u64..1000) {
+            let mut s = Scenario::paper();
+            s.area = AreaParams { width: cols as f64 * 100.0, height: rows as f64 * 100.0, l_u: 100.0, l_t: 100.0 / gt as f64, ..AreaParams::default() };
+            let grid = crate::grid::Grid::new(&s.area);
+            let mut rng = crate::rng::from_seed(seed);
+            let maps: Vec<Vec<f64>> = (0..nk).map(|_| (0..grid.mx * grid.my).map(|_| rng.random_range(0.0..0.999)).collect()).collect();
+            let mut packed = Packed::with_steps(&grid, nk);
+            for (q, m) in maps.iter().enumerate() {
+                packed.put_step(&grid, q, m);
+            }
+            let (g, flat) = (gt * gt, packed.flat());
+            prop_assert_eq!(flat.len(), grid.n_cells() * nk * 2 * g);
+            for c in 0..grid.n_cells() {
+                let (row, col) = (c / grid.nx, c % grid.nx);
+                for (q, m) in maps.iter().enumerate() {
+                    for i in 0..gt {
+                        for j in 0..gt {
+                            let p = m[(row * gt + i) * grid.mx + col * gt + j];
+                            let at = (c * nk + q) * 2 * g + i * gt + j;
+                            prop_assert_eq!(flat[at].to_bits(), p.to_bits());
+                            prop_assert_eq!(flat[at + g].to_bits(), (p / (1.0 - p)).to_bits());
+                        }
+                    }
+                }
+            }
+        }
+
         #[test]
         fn the_vector_evaluation_is_the_portable_one_bit_for_bit(
             gt in 1usize..5, six in any::<bool>(), steps in 0usize..4, nk in 1i64..9, seed in 0u64..1000, ones in any::<bool>(),
