@@ -427,6 +427,11 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                     continue;
                 }
                 force_row(field, poses, r, s);
+                if r + 1 < rows {
+                    for &(ur, uc, u) in poses.iter() {
+                        field.prefetch_row(u, ur, uc, r + 1, cols);
+                    }
+                }
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
