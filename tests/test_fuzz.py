@@ -222,7 +222,8 @@ def fast(monkeypatch):
     def quick_against(commit, rounds, **kw):
         sha = against.resolve(commit)  # the commit is still checked (one line if it is not one)
         row = {"case": "World.step", "args": ["world", "10"], "old_s": 2e-4, "new_s": 1e-4, "ratio": 2.0,
-               "ratio_paired": 2.0, "ratio_cpu": 2.0}
+               "ratio_paired": 2.0, "ratio_paired_low": 1.9, "ratio_paired_high": 2.1, "ratio_paired_level": 0.9375,
+               "ratio_cpu": 2.0}
         return {"against": sha, "rows": [row], "missions": {"identical": True, "compared": 1, "differ": []}}
 
     monkeypatch.setattr(against, "bench_against", quick_against)

@@ -42,3 +42,29 @@ def test_the_side_script_loads_each_preset_with_its_options():
     p3, paper = json.loads(out.stdout)
     assert p3 == 0.01 and paper == bench_side._preset("paper").sensing.p_false != 0.01
     assert set(bench_side.PRESETS) >= {"paper", "3v2", "6v2", "6v4", "coast", "6v3-noprior"}
+
+
+def test_against_reports_the_paired_ratios_median_with_its_interval(monkeypatch):
+    """bench --against's rows: the rounds' old/new ratios paired by round, their
+    median and the order statistics of the sign test's interval (stand-in builds)."""
+    import itertools
+    from pathlib import Path
+
+    from uavsearch import bench_against as against
+
+    old = [3.0, 2.0, 2.4, 9.0, 2.2, 2.1, 2.6]  # one slow round of the older build
+    new = [1.0, 1.0, 1.0, 1.0, 1.0, 1.1, 1.0]
+    times = {"old": iter(old), "new": iter(new)}
+    monkeypatch.setattr(against, "resolve", lambda c: "f" * 40)
+    monkeypatch.setattr(against, "base_python", lambda c, log=None: Path("/old/python"))
+    monkeypatch.setattr(against, "options_as_of", lambda *a: None)
+    monkeypatch.setattr(against, "run_side", lambda py, args, opts=None: {
+        "seconds": next(times["old" if str(py) == "/old/python" else "new"]), "steps": 1, "cpu_seconds": 1.0})
+    r = against.bench_against("x", rounds=7, cases=(("World.step", ["world", "1"], "step"),), check_missions=False)
+    row = r["rows"][0]
+    ratios = sorted(o / n for o, n in zip(old, new))
+    assert row["ratio_paired"] == ratios[3]
+    # n = 7: no pair inside [min, max] reaches 95%, so the interval is [min, max] at 1 - 2 / 2^7.
+    assert (row["ratio_paired_low"], row["ratio_paired_high"]) == (ratios[0], ratios[-1])
+    assert row["ratio_paired_level"] == 1 - 2 / 2**7
+    assert list(itertools.islice(times["old"], 1)) == []  # every round ran once per build

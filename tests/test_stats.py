@@ -67,3 +67,37 @@ def test_censored_times():
 def test_formats():
     assert stats.mean_interval([1, 2] * 10, lo=0, hi=2).fmt() .startswith("1.50 ± ")
     assert stats.wilson(30, 40).fmt(0, percent=True).startswith("75% [")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(0.1, 10.0), min_size=1, max_size=40), st.sampled_from([0.8, 0.9, 0.95, 0.99]))
+def test_median_interval_is_the_sign_tests(values, level):
+    iv, cov = stats.median_interval(values, level)
+    v = sorted(values)
+    n = len(v)
+    assert iv.estimate == pytest.approx(float(np.median(v))) and iv.n == n
+    if n == 1:
+        assert math.isnan(iv.low) and cov == 0.0
+        return
+    assert iv.low <= iv.estimate <= iv.high
+    # The order statistics [x_(k), x_(n+1-k)] with the largest k of coverage >= level, by direct sums.
+    cov_of = lambda k: 1 - 2 * sum(math.comb(n, j) for j in range(k)) / 2**n  # noqa: E731
+    ks = [k for k in range(1, (n + 1) // 2 + 1) if cov_of(k) >= level]
+    k = max(ks) if ks else 1
+    assert (iv.low, iv.high) == (v[k - 1], v[n - k])
+    assert cov == pytest.approx(cov_of(k))
+    assert (cov >= level) == bool(ks)
+
+
+def test_median_interval_covers_the_median_as_it_says():
+    # Lognormal ratios (true median 2), n = 9: the interval claims 96.1%; 4000 draws must not fall far below it.
+    rng = np.random.default_rng(0)
+    hits = 0
+    for _ in range(4000):
+        iv, cov = stats.median_interval(2.0 * np.exp(rng.normal(0, 0.3, 9)))
+        hits += iv.low <= 2.0 <= iv.high
+    assert cov == pytest.approx(1 - 2 * 10 / 512)
+    assert hits / 4000 > cov - 0.015
+    # At n = 5 no pair of order statistics reaches 95%: [min, max] at 93.75%.
+    iv, cov = stats.median_interval([3, 1, 2, 5, 4])
+    assert (iv.low, iv.estimate, iv.high, cov) == (1, 3, 5, 0.9375)

@@ -4,7 +4,8 @@ older commit's, in one run. The older commit is built once into
 :mod:`uavsearch.bench_side` then runs in both interpreters, alternately, round
 after round, so that the machine's load falls on both alike. Reported: medians
 of wall and CPU seconds per step and their ratios (older / this, > 1 is
-faster), and whether both builds give the very same missions (digests).
+faster), the median of the rounds' paired ratios with its distribution-free
+interval (:func:`uavsearch.stats.median_interval`), and whether both builds give the very same missions (digests).
 
 The child processes run with one BLAS thread each (OPENBLAS_NUM_THREADS and
 friends), as every process of uavsearch does. This build loads each preset with
@@ -21,6 +22,7 @@ from statistics import median
 from .bench_base import base_python, repo_root, resolve, run_side
 from .bench_side import PRESETS
 from .legacy import options_as_of
+from .stats import median_interval
 
 #: (label, bench_side arguments, per-step unit)
 CASES = (
@@ -64,10 +66,14 @@ def bench_against(commit: str, rounds: int = 5, cases=CASES, check_missions: boo
                 progress()
         mw = {k: median(v) for k, v in wall.items()}
         mc = {k: median(v) for k, v in cpu.items() if v}
-        paired = median(o / n for o, n in zip(wall["old"], wall["new"]))
+        # The rounds' ratios, old / new, paired by round; their median with its
+        # distribution-free interval (and the coverage it reaches at this n).
+        iv, level = median_interval(o / n for o, n in zip(wall["old"], wall["new"]))
+        paired = iv.estimate
         rows.append({
             "case": label, "args": args, "rounds": rounds,
             "old_s": mw["old"], "new_s": mw["new"], "ratio": mw["old"] / mw["new"], "ratio_paired": paired,
+            "ratio_paired_low": iv.low, "ratio_paired_high": iv.high, "ratio_paired_level": level,
             "old_cpu_s": mc.get("old"), "new_cpu_s": mc.get("new"),
             "ratio_cpu": (mc["old"] / mc["new"]) if mc else None,
             "wall_old": wall["old"], "wall_new": wall["new"],

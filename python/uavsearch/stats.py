@@ -7,6 +7,10 @@
 - Methods are compared on the same seeds: the interval of the mean paired
   difference (Student t on the differences), cut to its feasible range.
 - A share of missions gets a Wilson score interval (scipy's ``binomtest``).
+- A median (of paired timing ratios, say) gets the distribution-free
+  interval between two order statistics (the sign test's), with the level it
+  reaches: at small n it cannot reach every level, and one slow round cannot
+  drag it as it drags a mean.
 - A zero-width interval (every run equal) never flags a difference: it says
   nothing about how far the runs could spread.
 - Fewer than ``SMALL_N`` runs gives a warning: the t interval assumes a
@@ -127,6 +131,28 @@ def wilson(successes: int, n: int, level: float = LEVEL) -> Interval:
         return Interval(math.nan, math.nan, math.nan, 0)
     ci = binomtest(int(successes), int(n)).proportion_ci(confidence_level=level, method="wilson")
     return Interval(successes / n, float(ci.low), float(ci.high), int(n))
+
+
+def median_interval(values: Iterable[float], level: float = LEVEL) -> tuple[Interval, float]:
+    """The median of `values` and its distribution-free interval
+    [x_(k), x_(n+1-k)] between order statistics (1-based, ascending), with
+    the largest k whose coverage 1 - 2 P(Bin(n, 1/2) <= k - 1) is at least
+    `level`. Returned with the coverage it has: where no k reaches `level`
+    (n <= 5 at 95%), the interval is [min, max] and its coverage is below it."""
+    from scipy.stats import binom
+
+    v = np.sort(np.asarray(list(values), dtype=float))
+    n = int(v.size)
+    if n == 0:
+        return Interval(math.nan, math.nan, math.nan, 0), math.nan
+    m = float(np.median(v))
+    if n == 1:
+        return Interval(m, math.nan, math.nan, 1), 0.0
+    coverage = lambda k: 1.0 - 2.0 * float(binom.cdf(k - 1, n, 0.5))  # noqa: E731
+    k = 1
+    while k + 1 <= (n + 1) // 2 and coverage(k + 1) >= level:
+        k += 1
+    return Interval(m, float(v[k - 1]), float(v[n - k]), n), coverage(k)
 
 
 def restricted_mean_time(found_steps: Sequence[int | None], limit: int) -> float:

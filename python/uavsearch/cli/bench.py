@@ -146,16 +146,21 @@ def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
     if as_json:
         print(json.dumps(r))
         return
+    levels = sorted({x["ratio_paired_level"] for x in r["rows"]})
+    level = f"{100 * levels[0]:.1f}%" if len(levels) == 1 else "the level each row reaches"
     t = Table(title=f"This build against {r['against'][:12]}: medians of {rounds} alternating rounds, one run",
-              caption="ratio: the older build's time over this one's (> 1: this is faster); paired: the median of the rounds' ratios")
-    for col in ("case", f"{r['against'][:8]}", "this", "ratio", "paired", "CPU ratio"):
+              caption="ratio: the older build's time over this one's (> 1: this is faster); paired: the median of "
+                      f"the rounds' ratios and its distribution-free interval ({level})")
+    for col in ("case", f"{r['against'][:8]}", "this", "ratio", "paired [interval]", "CPU ratio"):
         t.add_column(col)
     for x in r["rows"]:
         unit = 1e3 if x["args"][0] == "plan" else 1e6
         u = "ms" if x["args"][0] == "plan" else "µs"
         cpu = f"{x['ratio_cpu']:.2f}x" if x["ratio_cpu"] else "-"
+        lo, hi = x["ratio_paired_low"], x["ratio_paired_high"]
+        paired = f"{x['ratio_paired']:.2f}x" + (f" [{lo:.2f}, {hi:.2f}]" if lo == lo and hi == hi else "")
         t.add_row(x["case"], f"{x['old_s'] * unit:.1f} {u}", f"{x['new_s'] * unit:.1f} {u}", f"{x['ratio']:.2f}x",
-                  f"{x['ratio_paired']:.2f}x", cpu)
+                  paired, cpu)
     out.print(t)
     m = r["missions"]
     if m is not None:
