@@ -206,6 +206,8 @@ fn kept_forces(p: &[f64], shape: FineShape, f: &CutForces<'_>, s: &mut RowScratc
             k.kind.push(RowKind::Zero);
         } else {
             force_row(f.field, f.poses, r, s);
+            // Two rows ahead: little is computed between two rows' forces here.
+            prefetch_forces(f.field, f.poses, r + 2, rows, cols);
             if !mark_cut(s, cols, f.cutoff) {
                 k.kind.push(RowKind::Whole);
             } else {
