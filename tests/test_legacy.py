@@ -58,8 +58,21 @@ def test_against_reports_the_paired_ratios_median_with_its_interval(monkeypatch)
     monkeypatch.setattr(against, "resolve", lambda c: "f" * 40)
     monkeypatch.setattr(against, "base_python", lambda c, log=None: Path("/old/python"))
     monkeypatch.setattr(against, "options_as_of", lambda *a: None)
-    monkeypatch.setattr(against, "run_side", lambda py, args, opts=None: {
-        "seconds": next(times["old" if str(py) == "/old/python" else "new"]), "steps": 1, "cpu_seconds": 1.0})
+
+    class FakeSide:
+        def __init__(self, python, options=None):
+            self.side = "old" if str(python) == "/old/python" else "new"
+
+        def run(self, args):
+            return {"seconds": next(times[self.side]), "steps": 1, "cpu_seconds": 1.0}
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            pass
+
+    monkeypatch.setattr(against, "Side", FakeSide)
     r = against.bench_against("x", rounds=7, cases=(("World.step", ["world", "1"], "step"),), check_missions=False)
     row = r["rows"][0]
     ratios = sorted(o / n for o, n in zip(old, new))
@@ -68,3 +81,20 @@ def test_against_reports_the_paired_ratios_median_with_its_interval(monkeypatch)
     assert (row["ratio_paired_low"], row["ratio_paired_high"]) == (ratios[0], ratios[-1])
     assert row["ratio_paired_level"] == 1 - 2 / 2**7
     assert list(itertools.islice(times["old"], 1)) == []  # every round ran once per build
+
+
+def test_a_side_serves_measurements_in_one_process_and_fails_in_one_line(tmp_path):
+    """bench_base.Side: bench_side's serve mode answers each request with the
+    JSON line its command line gives, from one process; a failing request is
+    a RuntimeError naming it, with the side's last line of stderr."""
+    from uavsearch.bench_base import Side
+
+    with Side(Path(sys.executable)) as side:
+        a = side.run(["world", "30"])
+        b = side.run(["world", "40"])
+        pid = side._proc.pid
+        assert a["steps"] == 30 and b["steps"] == 40 and a["seconds"] > 0 and b["cpu_seconds"] > 0
+        assert side._proc.poll() is None and side._proc.pid == pid  # the same process served both
+        with pytest.raises(RuntimeError, match=r"nosuchcase.*KeyError"):
+            side.run(["nosuchcase"])
+    assert side._proc.poll() is not None  # closed on leaving the block

@@ -14,6 +14,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 from .errors import BaseBuildError
@@ -23,11 +24,10 @@ from .errors import BaseBuildError
 SIDE = Path(__file__).with_name("bench_side.py")
 
 
-def run_side(python: Path, args: list[str], options: dict | None = None, env: dict | None = None) -> dict:
-    """One measurement of :mod:`uavsearch.bench_side` in ``python``: its JSON
-    line. The process gets one BLAS thread, ``options`` as
-    UAVSEARCH_BENCH_OPTIONS, and unpinned threads (older builds cannot pin),
-    then the variables of ``env``. A failure is a RuntimeError of one line."""
+def _side_env(options: dict | None, env: dict | None) -> dict:
+    """A side process's environment: one BLAS thread, ``options`` as
+    UAVSEARCH_BENCH_OPTIONS, unpinned threads (older builds cannot pin), then
+    the variables of ``env``."""
     e = dict(os.environ)
     for var in ("VIRTUAL_ENV", "UAVSEARCH_BENCH_OPTIONS", "UAVSEARCH_PIN_THREADS"):
         e.pop(var, None)
@@ -36,12 +36,72 @@ def run_side(python: Path, args: list[str], options: dict | None = None, env: di
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         e.setdefault(var, "1")
     e.update(env or {})
-    out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True, env=e, timeout=1800,
-                         cwd=str(SIDE.parent.parent.parent if (SIDE.parent.parent.parent / "Cargo.toml").exists() else Path.cwd()))
+    return e
+
+
+def _side_cwd() -> str:
+    root = SIDE.parent.parent.parent
+    return str(root if (root / "Cargo.toml").exists() else Path.cwd())
+
+
+def run_side(python: Path, args: list[str], options: dict | None = None, env: dict | None = None) -> dict:
+    """One measurement of :mod:`uavsearch.bench_side` in ``python``, in a
+    process of its own (:func:`_side_env`): its JSON line. A failure is a
+    RuntimeError of one line."""
+    out = subprocess.run([str(python), str(SIDE), *args], capture_output=True, text=True,
+                         env=_side_env(options, env), timeout=1800, cwd=_side_cwd())
     if out.returncode != 0:
         last = (out.stderr.strip().splitlines() or ["no output"])[-1]
         raise RuntimeError(f"{python} {' '.join(args)}: {last}")
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+class Side:
+    """:mod:`uavsearch.bench_side` serving measurements in ``python`` (one
+    process for a whole run, the environment of :func:`run_side`), so that two
+    builds' samples alternate with no process start between them: a start
+    (interpreter, imports) took longer than most samples, and the machine's
+    speed can change within it. Use as a context manager; a failure is a
+    RuntimeError of one line (the side's last line of stderr)."""
+
+    def __init__(self, python: Path, options: dict | None = None, env: dict | None = None):
+        self.python = python
+        self._err = tempfile.TemporaryFile(mode="w+")
+        self._proc = subprocess.Popen([str(python), str(SIDE), "serve"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                      stderr=self._err, text=True, env=_side_env(options, env), cwd=_side_cwd())
+
+    def run(self, args: list[str]) -> dict:
+        """One measurement (the arguments of :func:`run_side`)."""
+        try:
+            self._proc.stdin.write(json.dumps(list(args)) + "\n")
+            self._proc.stdin.flush()
+            line = self._proc.stdout.readline()
+        except BrokenPipeError:
+            line = ""
+        if not line:
+            self._err.seek(0)
+            last = (self._err.read().strip().splitlines() or ["no output"])[-1]
+            raise RuntimeError(f"{self.python} {' '.join(args)}: {last}")
+        return json.loads(line)
+
+    def close(self) -> None:
+        if self._proc.poll() is None:
+            try:
+                self._proc.stdin.close()
+            except BrokenPipeError:
+                pass
+            try:
+                self._proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+        self._err.close()
+
+    def __enter__(self) -> "Side":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def repo_root() -> Path:

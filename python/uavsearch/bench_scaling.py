@@ -47,7 +47,11 @@ def default_threads() -> list[int]:
     return sorted({1, 2, cores(), 2 * cores()})
 
 
-def bench_scaling(threads: list[int] | None = None, steps: int = 1000, rounds: int = 5, n: int = 16, progress=None) -> dict:
+#: Rounds of each thread count by default.
+ROUNDS = 5
+
+
+def bench_scaling(threads: list[int] | None = None, steps: int = 1000, rounds: int = ROUNDS, n: int = 16, progress=None) -> dict:
     """Steps per second of `n` batched envs on each thread count (free and
     pinned), of one env, and the model's curve to 16 cores. `progress` is
     called after each thread count of each round."""

@@ -1,7 +1,7 @@
 """One measurement of ``uavsearch bench --against COMMIT``, run as a script in
 either build's interpreter (the current one, or the older commit's under
 ``build/base-<commit>/``): it uses only the API both have, and prints one JSON
-line. Cases:
+line (or, run as ``serve``, one per request on stdin). Cases:
 
 - ``world STEPS``: seconds of STEPS World.step calls on the paper scenario
   (a fixed pattern of legal moves; no env, no observations);
@@ -197,10 +197,25 @@ PRESETS = sorted({"paper", "3v2", "6v2", "coast"} | {p for p, _, _ in MISSIONS +
 CASES = {"world": world, "plan": plan, "env": env, "batched": batched, "digests": digests}
 
 
-def main(argv: list[str]) -> None:
+def _run(argv: list[str]) -> dict:
     case, args = argv[0], [int(a) if a.lstrip("-").isdigit() else a for a in argv[1:]]
-    r = CASES[case](*args)
-    print(json.dumps(r))
+    return CASES[case](*args)
+
+
+def serve() -> None:
+    """Measurements on demand (``serve``): a JSON list of a case's arguments
+    (as on the command line) a line on stdin, its JSON line back on stdout,
+    until stdin ends; so that two builds' samples can alternate without a
+    process start between them."""
+    for line in sys.stdin:
+        print(json.dumps(_run([str(a) for a in json.loads(line)])), flush=True)
+
+
+def main(argv: list[str]) -> None:
+    if argv[:1] == ["serve"]:
+        serve()
+        return
+    print(json.dumps(_run(argv)))
 
 
 if __name__ == "__main__":

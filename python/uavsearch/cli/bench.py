@@ -31,7 +31,9 @@ def bench(
     against: Optional[str] = typer.Option(None, "--against", metavar="COMMIT",
                                           help="Time this build side by side with COMMIT's (built once into build/base-COMMIT) "
                                                "and check that both give the same missions; nothing else is timed."),
-    rounds: int = typer.Option(5, "--rounds", min=1, help="Rounds of each case with --against or --scaling (alternating)."),
+    rounds: int = typer.Option(None, "--rounds", min=1, show_default=False,
+                               help="Rounds of each case with --against (default 9: the paired ratios' interval "
+                                    "then reaches 96.1%) or --scaling (default 5), alternating."),
     scaling: bool = typer.Option(False, "--scaling",
                                  help="Time 16 batched envs on 1, 2, ... threads (free and pinned), one env, and the model of "
                                       "more cores from them; nothing else is timed."),
@@ -135,11 +137,12 @@ def _print_envs(e: dict) -> None:
     out.print(t)
 
 
-def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
+def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
     from rich.progress import Progress
 
-    from ..bench_against import CASES, bench_against
+    from ..bench_against import CASES, ROUNDS, bench_against
 
+    rounds = rounds or ROUNDS
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"timing this build against {commit}", total=len(CASES) * rounds)
         r = bench_against(commit, rounds, progress=lambda: bar.advance(task), log=lambda s: err.print(s))
@@ -168,11 +171,12 @@ def _bench_against(commit: str, rounds: int, as_json: bool) -> None:
                   + ("identical" if m["identical"] else "DIFFER: " + ", ".join(m["differ"])))
 
 
-def _bench_scaling(steps: int, rounds: int, as_json: bool) -> None:
+def _bench_scaling(steps: int, rounds: int | None, as_json: bool) -> None:
     from rich.progress import Progress
 
-    from ..bench_scaling import bench_scaling, default_threads
+    from ..bench_scaling import ROUNDS, bench_scaling, default_threads
 
+    rounds = rounds or ROUNDS
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task("timing the batch on each thread count", total=rounds * len(default_threads()))
         r = bench_scaling(steps=steps, rounds=rounds, progress=lambda: bar.advance(task))
