@@ -98,3 +98,13 @@ def test_a_side_serves_measurements_in_one_process_and_fails_in_one_line(tmp_pat
         with pytest.raises(RuntimeError, match=r"nosuchcase.*KeyError"):
             side.run(["nosuchcase"])
     assert side._proc.poll() is not None  # closed on leaving the block
+
+
+def test_a_side_that_does_not_answer_is_stopped_with_one_line(tmp_path):
+    from uavsearch.bench_base import Side
+
+    with Side(Path(sys.executable)) as side:
+        with pytest.raises(RuntimeError, match=r"world 100000000: no answer in 0.5 s"):
+            side.run(["world", "100000000"], timeout=0.5)
+        side._proc.wait(timeout=10)
+        assert side._proc.returncode is not None

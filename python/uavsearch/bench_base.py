@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import select
 import subprocess
 import sys
 import tempfile
@@ -70,11 +71,17 @@ class Side:
         self._proc = subprocess.Popen([str(python), str(SIDE), "serve"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                       stderr=self._err, text=True, env=_side_env(options, env), cwd=_side_cwd())
 
-    def run(self, args: list[str]) -> dict:
-        """One measurement (the arguments of :func:`run_side`)."""
+    def run(self, args: list[str], timeout: float = 1800.0) -> dict:
+        """One measurement (the arguments of :func:`run_side`); a side that
+        gives no answer within `timeout` seconds is stopped."""
         try:
             self._proc.stdin.write(json.dumps(list(args)) + "\n")
             self._proc.stdin.flush()
+            # The side writes one line per request, so nothing is left buffered between requests.
+            ready, _, _ = select.select([self._proc.stdout], [], [], timeout)
+            if not ready:
+                self._proc.kill()
+                raise RuntimeError(f"{self.python} {' '.join(args)}: no answer in {timeout:g} s")
             line = self._proc.stdout.readline()
         except BrokenPipeError:
             line = ""

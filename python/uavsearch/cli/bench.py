@@ -6,6 +6,7 @@ one line."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Optional
 
@@ -31,7 +32,7 @@ def bench(
     against: Optional[str] = typer.Option(None, "--against", metavar="COMMIT",
                                           help="Time this build side by side with COMMIT's (built once into build/base-COMMIT) "
                                                "and check that both give the same missions; nothing else is timed."),
-    rounds: int = typer.Option(None, "--rounds", min=1, show_default=False,
+    rounds: Optional[int] = typer.Option(None, "--rounds", min=1, show_default=False,
                                help="Rounds of each case with --against (default 9: the paired ratios' interval "
                                     "then reaches 96.1%) or --scaling (default 5), alternating."),
     scaling: bool = typer.Option(False, "--scaling",
@@ -150,7 +151,8 @@ def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
         print(json.dumps(r))
         return
     levels = sorted({x["ratio_paired_level"] for x in r["rows"]})
-    level = f"{100 * levels[0]:.1f}%" if len(levels) == 1 else "the level each row reaches"
+    level = ("none at one round" if rounds < 2 else f"{100 * levels[0]:.1f}%" if len(levels) == 1
+             else "the level each row reaches")
     t = Table(title=f"This build against {r['against'][:12]}: medians of {rounds} alternating rounds, one run",
               caption="ratio: the older build's time over this one's (> 1: this is faster); paired: the median of "
                       f"the rounds' ratios and its distribution-free interval ({level})")
@@ -161,7 +163,7 @@ def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
         u = "ms" if x["args"][0] == "plan" else "µs"
         cpu = f"{x['ratio_cpu']:.2f}x" if x["ratio_cpu"] else "-"
         lo, hi = x["ratio_paired_low"], x["ratio_paired_high"]
-        paired = f"{x['ratio_paired']:.2f}x" + (f" [{lo:.2f}, {hi:.2f}]" if lo == lo and hi == hi else "")
+        paired = f"{x['ratio_paired']:.2f}x" + ("" if math.isnan(lo) or math.isnan(hi) else f" [{lo:.2f}, {hi:.2f}]")
         t.add_row(x["case"], f"{x['old_s'] * unit:.1f} {u}", f"{x['new_s'] * unit:.1f} {u}", f"{x['ratio']:.2f}x",
                   paired, cpu)
     out.print(t)
