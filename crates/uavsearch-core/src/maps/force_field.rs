@@ -100,28 +100,32 @@ impl ForceField {
     }
 
     /// Ask the CPU to bring [`Self::add_row`]'s F_x and F_y of fine row `fr`
-    /// into cache ahead of their use (a hint: it reads nothing and changes
-    /// no value). A row of the tables is `n` values of each; the rows of one
-    /// UAV's window are a table row apart, which the hardware's prefetchers
-    /// follow late.
+    /// (`n` columns from the map's first) into cache, for each UAV at `poses`
+    /// (mission row, mission column, last control), ahead of their use: a
+    /// hint that reads nothing and changes no value; nothing past the map's
+    /// last row. The rows of one UAV's window lie a table row apart, and with
+    /// random moves each UAV reads another control's table most steps: before
+    /// this hint their loads took about 30% of Eq 10's samples (issue 23).
     #[inline(always)]
-    pub fn prefetch_row(&self, control: usize, ur: usize, uc: usize, fr: usize, n: usize) {
+    pub fn prefetch_row(&self, poses: &[(usize, usize, usize)], fr: usize, n: usize) {
         #[cfg(target_arch = "x86_64")]
-        if n > 0 {
+        if n > 0 && fr < self.off_r + self.gamma_t {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let (tx, ty) = self.row(control, ur, uc, fr, n);
-            for t in [tx, ty] {
-                for k in (0..n).step_by(8) {
-                    // SAFETY: a prefetch reads nothing and cannot fault; the address is inside `t`.
-                    unsafe { _mm_prefetch::<_MM_HINT_T0>(t.as_ptr().add(k) as *const i8) };
+            for &(ur, uc, control) in poses {
+                let (tx, ty) = self.row(control, ur, uc, fr, n);
+                for t in [tx, ty] {
+                    for k in (0..n).step_by(8) {
+                        // SAFETY: a prefetch reads nothing and cannot fault; the address is inside `t`.
+                        unsafe { _mm_prefetch::<_MM_HINT_T0>(t.as_ptr().add(k) as *const i8) };
+                    }
+                    // The row's last line, where it does not start on one.
+                    // SAFETY: as above.
+                    unsafe { _mm_prefetch::<_MM_HINT_T0>(t.as_ptr().add(n - 1) as *const i8) };
                 }
-                // The row's last line, where it does not start on one.
-                // SAFETY: as above.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(t.as_ptr().add(n - 1) as *const i8) };
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        let _ = (control, ur, uc, fr, n);
+        let _ = (poses, fr, n);
     }
 
     /// The tables' F_x and F_y of fine row `fr`, `n` columns from the map's

@@ -427,7 +427,7 @@ fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s
                     continue;
                 }
                 force_row(field, poses, r, s);
-                prefetch_forces(field, poses, r + 1, rows, cols);
+                field.prefetch_row(poses, r + 1, cols);
                 mask.map_or(&[][..], |m| m.edge_cols(r))
             }
         };
@@ -466,18 +466,6 @@ fn force_row(field: &ForceField, poses: &[(usize, usize, usize)], r: usize, s: &
             for &(ur, uc, u) in rest {
                 field.add_row(u, ur, uc, r, &mut s.fx, &mut s.fy);
             }
-        }
-    }
-}
-
-/// The force tables' fine row `r` of each UAV at `poses`, asked for ahead
-/// of [`force_row`] (with random moves, each UAV reads another control's
-/// table most steps, and the tables are larger than a core's L2).
-#[inline(always)]
-fn prefetch_forces(field: &ForceField, poses: &[(usize, usize, usize)], r: usize, rows: usize, cols: usize) {
-    if r < rows {
-        for &(ur, uc, u) in poses {
-            field.prefetch_row(u, ur, uc, r, cols);
         }
     }
 }

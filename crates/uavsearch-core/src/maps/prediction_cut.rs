@@ -207,7 +207,7 @@ fn kept_forces(p: &[f64], shape: FineShape, f: &CutForces<'_>, s: &mut RowScratc
         } else {
             force_row(f.field, f.poses, r, s);
             // Two rows ahead: little is computed between two rows' forces here.
-            prefetch_forces(f.field, f.poses, r + 2, rows, cols);
+            f.field.prefetch_row(f.poses, r + 2, cols);
             if !mark_cut(s, cols, f.cutoff) {
                 k.kind.push(RowKind::Whole);
             } else {
