@@ -81,6 +81,12 @@ def test_against_reports_the_paired_ratios_median_with_its_interval(monkeypatch)
     assert (row["ratio_paired_low"], row["ratio_paired_high"]) == (ratios[0], ratios[-1])
     assert row["ratio_paired_level"] == 1 - 2 / 2**7
     assert list(itertools.islice(times["old"], 1)) == []  # every round ran once per build
+    # One round: a median but no interval (None, not NaN, in the JSON).
+    times.update(old=iter([2.0]), new=iter([1.0]))
+    r = against.bench_against("x", rounds=1, cases=(("World.step", ["world", "1"], "step"),), check_missions=False)
+    row = r["rows"][0]
+    assert row["ratio_paired"] == 2.0 and row["ratio_paired_low"] is None and row["ratio_paired_high"] is None
+    json.dumps(r, allow_nan=False)
 
 
 def test_a_side_serves_measurements_in_one_process_and_fails_in_one_line(tmp_path):

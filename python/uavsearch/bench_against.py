@@ -7,7 +7,8 @@ interpreter serves its samples from one process for the whole run, so that no
 process start falls between the two samples of a round. Reported: medians
 of wall and CPU seconds per step and their ratios (older / this, > 1 is
 faster), the median of the rounds' paired ratios with its distribution-free
-interval (:func:`uavsearch.stats.median_interval`), and whether both builds give the very same missions (digests).
+interval (:func:`uavsearch.stats.median_interval`; none at one round), and
+whether both builds give the very same missions (digests).
 
 The child processes run with one BLAS thread each (OPENBLAS_NUM_THREADS and
 friends), as every process of uavsearch does. This build loads each preset with
@@ -17,6 +18,7 @@ the digests can agree."""
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 from statistics import median
@@ -87,10 +89,11 @@ def _row(label: str, args: list[str], rounds: int, wall: dict, cpu: dict) -> dic
     # The rounds' ratios, old / new, paired by round; their median with its
     # distribution-free interval (and the coverage it reaches at this n).
     iv, level = median_interval(o / n for o, n in zip(wall["old"], wall["new"]))
+    bound = lambda v: None if math.isnan(v) else v  # noqa: E731  (JSON has no NaN)
     return {
         "case": label, "args": args, "rounds": rounds,
         "old_s": mw["old"], "new_s": mw["new"], "ratio": mw["old"] / mw["new"], "ratio_paired": iv.estimate,
-        "ratio_paired_low": iv.low, "ratio_paired_high": iv.high, "ratio_paired_level": level,
+        "ratio_paired_low": bound(iv.low), "ratio_paired_high": bound(iv.high), "ratio_paired_level": level,
         "old_cpu_s": mc.get("old"), "new_cpu_s": mc.get("new"),
         "ratio_cpu": (mc["old"] / mc["new"]) if mc else None,
         "wall_old": wall["old"], "wall_new": wall["new"],

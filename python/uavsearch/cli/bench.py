@@ -6,7 +6,6 @@ one line."""
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Optional
 
@@ -163,7 +162,7 @@ def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
         u = "ms" if x["args"][0] == "plan" else "µs"
         cpu = f"{x['ratio_cpu']:.2f}x" if x["ratio_cpu"] else "-"
         lo, hi = x["ratio_paired_low"], x["ratio_paired_high"]
-        paired = f"{x['ratio_paired']:.2f}x" + ("" if math.isnan(lo) or math.isnan(hi) else f" [{lo:.2f}, {hi:.2f}]")
+        paired = f"{x['ratio_paired']:.2f}x" + ("" if lo is None or hi is None else f" [{lo:.2f}, {hi:.2f}]")
         t.add_row(x["case"], f"{x['old_s'] * unit:.1f} {u}", f"{x['new_s'] * unit:.1f} {u}", f"{x['ratio']:.2f}x",
                   paired, cpu)
     out.print(t)
