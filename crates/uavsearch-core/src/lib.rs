@@ -10,6 +10,7 @@ pub mod env;
 pub mod error;
 pub(crate) mod fasthash;
 pub mod grid;
+pub mod helper;
 pub mod isa;
 pub mod maps;
 pub mod mission;

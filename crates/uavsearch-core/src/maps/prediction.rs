@@ -343,8 +343,7 @@ fn sum_fused<const N: usize>(srcs: [(&SourceRow, usize); N], cols: usize, out: &
 /// (those inside the map) are in the ring: they add in that order, with
 /// offsets dy = +1, 0, -1 (the scatter's order, source row by source row).
 #[inline(always)]
-fn emit_row(s: &RowScratch, rr: usize, rows: usize, cols: usize, out: &mut [f64]) {
-    let out_row = &mut out[rr * cols..(rr + 1) * cols];
+fn emit_row(s: &RowScratch, rr: usize, rows: usize, cols: usize, out_row: &mut [f64]) {
     let mut srcs: [(usize, usize); 3] = [(0, 0); 3];
     let mut n = 0;
     for (src, dy) in [(rr as i64 - 1, 2), (rr as i64, 1), (rr as i64 + 1, 0)] {
@@ -393,64 +392,79 @@ mod tests {
 mod cut;
 use cut::{mark_cut, predict_cut, CutForces};
 
+/// The cut-off of a test's definition of the fast physics (0: none); see [`source_row`].
+#[inline(always)]
+fn defined_cutoff(forces: &Forces<'_>, rows: usize) -> f64 {
+    // Only the definition of the fast physics (a test's) comes here with a
+    // cut-off; the fast physics itself is compiled apart ([`fast_forces`]).
+    match forces {
+        Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => *cutoff,
+        _ => 0.0,
+    }
+}
+
 /// Eq 10 over the whole map (the loop of both entry points). Rows of zeros
 /// are skipped by the field path (as before; the generic path computes every row).
 #[inline(always)]
 fn predict_body(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
-    let FineShape { rows, cols, cell } = shape;
-    // Only the definition of the fast physics (a test's) comes here with a
-    // cut-off; the fast physics itself is compiled apart ([`fast_forces`]).
-    let cutoff = match forces {
-        Forces::Field { cutoff, .. } if *cutoff > 0.0 && rows > 0 => *cutoff,
-        _ => 0.0,
-    };
+    let FineShape { rows, cols, .. } = shape;
+    let cutoff = defined_cutoff(forces, rows);
     s.reset(cols);
     for r in 0..rows {
-        let p_row = &p[r * cols..(r + 1) * cols];
-        let src = r % 3;
-        s.ring[src].live = false;
-        s.ring[src].edges.clear();
-        let edges = match forces {
-            Forces::Generic { xs, uavs, headings, motion } => {
-                s.clear_force();
-                let y = (r as f64 + 0.5) * cell;
-                for (u, h) in uavs.iter().zip(headings.iter()) {
-                    add_force_row(xs, y, *u, *h, motion, &mut s.fx, &mut s.fy);
-                }
-                &[][..]
-            }
-            Forces::Field { field, poses, mask, .. } => {
-                if p_row.iter().all(|&v| v == 0.0) {
-                    if r >= 1 {
-                        emit_row(s, r - 1, rows, cols, out);
-                    }
-                    continue;
-                }
-                force_row(field, poses, r, s);
-                field.prefetch_row(poses, r + 1, cols);
-                mask.map_or(&[][..], |m| m.edge_cols(r))
-            }
-        };
-        // The fast physics by its definition (a test's): the exact path with
-        // no force on the cut cells.
-        if cutoff > 0.0 && mark_cut(s, cols, cutoff) {
-            for c in 0..cols {
-                if s.cut[c] {
-                    (s.fx[c], s.fy[c]) = (0.0, 0.0);
-                }
-            }
-        }
-        row_g(s, cols, cell, l_tmax);
-        row_weights(p_row, s, cols, r, rows, edges);
-        if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
-            edge_terms(p_row, r, s, m, edges);
-        }
+        source_row(p, shape, l_tmax, forces, cutoff, s, r, Some(r + 1));
         if r >= 1 {
-            emit_row(s, r - 1, rows, cols, out);
+            emit_row(s, r - 1, rows, cols, &mut out[(r - 1) * cols..r * cols]);
         }
     }
     if rows >= 1 {
-        emit_row(s, rows - 1, rows, cols, out);
+        emit_row(s, rows - 1, rows, cols, &mut out[(rows - 1) * cols..rows * cols]);
+    }
+}
+
+/// Source row `r` of Eq 10 into its ring slot: its forces (Eq 1-3), Eq 5,
+/// G (Eq 8) and the weights (Eq 8-9), or, on the field path, "not live" for
+/// a row of zeros. `ahead`: the row whose force tables to fetch meanwhile.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn source_row(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, cutoff: f64, s: &mut RowScratch, r: usize, ahead: Option<usize>) {
+    let FineShape { rows, cols, cell } = shape;
+    let p_row = &p[r * cols..(r + 1) * cols];
+    let src = r % 3;
+    s.ring[src].live = false;
+    s.ring[src].edges.clear();
+    let edges = match forces {
+        Forces::Generic { xs, uavs, headings, motion } => {
+            s.clear_force();
+            let y = (r as f64 + 0.5) * cell;
+            for (u, h) in uavs.iter().zip(headings.iter()) {
+                add_force_row(xs, y, *u, *h, motion, &mut s.fx, &mut s.fy);
+            }
+            &[][..]
+        }
+        Forces::Field { field, poses, mask, .. } => {
+            if p_row.iter().all(|&v| v == 0.0) {
+                return;
+            }
+            force_row(field, poses, r, s);
+            if let Some(a) = ahead {
+                field.prefetch_row(poses, a, cols);
+            }
+            mask.map_or(&[][..], |m| m.edge_cols(r))
+        }
+    };
+    // The fast physics by its definition (a test's): the exact path with
+    // no force on the cut cells.
+    if cutoff > 0.0 && mark_cut(s, cols, cutoff) {
+        for c in 0..cols {
+            if s.cut[c] {
+                (s.fx[c], s.fy[c]) = (0.0, 0.0);
+            }
+        }
+    }
+    row_g(s, cols, cell, l_tmax);
+    row_weights(p_row, s, cols, r, rows, edges);
+    if let (Forces::Field { mask: Some(m), .. }, false) = (forces, edges.is_empty()) {
+        edge_terms(p_row, r, s, m, edges);
     }
 }
 
@@ -590,6 +604,24 @@ pub fn predict_with_field_cut(
     out: &mut [f64],
     scratch: &mut RowScratch,
 ) {
+    predict_with_field_on(p, grid, field, uavs, l_tmax, cutoff, 1, out, scratch)
+}
+
+/// [`predict_with_field_cut`] on `threads` threads (`maps.threads`): with 2,
+/// the exact prediction (no cut-off) shares its rows with the process's
+/// helper thread (`prediction_split`), the same bits as on one.
+#[allow(clippy::too_many_arguments)]
+pub fn predict_with_field_on(
+    p: &[f64],
+    grid: &Grid,
+    field: &ForceField,
+    uavs: &[UavPose],
+    l_tmax: f64,
+    cutoff: f64,
+    threads: usize,
+    out: &mut [f64],
+    scratch: &mut RowScratch,
+) {
     let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
     assert_eq!(p.len(), shape.rows * shape.cols);
     assert_eq!(out.len(), p.len());
@@ -601,8 +633,15 @@ pub fn predict_with_field_cut(
         })
         .collect();
     let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff };
-    predict_rows(p, shape, l_tmax, &forces, scratch, out);
+    if threads >= 2 && cutoff == 0.0 && shape.rows >= 2 {
+        split::predict_split(crate::isa::best(), p, shape, l_tmax, &forces, scratch, out);
+    } else {
+        predict_rows(p, shape, l_tmax, &forces, scratch, out);
+    }
 }
+
+#[path = "prediction_split.rs"]
+mod split;
 
 #[cfg(test)]
 #[path = "prediction_tests.rs"]

@@ -148,7 +148,7 @@ pub(super) fn predict_cut(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForce
             match k.kind[r - r0] {
                 RowKind::Zero => {
                     if r >= 1 {
-                        emit_row(s, r - 1, rows, cols, out);
+                        emit_row(s, r - 1, rows, cols, &mut out[(r - 1) * cols..r * cols]);
                     }
                     continue;
                 }
@@ -171,13 +171,13 @@ pub(super) fn predict_cut(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForce
                 edge_terms(p_row, r, s, m, edges);
             }
             if r >= 1 {
-                emit_row(s, r - 1, rows, cols, out);
+                emit_row(s, r - 1, rows, cols, &mut out[(r - 1) * cols..r * cols]);
             }
         }
         r0 = r1;
     }
     if rows >= 1 {
-        emit_row(s, rows - 1, rows, cols, out);
+        emit_row(s, rows - 1, rows, cols, &mut out[(rows - 1) * cols..rows * cols]);
     }
     s.cells = k;
 }

@@ -16,7 +16,7 @@ pub(super) fn cut_by_zero_force() -> bool {
     BY_ZERO_FORCE.with(|c| c.get())
 }
 
-fn bits(v: &[f64]) -> Vec<u64> {
+pub(super) fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
@@ -37,20 +37,20 @@ fn motion(strength: f64) -> MotionParams {
 
 /// A grid of `nx` x `ny` mission cells of gamma_T = `gt`, with a triangular
 /// no-fly zone if `masked` (and the grid has room for one).
-struct Shape {
-    nx: usize,
-    ny: usize,
-    gt: usize,
-    masked: bool,
+pub(super) struct Shape {
+    pub nx: usize,
+    pub ny: usize,
+    pub gt: usize,
+    pub masked: bool,
 }
 
 /// A field-path case: the scenario, grid, force tables, map and UAVs.
-type FieldCase = (Scenario, Grid, ForceField, Vec<f64>, Vec<UavPose>);
+pub(super) type FieldCase = (Scenario, Grid, ForceField, Vec<f64>, Vec<UavPose>);
 
 /// A field-path case on `shape`: the scenario, its grid and force tables, a
 /// map of zeros on masked cells, and `n_uavs` UAVs on free cells; None when
 /// no cell is free. With `short_step`, L_Tmax at most 0.8 L_T.
-fn field_case(shape: Shape, seed: u64, zero_rows: usize, strength: f64, n_uavs: usize, short_step: bool) -> Option<FieldCase> {
+pub(super) fn field_case(shape: Shape, seed: u64, zero_rows: usize, strength: f64, n_uavs: usize, short_step: bool) -> Option<FieldCase> {
     let Shape { nx, ny, gt, masked } = shape;
     let l_u = 100.0;
     let area = AreaParams { width: nx as f64 * l_u, height: ny as f64 * l_u, l_u, l_t: l_u / gt as f64, boundary: Vec::new(), geo: None };
