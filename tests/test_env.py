@@ -295,6 +295,10 @@ def test_bench_json_has_the_env_figures(capsys):
     assert out["env"]["ratio_fast"] == pytest.approx(out["env"]["env_steps_per_s_fast"] / out["env_steps_per_s"])
     assert out["env"]["fastest_cutoff"] == 0.1 and out["env"]["env_steps_per_s_fastest"] > 0
     assert out["env"]["ratio_fastest"] == pytest.approx(out["env"]["env_steps_per_s_fastest"] / out["env_steps_per_s"])
+    # The exact env with Eq 10 on two threads (maps.threads = 2), its ratio to one; no dsse here.
+    assert out["env"]["env_steps_per_s_two"] > 0 and out["env"]["env_steps_per_cpu_s_two"] > 0
+    assert out["env"]["ratio_two"] == pytest.approx(out["env"]["env_steps_per_s_two"] / out["env_steps_per_s"])
+    assert out["env"]["ratio_dsse_to_two"] is None
     # Eq 10's fast physics rows: each cut-off of the bench's, the first the one of the envs.
     fast = out["predict"]["fast"]
     assert [x["cutoff"] for x in fast] == [out["env"]["fast_cutoff"], 0.1]

@@ -50,13 +50,15 @@ def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[lis
     return moves
 
 
-def _time_parallel(env, agents, actions) -> tuple[float, float]:
-    t, c = time.perf_counter(), time.thread_time()
+def _time_parallel(env, agents, actions, clock=time.thread_time) -> tuple[float, float]:
+    """Wall seconds, and CPU seconds of `clock` (the calling thread's; for
+    Eq 10 on two threads, the process's: the helper's spinning included)."""
+    t, c = time.perf_counter(), clock()
     for a in actions:
         if not env.agents:
             env.reset()
         env.step(dict(zip(agents, a)))
-    return time.perf_counter() - t, time.thread_time() - c
+    return time.perf_counter() - t, clock() - c
 
 
 def _time_world(scenario_json: str, moves) -> tuple[float, float]:
@@ -129,19 +131,21 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     fast = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFF}))
     # And at the largest cut-off of the bench's (the largest validation accepts).
     fastest = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFFS[-1]}))
+    # The exact env with Eq 10 on two threads (maps.threads = 2: the same steps).
+    two = parallel_env(s.replace(**{"maps.threads": 2}))
     vec = VectorSearchEnv(batch, s)
     # The same N envs as a loop of plain ones: Gymnasium's SyncVectorEnv of SearchEnv.
     sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    cases = ("env", "fast", "fastest", "world", "batched", "pinned", "sync", "dsse")
+    cases = ("env", "two", "fast", "fastest", "world", "batched", "pinned", "sync", "dsse")
     wall: dict[str, list[float]] = {k: [] for k in cases}
     cpu: dict[str, list[float]] = {k: [] for k in cases}
     was_pinned = _core.threads_pinned()
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
-    for f in (fast, fastest):
+    for f in (fast, fastest, two):
         f.reset(seed=0)
         _time_parallel(f, agents, listed[:50])
     vec.reset(seed=0)
@@ -159,6 +163,11 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_parallel(env, agents, listed)
         wall["env"].append(steps / w)
         cpu["env"].append(steps / c)
+        _time_parallel(two, agents, listed[:WARM])
+        two.reset(seed=r)
+        w, c = _time_parallel(two, agents, listed, clock=time.process_time)
+        wall["two"].append(steps / w)
+        cpu["two"].append(steps / c)
         for case, f in (("fast", fast), ("fastest", fastest)):
             _time_parallel(f, agents, listed[:WARM])
             f.reset(seed=r)
@@ -210,6 +219,11 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "env_steps_per_cpu_s_sync": mc["sync"],
         "ratio_batched_to_sync": m["batched"] / m["sync"],
         "world_steps_per_s": m["world"],
+        # One exact env with Eq 10 on two threads (maps.threads = 2; CPU: of the process).
+        "env_steps_per_s_two": m["two"],
+        "env_steps_per_cpu_s_two": mc["two"],
+        "ratio_two": m["two"] / one,
+        "ratio_dsse_to_two": m["dsse"] / m["two"] if m["dsse"] else None,
         # One env with the fast physics (maps.force_cutoff = fast_cutoff), and its ratio to the exact one.
         "fast_cutoff": FAST_CUTOFF,
         "env_steps_per_s_fast": m["fast"],

@@ -14,7 +14,9 @@
 //! which thread did which part (the callers here are exact on any split).
 //!
 //! One helper per process, used by one caller at a time: a caller that finds
-//! it busy runs its part alone. A child process after `fork` starts its own
+//! it busy runs its part alone, and so does a thread that is one of several
+//! working at once ([`Alone`]: the lanes of `threads::map_on_lanes`, such as
+//! a batch of envs, which keep the cores busy already). A child process after `fork` starts its own
 //! helper (the parent's thread does not exist in the child).
 
 use std::cell::UnsafeCell;
@@ -55,6 +57,28 @@ struct Helper {
     slot: Arc<Slot>,
     thread: Thread,
     busy: Mutex<()>,
+}
+
+thread_local! {
+    /// How many [`Alone`] guards this thread holds.
+    static ALONE_HERE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// While it lives, [`share`] on this thread runs the caller's part alone
+/// (the thread is one of several working at once).
+pub struct Alone(());
+
+impl Alone {
+    pub fn enter() -> Alone {
+        ALONE_HERE.with(|c| c.set(c.get() + 1));
+        Alone(())
+    }
+}
+
+impl Drop for Alone {
+    fn drop(&mut self) {
+        ALONE_HERE.with(|c| c.set(c.get() - 1));
+    }
 }
 
 /// The process's helper and the process it belongs to.
@@ -118,6 +142,10 @@ fn serve(slot: &Slot) {
 /// returns when both are done (or `theirs` was never started). Returns
 /// whether the helper took part. Panics if `theirs` panicked.
 pub fn share(mine: impl FnOnce(), theirs: &(dyn Fn() + Sync)) -> bool {
+    if ALONE_HERE.with(|c| c.get()) > 0 {
+        mine();
+        return false;
+    }
     let Some(h) = helper() else {
         mine();
         return false;
@@ -217,6 +245,23 @@ pub(crate) mod tests {
         let theirs = || count(100, &claimed, &by);
         share(|| count(100, &claimed, &by), &theirs);
         assert!(by.iter().all(|b| b.load(SeqCst) == 1));
+    }
+
+    #[test]
+    fn under_alone_the_caller_does_all_of_it() {
+        let _alone = alone();
+        let (claimed, by): (AtomicUsize, Vec<AtomicUsize>) = (AtomicUsize::new(0), (0..5000).map(|_| AtomicUsize::new(0)).collect());
+        let theirs = || count(5000, &claimed, &by);
+        for _ in 0..50 {
+            let _here = Alone::enter();
+            claimed.store(0, SeqCst);
+            by.iter().for_each(|b| b.store(0, SeqCst));
+            assert!(!share(|| count(5000, &claimed, &by), &theirs));
+            assert!(by.iter().all(|b| b.load(SeqCst) == 1));
+        }
+        // And the lanes of a parallel map are alone.
+        let took = crate::threads::map_with_caller(2, (0..8).collect(), |_: i32| share(|| (), &|| ()));
+        assert!(took.iter().all(|&t| !t));
     }
 
     #[test]

@@ -199,6 +199,8 @@ pub fn map_on_lanes<T: Send, R: Send>(threads: usize, items: Vec<T>, f: impl Fn(
         }
     }
     let lane = |l: usize| loop {
+        // The cores are busy with the lanes: no helper thread beside them (`helper`).
+        let _alone = crate::helper::Alone::enter();
         let i = next.fetch_add(1, Ordering::Relaxed);
         if i >= n {
             break;

@@ -117,6 +117,9 @@ def _print_envs(e: dict) -> None:
     t.add_row("World.step alone", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x",
               f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
     t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
+    if e.get("env_steps_per_s_two"):
+        t.add_row("one env, Eq 10 on 2 threads (maps.threads = 2; CPU of both)", f"{e['env_steps_per_s_two']:.0f}",
+                  f"{e['ratio_two']:.2f}x", f"{e['env_steps_per_cpu_s_two']:.0f}", f"{e['env_steps_per_cpu_s_two'] / one_cpu:.2f}x")
     for k in ("fast", "fastest"):
         t.add_row(f"one env, fast physics (maps.force_cutoff = {e[f'{k}_cutoff']:g})", f"{e[f'env_steps_per_s_{k}']:.0f}",
                   f"{e[f'ratio_{k}']:.2f}x", f"{e[f'env_steps_per_cpu_s_{k}']:.0f}", f"{e[f'env_steps_per_cpu_s_{k}'] / one_cpu:.2f}x")
@@ -130,7 +133,8 @@ def _print_envs(e: dict) -> None:
               f"{e['env_steps_per_s_sync'] / one:.2f}x", f"{e['env_steps_per_cpu_s_sync']:.0f}",
               f"{e['env_steps_per_cpu_s_sync'] / one_cpu:.2f}x")
     if e["dsse_steps_per_s"]:
-        t.add_row("dsse 1.1.9, 3 drones, 40 x 40", f"{e['dsse_steps_per_s']:.0f}",
+        two = f"; {1 / e['ratio_dsse_to_two']:.2f}x of it on 2 threads" if e.get("ratio_dsse_to_two") else ""
+        t.add_row(f"dsse 1.1.9, 3 drones, 40 x 40 (one env {1 / e['ratio_dsse_to_env']:.2f}x of it{two})", f"{e['dsse_steps_per_s']:.0f}",
                   f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
     else:
         t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
