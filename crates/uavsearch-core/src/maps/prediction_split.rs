@@ -12,8 +12,9 @@ use std::sync::atomic::{AtomicU64, Ordering::SeqCst};
 
 use super::{emit_row, source_row, FineShape, Forces, RowScratch};
 
-/// Output rows a side claims at a time.
-const CHUNK: usize = 4;
+/// Output rows a side claims at a time (1 ran Eq 10 on two threads 1.056x
+/// [1.022, 1.092] as fast as 4, and 2 1.009x: 12 alternated runs, Dec 25).
+const CHUNK: usize = 1;
 
 /// The output rows not claimed yet, `top..bottom`, in one word (top in the high half).
 struct Claims(AtomicU64);
