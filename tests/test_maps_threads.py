@@ -47,12 +47,15 @@ def test_two_threads_give_the_same_maps_and_targets(seed, name):
     assert _run(s.replace(**TWO), seed, 40) == _run(s, seed, 40)
 
 
-def test_two_threads_give_the_same_mission_and_env_steps():
+def test_two_threads_give_the_same_missions_and_env_steps():
     fast = {"planner.horizon": 3, "igafa.n_p": 4, "igafa.n_it": 2}
-    s = us.Scenario.paper().replace(steps=10, **fast)
-    one = us.run_mission(s, "csmtpe", seed=2)
-    two = us.run_mission(s.replace(**TWO), "csmtpe", seed=2)
-    assert np.array_equal(one.trajectories, two.trajectories)
+    # Both evaluation modes: the horizon's shared maps, and each candidate's rollout.
+    for mode in ("shared", "rollout"):
+        s = us.Scenario.paper().replace(steps=6 if mode == "rollout" else 10, **fast, **{"planner.mode": mode})
+        one = us.run_mission(s, "csmtpe", seed=2)
+        two = us.run_mission(s.replace(**TWO), "csmtpe", seed=2)
+        assert np.array_equal(one.trajectories, two.trajectories), mode
+        assert one.found_step == two.found_step
     envs = [parallel_env(us.Scenario.paper()), parallel_env(us.Scenario.paper().replace(**TWO))]
     obs = [e.reset(seed=5)[0] for e in envs]
     actions = np.random.default_rng(5).integers(0, 9, size=(30, 3)).tolist()

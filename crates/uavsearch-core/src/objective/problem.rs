@@ -42,6 +42,8 @@ pub struct PlanProblem {
     pub predict: bool,
     /// `maps.force_cutoff` (0: the exact Eq 10).
     pub force_cutoff: f64,
+    /// `maps.threads`: threads of each Eq 10 of the horizon (the same maps on any).
+    pub prediction_threads: usize,
     /// omega_IC^q for q = 1..=N_K, at index q (index 0 unused).
     pub omega: Vec<f64>,
     /// eta_H^j and eta_R2^j for j = 0..=N_K (lazy decay, Eq 15 and 18).
@@ -103,6 +105,7 @@ impl PlanProblem {
             l_tmax: scenario.motion.l_tmax,
             predict: scenario.maps.predict,
             force_cutoff: scenario.maps.force_cutoff,
+            prediction_threads: scenario.maps.threads.max(1) as usize,
             // Eq 21.
             omega: (0..=horizon).map(|q| influence(q as f64, horizon as f64)).collect(),
             pow_h: (0..=horizon).map(|j| scenario.maps.eta_h.powi(j as i32)).collect(),

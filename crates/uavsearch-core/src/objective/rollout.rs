@@ -3,7 +3,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field_cut, reading_likelihood};
+use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field_on, reading_likelihood};
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
@@ -32,7 +32,7 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         }
         // p^-(t_{k+q} | t_k) by Eq 10 from the candidate's UAV state.
         if pb.predict {
-            predict_with_field_cut(&s.p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, &mut s.p2, &mut s.rows);
+            predict_with_field_on(&s.p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut s.p2, &mut s.rows);
             cap_at_one(&mut s.p2);
             std::mem::swap(&mut s.p, &mut s.p2);
         }

@@ -13,7 +13,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, predict_with_field_cut, RowScratch};
+use crate::maps::{cap_at_one, certainty_visit, predict_with_field_on, RowScratch};
 use crate::model::fastmath::pick;
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
@@ -45,7 +45,7 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>, mut packed
             }
         }
         if pb.predict {
-            predict_with_field_cut(&p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, &mut p2, &mut rows);
+            predict_with_field_on(&p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut p2, &mut rows);
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }
