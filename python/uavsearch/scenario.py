@@ -207,7 +207,7 @@ class MapParams(_Frozen):
     predict: Bool = _default("maps", "predict")
     #: Opt-in fast physics of Eq 10: cells where |F| is below this take the stencil of no force (0: exact).
     force_cutoff: Num = _default("maps", "force_cutoff")
-    #: Threads of Eq 10 in one world step: 1, or 2 (a helper thread shares the rows; the same maps).
+    #: Threads of each exact Eq 10 (world steps, the planner's predictions): 1, or 2 (a helper thread shares the rows; the same maps).
     threads: Int = _default("maps", "threads")
     prior: Literal["targets", "uniform"] = Field(
         _default("maps", "prior"),

@@ -219,11 +219,11 @@ pub struct MapParams {
     /// below this take the stencil of no force, computed once, instead of
     /// their own. 0 (the default) is the exact prediction.
     pub force_cutoff: f64,
-    /// Threads of Eq 10 in one world step: 1 (the default), or 2, which
-    /// shares the exact prediction's rows with a helper thread that spins
-    /// for work between steps (`maps::prediction_split`, `helper`). The
-    /// same maps on either; not in the paper (docs/assumptions.md, "Eq 10
-    /// on two threads").
+    /// Threads of each exact Eq 10 (of a world step and of the planner's
+    /// predictions): 1 (the default), or 2, which shares the prediction's
+    /// rows with a helper thread that spins for work between calls
+    /// (`maps::prediction_split`, `helper`). The same maps on either; not in
+    /// the paper (docs/assumptions.md, "Eq 10 on two threads").
     pub threads: i64,
     /// What the probability map starts from (Table 2, line 1); see
     /// [`MapPrior`]. Where the true targets start is `targets`, always.

@@ -142,7 +142,7 @@ pub(super) fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         return Err(ScenarioError::range("maps.force_cutoff", mp.force_cutoff, format!("in [0, {MAX_FORCE_CUTOFF}] (0: the exact Eq 10)")));
     }
     if !(1..=2).contains(&mp.threads) {
-        return Err(ScenarioError::range("maps.threads", mp.threads, "1 or 2 (threads of Eq 10 in a world step)"));
+        return Err(ScenarioError::range("maps.threads", mp.threads, "1 or 2 (threads of each Eq 10)"));
     }
 
     limits::STEPS.check(s.steps as i128)?;
