@@ -607,41 +607,23 @@ pub fn predict_with_field_cut(
     predict_with_field_on(p, grid, field, uavs, l_tmax, cutoff, 1, out, scratch)
 }
 
-/// [`predict_with_field_cut`] on `threads` threads (`maps.threads`): with 2,
-/// the exact prediction (no cut-off) shares its rows with the process's
-/// helper thread (`prediction_split`), the same bits as on one.
-#[allow(clippy::too_many_arguments)]
-pub fn predict_with_field_on(
-    p: &[f64],
-    grid: &Grid,
-    field: &ForceField,
-    uavs: &[UavPose],
-    l_tmax: f64,
-    cutoff: f64,
-    threads: usize,
-    out: &mut [f64],
-    scratch: &mut RowScratch,
-) {
-    let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    assert_eq!(p.len(), shape.rows * shape.cols);
-    assert_eq!(out.len(), p.len());
-    let poses: Vec<(usize, usize, usize)> = uavs
-        .iter()
+/// The UAVs at `uavs` as the field path reads them: (row, column, control).
+fn field_poses(grid: &Grid, uavs: &[UavPose]) -> Vec<(usize, usize, usize)> {
+    uavs.iter()
         .map(|u| {
             let (r, c) = grid.row_col(u.cell);
             (r, c, u.control)
         })
-        .collect();
-    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff };
-    if threads >= 2 && cutoff == 0.0 && shape.rows >= 2 {
-        split::predict_split(crate::isa::best(), p, shape, l_tmax, &forces, scratch, out);
-    } else {
-        predict_rows(p, shape, l_tmax, &forces, scratch, out);
-    }
+        .collect()
 }
 
 #[path = "prediction_split.rs"]
 mod split;
+pub use split::predict_with_field_on;
+
+#[path = "prediction_rows.rs"]
+mod rows;
+pub use rows::predict_with_field_rows;
 
 #[cfg(test)]
 #[path = "prediction_tests.rs"]

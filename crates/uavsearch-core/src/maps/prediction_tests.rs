@@ -139,6 +139,35 @@ proptest! {
     }
 
     #[test]
+    fn some_rows_alone_are_those_of_the_whole_map(
+        nx in 1usize..12, ny in 1usize..12, gt in 1usize..4, seed in 0u64..1000, zero_rows in 0usize..4,
+        strength in prop::sample::select(vec![0.0, 1.0, 5.0]), masked in any::<bool>(), n_uavs in 0usize..4,
+        cuts in prop::collection::vec(0usize..40, 0..6),
+    ) {
+        let case = field_case(Shape { nx, ny, gt, masked }, seed, zero_rows, strength, n_uavs, false);
+        prop_assume!(case.is_some());
+        let Some((sc, grid, field, p, poses)) = case else { unreachable!() };
+        let mut whole = vec![0.0; p.len()];
+        predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut whole, &mut RowScratch::default());
+        // Ranges from sorted cut points, every other span, some empty or past the map.
+        let mut cuts = cuts;
+        cuts.sort_unstable();
+        let ranges: Vec<(usize, usize)> = cuts.chunks(2).filter(|c| c.len() == 2).map(|c| (c[0], c[1])).collect();
+        let sentinel = f64::from_bits(0x7ff8_dead_beef_0000);
+        let mut some = vec![sentinel; p.len()];
+        let mut s = RowScratch::default();
+        for _ in 0..2 {
+            predict_with_field_rows(&p, &grid, &field, &poses, sc.motion.l_tmax, 0.0, &ranges, &mut some, &mut s);
+            for r in 0..grid.my {
+                let row = r * grid.mx..(r + 1) * grid.mx;
+                let inside = ranges.iter().any(|&(a, b)| a <= r && r < b);
+                let want = if inside { bits(&whole[row.clone()]) } else { vec![sentinel.to_bits(); grid.mx] };
+                prop_assert_eq!(bits(&some[row]), want, "row {} of {:?}", r, &ranges);
+            }
+        }
+    }
+
+    #[test]
     fn the_generic_path_is_the_old_one_bit_for_bit(
         rows in 1usize..30, cols in 1usize..30, seed in 0u64..1000,
         strength in prop::sample::select(vec![0.0, 1.0, 8.0, 60.0]), n_uavs in 0usize..4,

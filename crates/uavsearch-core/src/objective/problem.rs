@@ -287,6 +287,8 @@ pub struct EvalScratch {
     pub(crate) psi: Vec<f64>,
     pub(crate) seen: Vec<bool>,
     pub(crate) rows: crate::maps::RowScratch,
+    /// Rollout mode: the fine rows of the last step's windows (`rollout::window_rows`).
+    pub(crate) ranges: Vec<(usize, usize)>,
     /// Shared mode: the candidate's state of each mission cell its windows
     /// covered (lazily decayed chi and psi, Eq 12's odds factor), and which.
     pub(crate) cells: Vec<super::shared::CellState>,

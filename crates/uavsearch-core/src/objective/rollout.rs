@@ -3,7 +3,8 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field_on, reading_likelihood};
+use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field_on, predict_with_field_rows, reading_likelihood};
+use crate::model::detection::DetectionWindow;
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
     let g = &pb.grid;
@@ -30,10 +31,22 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
             poses[uav].cell = g.apply(poses[uav].cell, u).expect("candidate controls are legal");
             poses[uav].control = u;
         }
-        // p^-(t_{k+q} | t_k) by Eq 10 from the candidate's UAV state.
+        // p^-(t_{k+q} | t_k) by Eq 10 from the candidate's UAV state. The
+        // last step's map is read in the searching UAVs' windows only (J's
+        // terms below; the virtual update after it is read by nothing): only
+        // those rows are predicted, the same bits as in the whole map.
         if pb.predict {
-            predict_with_field_on(&s.p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut s.p2, &mut s.rows);
-            cap_at_one(&mut s.p2);
+            let visible = pb.visible(&poses);
+            if q == nk && !tests::whole_last_step() {
+                window_rows(pb, &poses, &mut s.ranges);
+                predict_with_field_rows(&s.p, g, &pb.field, &visible, pb.l_tmax, pb.force_cutoff, &s.ranges, &mut s.p2, &mut s.rows);
+                for &(a, b) in &s.ranges {
+                    cap_at_one(&mut s.p2[a * mx..b * mx]);
+                }
+            } else {
+                predict_with_field_on(&s.p, g, &pb.field, &visible, pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut s.p2, &mut s.rows);
+                cap_at_one(&mut s.p2);
+            }
             std::mem::swap(&mut s.p, &mut s.p2);
         }
         let w = pb.omega[q];
@@ -79,4 +92,108 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         0.0
     };
     pb.combine(j_e, j_h, j_r, j_g, controls)
+}
+
+/// The fine rows the searching UAVs' windows cover at `poses` (half-open,
+/// ascending, merged), into `out`.
+fn window_rows(pb: &PlanProblem, poses: &[crate::maps::UavPose], out: &mut Vec<(usize, usize)>) {
+    let g = &pb.grid;
+    out.clear();
+    for &uav in &pb.searching {
+        let (row, _) = g.row_col(poses[uav].cell);
+        let (lo, hi) = row_extent(&pb.sensors[uav].window);
+        let (a, b) = ((row as i64 + lo).max(0) as usize, (row as i64 + hi).min(g.ny as i64 - 1));
+        if b >= a as i64 {
+            out.push((a * g.gamma_t, (b as usize + 1) * g.gamma_t));
+        }
+    }
+    out.sort_unstable();
+    let mut merged: Vec<(usize, usize)> = Vec::with_capacity(out.len());
+    for &(a, b) in out.iter() {
+        match merged.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => merged.push((a, b)),
+        }
+    }
+    *out = merged;
+}
+
+/// The smallest and largest row offset of a window's cells.
+fn row_extent(w: &DetectionWindow) -> (i64, i64) {
+    w.cells.iter().fold((i64::MAX, i64::MIN), |(lo, hi), c| (lo.min(c.d_row as i64), hi.max(c.d_row as i64)))
+}
+
+#[cfg(not(test))]
+mod tests {
+    /// A test can predict the last step's whole map, as before the rows alone.
+    #[inline(always)]
+    pub(super) fn whole_last_step() -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::grid::N_CONTROLS;
+    use crate::objective::{EvalScratch, PlanProblem};
+    use crate::scenario::{EvalMode, NoFlyZone, Scenario};
+    use proptest::prelude::*;
+
+    thread_local! {
+        static WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    pub(super) fn whole_last_step() -> bool {
+        WHOLE.with(|c| c.get())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// J of a rollout with the last step's rows alone is J with its whole
+        /// map, bit for bit: greedy's one step, and a horizon of several,
+        /// with and without a no-fly zone, some UAVs searching.
+        #[test]
+        fn the_last_steps_rows_alone_give_the_same_objective(
+            seed in 0u64..500, horizon in 1i64..4, masked in any::<bool>(), n_search in 1usize..4, steps in 0usize..6,
+            genes in prop::collection::vec(0u8..N_CONTROLS as u8, 12),
+        ) {
+            let mut sc = Scenario::paper();
+            sc.planner.mode = EvalMode::Rollout;
+            sc.planner.horizon = Some(horizon);
+            if masked {
+                sc.no_fly = vec![NoFlyZone { polygon: vec![[1200.0, 1200.0], [2800.0, 1400.0], [2000.0, 3100.0]] }];
+            }
+            let mut w = crate::World::new(sc.clone(), seed).unwrap();
+            for k in 0..steps {
+                let c: Vec<i64> = (0..w.n_uavs()).map(|i| ((k + i + seed as usize) % N_CONTROLS) as i64).collect();
+                if w.check_controls(&c).is_ok() {
+                    w.step(&c).unwrap();
+                }
+            }
+            let searching: Vec<usize> = (0..n_search.min(w.n_uavs())).collect();
+            let pb = PlanProblem::new(&sc, &w.grid, w.field.clone(), &w.maps, w.poses(), searching.clone(), &w.active(), None);
+            // A legal candidate: each gene's move where legal, else staying.
+            let nk = horizon as usize;
+            let mut cells: Vec<usize> = w.poses().iter().map(|p| p.cell).collect();
+            let mut plan = vec![crate::grid::STAY as u8; searching.len() * nk];
+            for q in 0..nk {
+                for (si, &u) in searching.iter().enumerate() {
+                    let m = genes[(si * nk + q) % genes.len()] as usize;
+                    let m = if w.grid.legal(&cells, u, m) { m } else { crate::grid::STAY };
+                    cells[u] = w.grid.apply(cells[u], m).unwrap();
+                    plan[si * nk + q] = m as u8;
+                }
+            }
+            let rows = pb.evaluate(&plan, &mut EvalScratch::default());
+            WHOLE.with(|c| c.set(true));
+            let whole = pb.evaluate(&plan, &mut EvalScratch::default());
+            WHOLE.with(|c| c.set(false));
+            prop_assert_eq!(rows.to_bits(), whole.to_bits(), "{} vs {}", rows, whole);
+            // The scratch reused across candidates.
+            let mut s = EvalScratch::default();
+            prop_assert_eq!(pb.evaluate(&plan, &mut s).to_bits(), rows.to_bits());
+            prop_assert_eq!(pb.evaluate(&plan, &mut s).to_bits(), rows.to_bits());
+        }
+    }
 }
