@@ -5,12 +5,10 @@ not survive fork(), so the core builds its pools again in the child
 with Python's multiprocessing "fork" start method (Linux's default), after
 the parent had stepped a VectorSearchEnv (this test's steps hung at d07d9bc)."""
 
-import multiprocessing as mp
-
 import numpy as np
-import pytest
 
 import uavsearch as us
+from forked import in_forked_child
 from uavsearch.env import VectorSearchEnv
 
 FAST = {"planner.horizon": 3, "igafa.n_p": 4, "igafa.n_it": 2, "planner.threads": 2}
@@ -32,20 +30,10 @@ def _mission_found(seed: int) -> list:
     return us.run_mission(s, "csmtpe", seed=seed).trajectories.tolist()
 
 
-def _child(q):
-    q.put((_batch_rewards(1), _mission_found(1)))
+def _both() -> tuple:
+    return _batch_rewards(1), _mission_found(1)
 
 
 def test_a_forked_child_runs_batches_and_planners_as_the_parent():
-    parent = (_batch_rewards(1), _mission_found(1))  # the parent's pools are running now
-    ctx = mp.get_context("fork")
-    q = ctx.Queue()
-    p = ctx.Process(target=_child, args=(q,))
-    p.start()
-    p.join(120)
-    if p.is_alive():
-        p.kill()
-        pytest.fail("the forked child hung on its first parallel pass")
-    assert p.exitcode == 0
-    assert q.get(timeout=10) == parent
-
+    parent = _both()  # the parent's pools are running now
+    assert in_forked_child(_both, hang="the forked child hung on its first parallel pass") == parent

@@ -6,13 +6,13 @@ on one thread; the value is checked, and a forked child steps as its parent."""
 from __future__ import annotations
 
 import hashlib
-import multiprocessing as mp
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
 import uavsearch as us
+from forked import in_forked_child
 from uavsearch.env import parallel_env
 
 TWO = {"maps.threads": 2}
@@ -77,19 +77,10 @@ def _digest(seen: list[bytes]) -> str:
     return hashlib.sha256(b"".join(seen)).hexdigest()
 
 
-def _child(q):
-    q.put(_digest(_run(us.Scenario.paper().replace(**TWO), 1, 20)))
+def _two_threads_digest() -> str:
+    return _digest(_run(us.Scenario.paper().replace(**TWO), 1, 20))
 
 
 def test_a_forked_child_steps_on_two_threads_as_its_parent():
-    parent = _digest(_run(us.Scenario.paper().replace(**TWO), 1, 20))  # the parent's helper is running now
-    ctx = mp.get_context("fork")
-    q = ctx.Queue()
-    p = ctx.Process(target=_child, args=(q,))
-    p.start()
-    p.join(120)
-    if p.is_alive():
-        p.kill()
-        pytest.fail("the forked child hung on Eq 10 on two threads")
-    assert p.exitcode == 0
-    assert q.get(timeout=10) == parent
+    parent = _two_threads_digest()  # the parent's helper is running now
+    assert in_forked_child(_two_threads_digest, hang="the forked child hung on Eq 10 on two threads") == parent

@@ -617,6 +617,15 @@ fn field_poses(grid: &Grid, uavs: &[UavPose]) -> Vec<(usize, usize, usize)> {
         .collect()
 }
 
+/// The map's shape and the UAVs' poses of a field-path call, the maps `p`
+/// and `out` checked against the grid.
+fn field_inputs(p: &[f64], grid: &Grid, uavs: &[UavPose], out: &[f64]) -> (FineShape, Vec<(usize, usize, usize)>) {
+    let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
+    assert_eq!(p.len(), shape.rows * shape.cols);
+    assert_eq!(out.len(), p.len());
+    (shape, field_poses(grid, uavs))
+}
+
 #[path = "prediction_split.rs"]
 mod split;
 pub use split::predict_with_field_on;

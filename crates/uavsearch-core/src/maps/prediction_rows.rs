@@ -5,7 +5,7 @@
 //! code ([`super::source_row`]) and each row is summed by it
 //! ([`super::emit_row`]), so the rows are the same bits as in the whole map.
 
-use super::{emit_row, field_poses, predict_with_field_cut, source_row, FineShape, Forces, RowScratch, UavPose};
+use super::{emit_row, field_inputs, predict_with_field_cut, source_row, FineShape, Forces, RowScratch, UavPose};
 use crate::grid::Grid;
 use crate::maps::ForceField;
 
@@ -84,11 +84,8 @@ pub fn predict_with_field_rows(
     if cutoff > 0.0 {
         return predict_with_field_cut(p, grid, field, uavs, l_tmax, cutoff, out, scratch);
     }
-    let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    assert_eq!(p.len(), shape.rows * shape.cols);
-    assert_eq!(out.len(), p.len());
+    let (shape, poses) = field_inputs(p, grid, uavs, out);
     assert!(ranges.windows(2).all(|w| w[0].1 <= w[1].0), "ranges ascending and disjoint");
-    let poses = field_poses(grid, uavs);
     let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff: 0.0 };
     predict_ranges_on(crate::isa::best(), p, shape, l_tmax, &forces, ranges, scratch, out);
 }

@@ -10,7 +10,7 @@
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering::SeqCst};
 
-use super::{emit_row, field_poses, predict_rows, source_row, FineShape, Forces, RowScratch, UavPose};
+use super::{emit_row, field_inputs, predict_rows, source_row, FineShape, Forces, RowScratch, UavPose};
 use crate::grid::Grid;
 use crate::maps::ForceField;
 
@@ -164,10 +164,7 @@ pub fn predict_with_field_on(
     out: &mut [f64],
     scratch: &mut RowScratch,
 ) {
-    let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    assert_eq!(p.len(), shape.rows * shape.cols);
-    assert_eq!(out.len(), p.len());
-    let poses = field_poses(grid, uavs);
+    let (shape, poses) = field_inputs(p, grid, uavs, out);
     let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff };
     if threads >= 2 && cutoff == 0.0 && shape.rows >= 2 {
         predict_split(crate::isa::best(), p, shape, l_tmax, &forces, scratch, out);

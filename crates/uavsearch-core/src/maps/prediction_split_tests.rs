@@ -2,6 +2,7 @@
 //! the two sides meet and whichever side summed a row.
 use super::super::tests::{bits, field_case, Shape};
 use super::*;
+use crate::maps::prediction::field_poses;
 use crate::grid::Grid;
 use crate::maps::{predict_with_field, predict_with_field_on, ForceField, UavPose};
 use proptest::prelude::*;
@@ -11,7 +12,7 @@ use proptest::prelude::*;
 /// for the rest, on the given vector build.
 fn in_turn(isa: crate::isa::Isa, p: &[f64], grid: &Grid, field: &ForceField, poses: &[UavPose], l_tmax: f64, first: usize, top_first: bool) -> Vec<f64> {
     let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    let tuples: Vec<(usize, usize, usize)> = poses.iter().map(|u| (grid.row_col(u.cell).0, grid.row_col(u.cell).1, u.control)).collect();
+    let tuples = field_poses(grid, poses);
     let forces = Forces::Field { field, poses: &tuples, mask: grid.mask.as_deref(), cutoff: 0.0 };
     let mut out = vec![f64::NAN; p.len()];
     let claims = Claims::new(shape.rows);
@@ -66,7 +67,7 @@ fn on_the_paper_map_the_helper_takes_part_and_the_maps_are_the_same() {
     let (mut s1, mut s2) = (RowScratch::default(), RowScratch::default());
     let mut p = w.maps.prob.clone();
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
-    let tuples: Vec<(usize, usize, usize)> = poses.iter().map(|u| (w.grid.row_col(u.cell).0, w.grid.row_col(u.cell).1, u.control)).collect();
+    let tuples = field_poses(&w.grid, &poses);
     let forces = Forces::Field { field: &w.field, poses: &tuples, mask: None, cutoff: 0.0 };
     let mut took = 0;
     for _ in 0..200 {

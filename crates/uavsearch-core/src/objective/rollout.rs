@@ -108,14 +108,14 @@ fn window_rows(pb: &PlanProblem, poses: &[crate::maps::UavPose], out: &mut Vec<(
         }
     }
     out.sort_unstable();
-    let mut merged: Vec<(usize, usize)> = Vec::with_capacity(out.len());
-    for &(a, b) in out.iter() {
-        match merged.last_mut() {
-            Some(last) if a <= last.1 => last.1 = last.1.max(b),
-            _ => merged.push((a, b)),
+    // Overlapping or touching ranges merged into the one before (in place).
+    out.dedup_by(|next, kept| {
+        let joins = next.0 <= kept.1;
+        if joins {
+            kept.1 = kept.1.max(next.1);
         }
-    }
-    *out = merged;
+        joins
+    });
 }
 
 /// The smallest and largest row offset of a window's cells.
