@@ -390,7 +390,9 @@ mod tests {
 
 #[path = "prediction_cut.rs"]
 mod cut;
-use cut::{mark_cut, predict_cut, CutForces};
+use cut::{fast_forces, mark_cut, predict_cut};
+#[cfg(target_arch = "x86_64")]
+use cut::{predict_cut_avx2, predict_cut_avx512};
 
 /// The cut-off of a test's definition of the fast physics (0: none); see [`source_row`].
 #[inline(always)]
@@ -494,29 +496,6 @@ unsafe fn predict_avx2(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
 unsafe fn predict_avx512(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, s: &mut RowScratch, out: &mut [f64]) {
     predict_body(p, shape, l_tmax, forces, s, out)
-}
-
-/// The fast physics (`maps.force_cutoff` > 0) as its own functions, so that
-/// its code does not share one function with the exact path's.
-fn fast_forces<'a>(forces: &Forces<'a>, shape: FineShape) -> Option<CutForces<'a>> {
-    match forces {
-        Forces::Field { field, poses, mask, cutoff } if *cutoff > 0.0 && shape.rows > 0 && !tests::cut_by_zero_force() => {
-            Some(CutForces { field, poses, mask: *mask, cutoff: *cutoff })
-        }
-        _ => None,
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn predict_cut_avx2(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
-    predict_cut(p, shape, l_tmax, f, s, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-unsafe fn predict_cut_avx512(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
-    predict_cut(p, shape, l_tmax, f, s, out)
 }
 
 /// The same code compiled three times: for any x86-64 CPU, for AVX2 and for

@@ -304,3 +304,26 @@ fn put_kept(p_row: &[f64], s: &mut RowScratch, k: &KeptCells, r: usize, i: usize
         }
     }
 }
+
+/// The fast physics (`maps.force_cutoff` > 0) as its own functions, so that
+/// its code does not share one function with the exact path's.
+pub(super) fn fast_forces<'a>(forces: &Forces<'a>, shape: FineShape) -> Option<CutForces<'a>> {
+    match forces {
+        Forces::Field { field, poses, mask, cutoff } if *cutoff > 0.0 && shape.rows > 0 && !super::tests::cut_by_zero_force() => {
+            Some(CutForces { field, poses, mask: *mask, cutoff: *cutoff })
+        }
+        _ => None,
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+pub(super) unsafe fn predict_cut_avx2(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_cut(p, shape, l_tmax, f, s, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+pub(super) unsafe fn predict_cut_avx512(p: &[f64], shape: FineShape, l_tmax: f64, f: &CutForces<'_>, s: &mut RowScratch, out: &mut [f64]) {
+    predict_cut(p, shape, l_tmax, f, s, out)
+}
