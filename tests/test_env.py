@@ -299,6 +299,15 @@ def test_bench_json_has_the_env_figures(capsys):
     assert out["env"]["env_steps_per_s_two"] > 0 and out["env"]["env_steps_per_cpu_s_two"] > 0
     assert out["env"]["ratio_two"] == pytest.approx(out["env"]["env_steps_per_s_two"] / out["env_steps_per_s"])
     assert out["env"]["ratio_dsse_to_two"] is None
+    # The ratios paired round by round: the median and interval of the rounds' own ratios.
+    from uavsearch.stats import median_interval
+
+    rounds, paired = out["env"]["rounds"], out["env"]["paired"]
+    assert paired["env_to_dsse"] is None and paired["two_to_dsse"] is None
+    iv, coverage = median_interval(b / e for b, e in zip(rounds["batched"], rounds["env"]))
+    b = paired["batched_to_env"]
+    assert (b["median"], b["low"], b["high"], b["coverage"]) == pytest.approx((iv.estimate, iv.low, iv.high, coverage))
+    assert b["low"] <= b["median"] <= b["high"] and b["low"] < b["high"]
     # Eq 10's fast physics rows: each cut-off of the bench's, the first the one of the envs.
     fast = out["predict"]["fast"]
     assert [x["cutoff"] for x in fast] == [out["env"]["fast_cutoff"], 0.1]
@@ -311,6 +320,24 @@ def test_bench_json_has_the_env_figures(capsys):
     import uavsearch
 
     assert not uavsearch.threads_pinned()
+
+
+def test_bench_table_gives_the_paired_ratios_with_their_interval(capsys):
+    import re
+
+    from uavsearch.cli import main
+
+    assert main(["bench", "--skip-plan", "--repeats", "5", "--numpy-repeats", "1", "--env-steps", "100",
+                 "--peer-python", "/nonexistent/python"]) == 0
+    text = capsys.readouterr().out
+    assert "not installed (make peer)" in text
+    line = next(x for x in text.splitlines() if x.startswith("Paired by round"))
+    # Seven rounds: the interval is [min, max], at 98.4% coverage; no dsse, so only the batch's ratio.
+    m = re.fullmatch(r"Paired by round \(median \[interval, 98\.4% coverage\]\): 16 batched / one env "
+                     r"([0-9.]+)x \[([0-9.]+), ([0-9.]+)\]", line.strip())
+    assert m, line
+    med, low, high = map(float, m.groups())
+    assert low <= med <= high
 
 
 def test_the_fast_and_the_checked_paths_give_the_same_step():

@@ -25,6 +25,7 @@ import numpy as np
 from . import _core
 from .bench import FAST_CUTOFF, FAST_CUTOFFS
 from .scenario import Scenario
+from .stats import median_interval
 
 PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
 # Untimed steps of a case right before each of its timed rounds.
@@ -109,6 +110,17 @@ def _time_peer(python: str, steps: int) -> tuple[float, float] | None:
         return float(d["seconds"]), float(d["cpu_seconds"])
     except Exception:
         return None
+
+
+def _paired(a: list[float], b: list[float]) -> dict | None:
+    """The median over rounds of a[r] / b[r], with its interval between order
+    statistics and that interval's coverage (None if either case has no rounds)."""
+    if not a or len(a) != len(b):
+        return None
+    iv, coverage = median_interval(x / y for x, y in zip(a, b))
+    if len(a) == 1:  # no interval from one round
+        return {"median": iv.estimate, "low": None, "high": None, "coverage": None}
+    return {"median": iv.estimate, "low": iv.low, "high": iv.high, "coverage": coverage}
 
 
 def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | None = None, progress=None) -> dict:
@@ -204,6 +216,10 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         if progress:
             progress()
     m = {k: (median(v) if v else None) for k, v in wall.items()}
+    # The same ratios paired round by round (the cases of a round ran side
+    # by side), with the median's interval over rounds.
+    paired = {name: _paired(wall[a], wall[b]) for name, a, b in
+              (("env_to_dsse", "env", "dsse"), ("two_to_dsse", "two", "dsse"), ("batched_to_env", "batched", "env"))}
     mc = {k: (median(v) if v else None) for k, v in cpu.items()}
     one = m["env"]
     return {
@@ -250,6 +266,8 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "ratio_env_to_world_cpu": mc["env"] / mc["world"],
         "ratio_dsse_to_env": m["dsse"] / one if m["dsse"] else None,
         "ratio_dsse_to_env_cpu": mc["dsse"] / mc["env"] if mc["dsse"] else None,
+        # {median, low, high, coverage} of each ratio per round (None without its cases).
+        "paired": paired,
         "rounds": wall,
         "rounds_cpu": cpu,
         "steps": steps,

@@ -139,6 +139,12 @@ def _print_envs(e: dict) -> None:
     else:
         t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
     out.print(t)
+    paired = [f"{label} {p['median']:.2f}x [{p['low']:.2f}, {p['high']:.2f}]" for label, p in
+              (("one env / dsse", e["paired"]["env_to_dsse"]), ("2 threads / dsse", e["paired"]["two_to_dsse"]),
+               (f"{e['batch']} batched / one env", e["paired"]["batched_to_env"])) if p and p["low"] is not None]
+    if paired:
+        cover = e["paired"]["batched_to_env"]["coverage"]
+        out.print(f"Paired by round (median [interval, {100 * cover:.1f}% coverage]): " + "; ".join(paired), markup=False)
 
 
 def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
