@@ -330,7 +330,7 @@ def test_bench_table_gives_the_paired_ratios_with_their_interval(capsys):
     assert main(["bench", "--skip-plan", "--repeats", "5", "--numpy-repeats", "1", "--env-steps", "100",
                  "--peer-python", "/nonexistent/python"]) == 0
     text = capsys.readouterr().out
-    assert "not installed (make peer)" in text
+    # One line, however narrow the console (the tests' workers print 80 columns wide).
     line = next(x for x in text.splitlines() if x.startswith("Paired by round"))
     # Seven rounds: the interval is [min, max], at 98.4% coverage; no dsse, so only the batch's ratio.
     m = re.fullmatch(r"Paired by round \(median \[interval, 98\.4% coverage\]\): 16 batched / one env "

@@ -144,7 +144,7 @@ def _print_envs(e: dict) -> None:
                (f"{e['batch']} batched / one env", e["paired"]["batched_to_env"])) if p and p["low"] is not None]
     if paired:
         cover = e["paired"]["batched_to_env"]["coverage"]
-        out.print(f"Paired by round (median [interval, {100 * cover:.1f}% coverage]): " + "; ".join(paired), markup=False)
+        out.print(f"Paired by round (median [interval, {100 * cover:.1f}% coverage]): " + "; ".join(paired), markup=False, soft_wrap=True)
 
 
 def _bench_against(commit: str, rounds: int | None, as_json: bool) -> None:
