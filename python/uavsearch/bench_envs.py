@@ -8,7 +8,8 @@ Random actions are drawn before timing (the envs' own cost is timed, not the
 sampling); episodes end at the step limit (100) or when every target is found,
 and the resets are timed with the steps. Rounds alternate between the envs so
 that the machine's load falls on all alike, and each case steps WARM times
-untimed right before its round; the medians are reported."""
+untimed right before its round; the medians are reported, and the ratios
+that a speed goal reads paired round by round, with their intervals."""
 
 from __future__ import annotations
 
@@ -114,7 +115,8 @@ def _time_peer(python: str, steps: int) -> tuple[float, float] | None:
 
 def _paired(a: list[float], b: list[float]) -> dict | None:
     """The median over rounds of a[r] / b[r], with its interval between order
-    statistics and that interval's coverage (None if either case has no rounds)."""
+    statistics and that interval's coverage; None if a case has no rounds, or
+    fewer than the other (dsse failed in a round), since then they do not pair."""
     if not a or len(a) != len(b):
         return None
     iv, coverage = median_interval(x / y for x, y in zip(a, b))
