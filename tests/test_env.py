@@ -340,6 +340,54 @@ def test_bench_table_gives_the_paired_ratios_with_their_interval(capsys):
     assert low <= med <= high
 
 
+def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys):
+    """With a peer (here a stand-in for dsse's interpreter that answers at once),
+    the bench hands it its grid size, times one env on that grid, and pairs
+    each env with the peer round by round."""
+    import re
+
+    from uavsearch import _core
+    from uavsearch.bench_envs import PEER_GRID, bench_envs, peer_grid_scenario
+    from uavsearch.cli.bench import _print_envs
+    from uavsearch.scenario import Scenario
+    from uavsearch.stats import median_interval
+
+    calls = tmp_path / "calls"
+    peer = tmp_path / "python"
+    peer.write_text(f"#!/bin/sh\necho \"$@\" >> {calls}\n"
+                    'echo \'{"seconds": 0.004, "cpu_seconds": 0.004, "steps": 100, "grid": 40}\'\n')
+    peer.chmod(0o755)
+    e = bench_envs(steps=100, rounds=3, peer=str(peer))
+    # Each round ran the peer's script once, on its grid.
+    lines = calls.read_text().split("\n")[:-1]
+    assert len(lines) == 3 and all(x.split()[1:] == ["100", str(PEER_GRID)] for x in lines)
+    assert e["dsse_steps_per_s"] == pytest.approx(100 / 0.004)
+    # The env on the peer's grid: PEER_GRID x PEER_GRID mission cells, each one probability cell.
+    g = peer_grid_scenario(Scenario.paper())
+    w = _core.World(g.to_json(), 0)
+    assert np.asarray(w.probability).size == PEER_GRID**2 and len(np.asarray(_core.free_mask(g.to_json())).ravel()) == PEER_GRID**2
+    assert e["peer_grid"] == PEER_GRID and e["env_steps_per_s_grid"] > 0
+    assert e["ratio_dsse_to_grid"] == pytest.approx(e["dsse_steps_per_s"] / e["env_steps_per_s_grid"])
+    # Every pair with the peer: the median and interval of the rounds' own ratios.
+    rounds = e["rounds"]
+    for name, case in (("env_to_dsse", "env"), ("two_to_dsse", "two"), ("grid_to_dsse", "grid")):
+        iv, coverage = median_interval(a / b for a, b in zip(rounds[case], rounds["dsse"]))
+        p = e["paired"][name]
+        assert (p["median"], p["low"], p["high"], p["coverage"]) == pytest.approx((iv.estimate, iv.low, iv.high, coverage))
+    # The table's row and the paired line name them.
+    _print_envs(e)
+    text = capsys.readouterr().out
+    assert f"one env on dsse's grid ({PEER_GRID} x {PEER_GRID} probability cells)" in text
+    line = next(x for x in text.splitlines() if x.startswith("Paired by round"))
+    found = {}
+    for part in line.split(": ", 1)[1].split("; "):
+        m = re.fullmatch(r"(.+) ([0-9.]+)x \[([0-9.]+), ([0-9.]+)\]", part.strip())
+        assert m, part
+        found[m.group(1)] = float(m.group(2))
+    assert set(found) == {"one env / dsse", "2 threads / dsse", "on dsse's grid / dsse", "16 batched / one env"}, line
+    assert found["on dsse's grid / dsse"] == pytest.approx(e["paired"]["grid_to_dsse"]["median"], abs=0.006)
+
+
 def test_the_fast_and_the_checked_paths_give_the_same_step():
     """Plain ints take the core's path (dicts made in Rust); numpy integers the
     Python one: the same observations, masks, rewards and infos."""

@@ -3,6 +3,10 @@ masks, rewards and infos included), 16 envs batched in Rust, the same 16 as
 Gymnasium's SyncVectorEnv of plain envs, World.step alone
 on the same moves, and the peer drone-swarm-search (PyPI ``dsse`` 1.1.9, 3
 drones on 40 x 40, random actions) when it is installed, all in one run.
+One env is also timed on the peer's grid (`peer_grid_scenario`): the paper's
+scenario with each of its 40 x 40 mission cells one probability cell (the
+paper's are 2 x 2 each, 80 x 80 in all), so that both envs keep maps of
+1,600 cells.
 
 Random actions are drawn before timing (the envs' own cost is timed, not the
 sampling); episodes end at the step limit (100) or when every target is found,
@@ -29,8 +33,20 @@ from .scenario import Scenario
 from .stats import median_interval
 
 PEER_SCRIPT = Path(__file__).with_name("bench_peer.py")
+#: The peer's grid, cells a side (dsse's ``grid_size``; its 3 drones are the paper's 3 UAVs).
+PEER_GRID = 40
 # Untimed steps of a case right before each of its timed rounds.
 WARM = 10
+
+
+def peer_grid_scenario(s: Scenario) -> Scenario:
+    """`s` on the peer's grid: PEER_GRID x PEER_GRID mission cells, each one
+    probability cell (l_u = l_t = width / PEER_GRID), on the same square area;
+    every other parameter as in `s`."""
+    if s.area.width != s.area.height:
+        raise ValueError(f"area {s.area.width:g} x {s.area.height:g} m: the peer's grid is square")
+    side = s.area.width / PEER_GRID
+    return s.replace(**{"area.l_u": side, "area.l_t": side})
 
 
 def _world_moves(scenario: Scenario, actions: np.ndarray, seed: int) -> list[list[int]]:
@@ -106,7 +122,7 @@ def peer_python(explicit: str | None = None) -> str | None:
 def _time_peer(python: str, steps: int) -> tuple[float, float] | None:
     """Wall and CPU seconds for `steps` dsse steps, in its interpreter (None if it fails)."""
     try:
-        out = subprocess.run([python, str(PEER_SCRIPT), str(steps)], capture_output=True, text=True, timeout=600)
+        out = subprocess.run([python, str(PEER_SCRIPT), str(steps), str(PEER_GRID)], capture_output=True, text=True, timeout=600)
         d = json.loads(out.stdout.strip().splitlines()[-1])
         return float(d["seconds"]), float(d["cpu_seconds"])
     except Exception:
@@ -147,19 +163,21 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     fastest = parallel_env(s.replace(**{"maps.force_cutoff": FAST_CUTOFFS[-1]}))
     # The exact env with Eq 10 on two threads (maps.threads = 2: the same steps).
     two = parallel_env(s.replace(**{"maps.threads": 2}))
+    # The exact env, one thread, on the peer's grid (a map a quarter the paper's size).
+    grid = parallel_env(peer_grid_scenario(s))
     vec = VectorSearchEnv(batch, s)
     # The same N envs as a loop of plain ones: Gymnasium's SyncVectorEnv of SearchEnv.
     sync = SyncVectorEnv([lambda: SearchEnv(s)] * batch)
     vec_actions = rng.integers(0, 9, size=(max(steps // batch, 20), batch, s.n_uavs))
     python = peer_python(peer)
-    cases = ("env", "two", "fast", "fastest", "world", "batched", "pinned", "sync", "dsse")
+    cases = ("env", "two", "grid", "fast", "fastest", "world", "batched", "pinned", "sync", "dsse")
     wall: dict[str, list[float]] = {k: [] for k in cases}
     cpu: dict[str, list[float]] = {k: [] for k in cases}
     was_pinned = _core.threads_pinned()
     # Warm-up (tables, caches), not timed.
     env.reset(seed=0)
     _time_parallel(env, agents, listed[:50])
-    for f in (fast, fastest, two):
+    for f in (fast, fastest, two, grid):
         f.reset(seed=0)
         _time_parallel(f, agents, listed[:50])
     vec.reset(seed=0)
@@ -182,7 +200,7 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         w, c = _time_parallel(two, agents, listed, clock=time.process_time)
         wall["two"].append(steps / w)
         cpu["two"].append(steps / c)
-        for case, f in (("fast", fast), ("fastest", fastest)):
+        for case, f in (("grid", grid), ("fast", fast), ("fastest", fastest)):
             _time_parallel(f, agents, listed[:WARM])
             f.reset(seed=r)
             w, c = _time_parallel(f, agents, listed)
@@ -221,7 +239,8 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
     # The same ratios paired round by round (the cases of a round ran side
     # by side), with the median's interval over rounds.
     paired = {name: _paired(wall[a], wall[b]) for name, a, b in
-              (("env_to_dsse", "env", "dsse"), ("two_to_dsse", "two", "dsse"), ("batched_to_env", "batched", "env"))}
+              (("env_to_dsse", "env", "dsse"), ("two_to_dsse", "two", "dsse"), ("grid_to_dsse", "grid", "dsse"),
+               ("batched_to_env", "batched", "env"))}
     mc = {k: (median(v) if v else None) for k, v in cpu.items()}
     one = m["env"]
     return {
@@ -242,6 +261,12 @@ def bench_envs(steps: int = 1000, rounds: int = 7, batch: int = 16, peer: str | 
         "env_steps_per_cpu_s_two": mc["two"],
         "ratio_two": m["two"] / one,
         "ratio_dsse_to_two": m["dsse"] / m["two"] if m["dsse"] else None,
+        # One exact env on the peer's grid (peer_grid x peer_grid cells, one thread), and dsse's ratio to it.
+        "peer_grid": PEER_GRID,
+        "env_steps_per_s_grid": m["grid"],
+        "env_steps_per_cpu_s_grid": mc["grid"],
+        "ratio_grid": m["grid"] / one,
+        "ratio_dsse_to_grid": m["dsse"] / m["grid"] if m["dsse"] else None,
         # One env with the fast physics (maps.force_cutoff = fast_cutoff), and its ratio to the exact one.
         "fast_cutoff": FAST_CUTOFF,
         "env_steps_per_s_fast": m["fast"],

@@ -1,7 +1,8 @@
 """Times the peer env, drone-swarm-search (PyPI ``dsse`` 1.1.9): 3 drones on a
-40 x 40 grid, random actions drawn before timing, episodes of 100 steps.
-Run by `uavsearch bench` in an interpreter that has ``dsse`` (it imports
-nothing of uavsearch); prints one JSON line: {"seconds": ..., "cpu_seconds": ..., "steps": ...}.
+grid of GRID x GRID cells (40 unless given), random actions drawn before
+timing, episodes of 100 steps. Run by `uavsearch bench` in an interpreter
+that has ``dsse`` (it imports nothing of uavsearch), as ``bench_peer.py STEPS
+GRID``; prints one JSON line: {"seconds": ..., "cpu_seconds": ..., "steps": ..., "grid": ...}.
 """
 
 import contextlib
@@ -16,10 +17,10 @@ with contextlib.redirect_stdout(io.StringIO()):
     from DSSE import DroneSwarmSearch
 
 
-def main(steps: int) -> None:
+def main(steps: int, grid: int = 40) -> None:
     with contextlib.redirect_stdout(io.StringIO()):  # dsse prints on creation and reset
-        env = DroneSwarmSearch(grid_size=40, render_mode="ansi", drone_amount=3, timestep_limit=100,
-                               person_initial_position=(20, 20), pre_render_time=0)
+        env = DroneSwarmSearch(grid_size=grid, render_mode="ansi", drone_amount=3, timestep_limit=100,
+                               person_initial_position=(grid // 2, grid // 2), pre_render_time=0)
         env.reset(seed=0)
     actions = np.random.default_rng(0).integers(0, 9, size=(steps, 3)).tolist()
     agents = list(env.possible_agents)
@@ -36,8 +37,8 @@ def main(steps: int) -> None:
                 env.reset()
             env.step(dict(zip(agents, a)))
         dt, dc = time.perf_counter() - t, time.thread_time() - c
-    print(json.dumps({"seconds": dt, "cpu_seconds": dc, "steps": steps}))
+    print(json.dumps({"seconds": dt, "cpu_seconds": dc, "steps": steps, "grid": grid}))
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000, int(sys.argv[2]) if len(sys.argv) > 2 else 40)

@@ -120,6 +120,10 @@ def _print_envs(e: dict) -> None:
     if e.get("env_steps_per_s_two"):
         t.add_row("one env, Eq 10 on 2 threads (maps.threads = 2; CPU of both)", f"{e['env_steps_per_s_two']:.0f}",
                   f"{e['ratio_two']:.2f}x", f"{e['env_steps_per_cpu_s_two']:.0f}", f"{e['env_steps_per_cpu_s_two'] / one_cpu:.2f}x")
+    if e.get("env_steps_per_s_grid"):
+        g = e["peer_grid"]
+        t.add_row(f"one env on dsse's grid ({g} x {g} probability cells)", f"{e['env_steps_per_s_grid']:.0f}",
+                  f"{e['ratio_grid']:.2f}x", f"{e['env_steps_per_cpu_s_grid']:.0f}", f"{e['env_steps_per_cpu_s_grid'] / one_cpu:.2f}x")
     for k in ("fast", "fastest"):
         t.add_row(f"one env, fast physics (maps.force_cutoff = {e[f'{k}_cutoff']:g})", f"{e[f'env_steps_per_s_{k}']:.0f}",
                   f"{e[f'ratio_{k}']:.2f}x", f"{e[f'env_steps_per_cpu_s_{k}']:.0f}", f"{e[f'env_steps_per_cpu_s_{k}'] / one_cpu:.2f}x")
@@ -141,6 +145,7 @@ def _print_envs(e: dict) -> None:
     out.print(t)
     paired = [f"{label} {p['median']:.2f}x [{p['low']:.2f}, {p['high']:.2f}]" for label, p in
               (("one env / dsse", e["paired"]["env_to_dsse"]), ("2 threads / dsse", e["paired"]["two_to_dsse"]),
+               ("on dsse's grid / dsse", e["paired"]["grid_to_dsse"]),
                (f"{e['batch']} batched / one env", e["paired"]["batched_to_env"])) if p and p["low"] is not None]
     if paired:
         cover = e["paired"]["batched_to_env"]["coverage"]
