@@ -340,7 +340,7 @@ def test_bench_table_gives_the_paired_ratios_with_their_interval(capsys):
     assert low <= med <= high
 
 
-def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys):
+def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys, monkeypatch):
     """With a peer (here a stand-in for dsse's interpreter that answers at once),
     the bench hands it its grid size, times one env on that grid, and pairs
     each env with the peer round by round."""
@@ -348,7 +348,9 @@ def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys):
 
     from uavsearch import _core
     from uavsearch.bench_envs import PEER_GRID, bench_envs, peer_grid_scenario
-    from uavsearch.cli.bench import _print_envs
+    from rich.console import Console
+
+    import uavsearch.cli.bench as cli_bench
     from uavsearch.scenario import Scenario
     from uavsearch.stats import median_interval
 
@@ -374,8 +376,10 @@ def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys):
         iv, coverage = median_interval(a / b for a, b in zip(rounds[case], rounds["dsse"]))
         p = e["paired"][name]
         assert (p["median"], p["low"], p["high"], p["coverage"]) == pytest.approx((iv.estimate, iv.low, iv.high, coverage))
-    # The table's row and the paired line name them.
-    _print_envs(e)
+    # The table's row and the paired line name them (on a console wide
+    # enough for the row's label: the tests' workers print 80 columns wide).
+    monkeypatch.setattr(cli_bench, "out", Console(width=250))
+    cli_bench._print_envs(e)
     text = capsys.readouterr().out
     assert f"one env on dsse's grid ({PEER_GRID} x {PEER_GRID} probability cells)" in text
     line = next(x for x in text.splitlines() if x.startswith("Paired by round"))
