@@ -2,7 +2,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use uavsearch_core::maps::{predict, predict_with_field, FineShape, ForceField, UavPose};
+use uavsearch_core::maps::{predict, FieldPrediction, FineShape, ForceField, UavPose};
 use uavsearch_core::{Scenario, World};
 
 fn bench_predict(c: &mut Criterion) {
@@ -20,11 +20,12 @@ fn bench_predict(c: &mut Criterion) {
     });
 
     c.bench_function("predict_field_80x80_3uav", |b| {
-        b.iter(|| predict_with_field(black_box(&w.maps.prob), &w.grid, &field, &poses, m.l_tmax, &mut out, &mut row))
+        b.iter(|| FieldPrediction::exact(&w.grid, &field, &poses, m.l_tmax).run(black_box(&w.maps.prob), &mut out, &mut row))
     });
     for cut in [1e-3, 1e-2, 1e-1] {
         c.bench_function(&format!("predict_field_cut_{cut}"), |b| {
-            b.iter(|| uavsearch_core::maps::predict_with_field_cut(black_box(&w.maps.prob), &w.grid, &field, &poses, m.l_tmax, cut, &mut out, &mut row))
+            let eq10 = FieldPrediction { grid: &w.grid, field: &field, uavs: &poses, l_tmax: m.l_tmax, cutoff: cut };
+            b.iter(|| eq10.run(black_box(&w.maps.prob), &mut out, &mut row))
         });
     }
     c.bench_function("predict_80x80_0uav", |b| {

@@ -2,7 +2,7 @@
 //! is timed by the Python side in the same run).
 
 use crate::grid::heading_of;
-use crate::maps::{predict, predict_with_field_cut, FineShape, RowScratch, UavPose};
+use crate::maps::{predict, FieldPrediction, FineShape, RowScratch, UavPose};
 use crate::world::{CreateError, World};
 use crate::Scenario;
 use std::time::Instant;
@@ -35,7 +35,8 @@ pub fn time_predict(scenario: &Scenario, controls: &[usize], repeats: usize, pat
         match path {
             PredictPath::Field => {
                 let m = &w.scenario;
-                predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, m.motion.l_tmax, m.maps.force_cutoff, &mut out, &mut rows)
+                let eq10 = FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: m.motion.l_tmax, cutoff: m.maps.force_cutoff };
+                eq10.run(&w.maps.prob, &mut out, &mut rows)
             }
             PredictPath::Generic => predict(&w.maps.prob, shape, &uavs, &headings, &w.scenario.motion, &mut out),
         }

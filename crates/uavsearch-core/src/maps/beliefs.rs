@@ -29,7 +29,7 @@
 //! same order); with every message delivered and a delay, each settled
 //! belief is the shared maps of `delay` steps before.
 
-use super::{cap_at_one, predict_with_field_cut, ForceField, Observation, RowScratch, SearchMaps, UavPose};
+use super::{cap_at_one, FieldPrediction, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::grid::Grid;
 use crate::scenario::{LikelihoodModel, MapParams, UavSpec};
 use std::collections::VecDeque;
@@ -281,7 +281,7 @@ fn predict(f: &Fusion<'_>, maps: &mut SearchMaps, poses: &[UavPose], step: usize
         return;
     }
     let seen: Vec<UavPose> = poses.iter().zip(f.uavs).filter(|(_, u)| u.active_in(step)).map(|(p, _)| *p).collect();
-    predict_with_field_cut(&maps.prob, f.grid, f.field, &seen, f.l_tmax, f.params.force_cutoff, scratch, rows);
+    FieldPrediction { grid: f.grid, field: f.field, uavs: &seen, l_tmax: f.l_tmax, cutoff: f.params.force_cutoff }.run(&maps.prob, scratch, rows);
     std::mem::swap(&mut maps.prob, scratch);
     cap_at_one(&mut maps.prob);
 }

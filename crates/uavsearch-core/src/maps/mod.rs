@@ -16,7 +16,7 @@ pub use force_field::ForceField;
 pub use likelihood::{
     cell_false_alarm, filter_false_alarm, likelihood, miss_odds_factor, paper_likelihood, reading_likelihood, Likelihood,
 };
-pub use prediction::{predict, predict_with_field, predict_with_field_cut, predict_with_field_on, predict_with_field_rows, FineShape, RowScratch, UavPose};
+pub use prediction::{predict, FieldPrediction, FineShape, RowScratch, UavPose};
 pub use probability::{bayes_update, cell_existence, existence_entropy, existence_of};
 pub use response::{response_decay, response_power, response_visit, response_visit_with};
 

@@ -19,7 +19,6 @@
 
 use super::force_field::ForceField;
 use crate::grid::mask::Mask;
-use crate::grid::Grid;
 use crate::model::diffusion::NOISE;
 use crate::model::evasion::add_force_row;
 use crate::model::fastmath::{tanh_pos, tanh_pos_lanes, LANES};
@@ -554,64 +553,15 @@ pub fn predict(
     predict_rows(p, shape, motion.l_tmax, &forces, &mut s, out);
 }
 
-/// Eq 10 for UAVs at mission-cell centres, with the forces read from the
-/// precomputed tables of [`ForceField`] (exact, not approximated), on the
-/// grid's free cells (see the module's note on masks).
-pub fn predict_with_field(
-    p: &[f64],
-    grid: &Grid,
-    field: &ForceField,
-    uavs: &[UavPose],
-    l_tmax: f64,
-    out: &mut [f64],
-    scratch: &mut RowScratch,
-) {
-    predict_with_field_cut(p, grid, field, uavs, l_tmax, 0.0, out, scratch)
-}
-
-/// [`predict_with_field`] with the opt-in fast physics of `maps.force_cutoff`
-/// (`cutoff` > 0; 0 is the exact prediction): source cells where |F| is
-/// below `cutoff` take the stencil of no force.
-#[allow(clippy::too_many_arguments)]
-pub fn predict_with_field_cut(
-    p: &[f64],
-    grid: &Grid,
-    field: &ForceField,
-    uavs: &[UavPose],
-    l_tmax: f64,
-    cutoff: f64,
-    out: &mut [f64],
-    scratch: &mut RowScratch,
-) {
-    predict_with_field_on(p, grid, field, uavs, l_tmax, cutoff, 1, out, scratch)
-}
-
-/// The UAVs at `uavs` as the field path reads them: (row, column, control).
-fn field_poses(grid: &Grid, uavs: &[UavPose]) -> Vec<(usize, usize, usize)> {
-    uavs.iter()
-        .map(|u| {
-            let (r, c) = grid.row_col(u.cell);
-            (r, c, u.control)
-        })
-        .collect()
-}
-
-/// The map's shape and the UAVs' poses of a field-path call, the maps `p`
-/// and `out` checked against the grid.
-fn field_inputs(p: &[f64], grid: &Grid, uavs: &[UavPose], out: &[f64]) -> (FineShape, Vec<(usize, usize, usize)>) {
-    let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    assert_eq!(p.len(), shape.rows * shape.cols);
-    assert_eq!(out.len(), p.len());
-    (shape, field_poses(grid, uavs))
-}
-
 #[path = "prediction_split.rs"]
 mod split;
-pub use split::predict_with_field_on;
 
 #[path = "prediction_rows.rs"]
 mod rows;
-pub use rows::predict_with_field_rows;
+
+#[path = "prediction_field.rs"]
+mod field;
+pub use field::FieldPrediction;
 
 #[cfg(test)]
 #[path = "prediction_tests.rs"]

@@ -5,9 +5,7 @@
 //! code ([`super::source_row`]) and each row is summed by it
 //! ([`super::emit_row`]), so the rows are the same bits as in the whole map.
 
-use super::{emit_row, field_inputs, predict_with_field_cut, source_row, FineShape, Forces, RowScratch, UavPose};
-use crate::grid::Grid;
-use crate::maps::ForceField;
+use super::{emit_row, source_row, FineShape, Forces, RowScratch};
 
 /// The output rows `ranges` (half-open, ascending, disjoint) of Eq 10; the
 /// map's other rows are left as they were.
@@ -52,7 +50,7 @@ unsafe fn ranges_avx512(p: &[f64], shape: FineShape, l_tmax: f64, forces: &Force
 
 /// [`predict_ranges`] on the widest vector build the CPU has.
 #[allow(clippy::too_many_arguments)]
-fn predict_ranges_on(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, ranges: &[(usize, usize)], s: &mut RowScratch, out: &mut [f64]) {
+pub(super) fn predict_ranges_on(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l_tmax: f64, forces: &Forces<'_>, ranges: &[(usize, usize)], s: &mut RowScratch, out: &mut [f64]) {
     use crate::isa::Isa;
     match isa {
         #[cfg(target_arch = "x86_64")]
@@ -63,29 +61,4 @@ fn predict_ranges_on(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l_tmax: 
         Isa::Avx2 if crate::isa::available(isa) => unsafe { ranges_avx2(p, shape, l_tmax, forces, ranges, s, out) },
         _ => predict_ranges(p, shape, l_tmax, forces, ranges, s, out),
     }
-}
-
-/// [`predict_with_field_cut`] for the output rows `ranges` only
-/// (half-open, ascending, disjoint), the same bits there as in the whole
-/// map; the other rows of `out` are left as they were. With the fast physics
-/// (`cutoff` > 0) the whole map is predicted.
-#[allow(clippy::too_many_arguments)]
-pub fn predict_with_field_rows(
-    p: &[f64],
-    grid: &Grid,
-    field: &ForceField,
-    uavs: &[UavPose],
-    l_tmax: f64,
-    cutoff: f64,
-    ranges: &[(usize, usize)],
-    out: &mut [f64],
-    scratch: &mut RowScratch,
-) {
-    if cutoff > 0.0 {
-        return predict_with_field_cut(p, grid, field, uavs, l_tmax, cutoff, out, scratch);
-    }
-    let (shape, poses) = field_inputs(p, grid, uavs, out);
-    assert!(ranges.windows(2).all(|w| w[0].1 <= w[1].0), "ranges ascending and disjoint");
-    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff: 0.0 };
-    predict_ranges_on(crate::isa::best(), p, shape, l_tmax, &forces, ranges, scratch, out);
 }

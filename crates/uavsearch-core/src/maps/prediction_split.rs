@@ -10,9 +10,7 @@
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering::SeqCst};
 
-use super::{emit_row, field_inputs, predict_rows, source_row, FineShape, Forces, RowScratch, UavPose};
-use crate::grid::Grid;
-use crate::maps::ForceField;
+use super::{emit_row, source_row, FineShape, Forces, RowScratch};
 
 /// Output rows a side claims at a time (1 ran Eq 10 on two threads 1.056x
 /// [1.022, 1.092] as fast as 4, and 2 1.009x: 12 alternated runs, Dec 25).
@@ -147,30 +145,6 @@ pub(super) fn predict_split(isa: crate::isa::Isa, p: &[f64], shape: FineShape, l
     let x = Side { p, shape, l_tmax, forces, claims: &claims, out: OutRows { ptr: out.as_mut_ptr(), cols: shape.cols } };
     let theirs = || SCRATCH.with(|t| side(isa, &x, false, &mut t.borrow_mut(), usize::MAX));
     crate::helper::share(|| side(isa, &x, true, s, usize::MAX), &theirs)
-}
-
-/// [`predict_with_field_cut`] on `threads` threads (`maps.threads`): with 2,
-/// the exact prediction (no cut-off) shares its rows with the process's
-/// helper thread (`prediction_split`), the same bits as on one.
-#[allow(clippy::too_many_arguments)]
-pub fn predict_with_field_on(
-    p: &[f64],
-    grid: &Grid,
-    field: &ForceField,
-    uavs: &[UavPose],
-    l_tmax: f64,
-    cutoff: f64,
-    threads: usize,
-    out: &mut [f64],
-    scratch: &mut RowScratch,
-) {
-    let (shape, poses) = field_inputs(p, grid, uavs, out);
-    let forces = Forces::Field { field, poses: &poses, mask: grid.mask.as_deref(), cutoff };
-    if threads >= 2 && cutoff == 0.0 && shape.rows >= 2 {
-        predict_split(crate::isa::best(), p, shape, l_tmax, &forces, scratch, out);
-    } else {
-        predict_rows(p, shape, l_tmax, &forces, scratch, out);
-    }
 }
 
 #[cfg(test)]

@@ -2,9 +2,8 @@
 //! the two sides meet and whichever side summed a row.
 use super::super::tests::{bits, field_case, Shape};
 use super::*;
-use crate::maps::prediction::field_poses;
 use crate::grid::Grid;
-use crate::maps::{predict_with_field, predict_with_field_on, ForceField, UavPose};
+use crate::maps::{FieldPrediction, ForceField, UavPose};
 use proptest::prelude::*;
 
 /// The sides run one after the other on this thread: first the bottom side
@@ -12,7 +11,7 @@ use proptest::prelude::*;
 /// for the rest, on the given vector build.
 fn in_turn(isa: crate::isa::Isa, p: &[f64], grid: &Grid, field: &ForceField, poses: &[UavPose], l_tmax: f64, first: usize, top_first: bool) -> Vec<f64> {
     let shape = FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t };
-    let tuples = field_poses(grid, poses);
+    let tuples = FieldPrediction::exact(grid, field, poses, l_tmax).poses();
     let forces = Forces::Field { field, poses: &tuples, mask: grid.mask.as_deref(), cutoff: 0.0 };
     let mut out = vec![f64::NAN; p.len()];
     let claims = Claims::new(shape.rows);
@@ -38,7 +37,7 @@ proptest! {
         let Some((sc, grid, field, p, poses)) = case else { unreachable!() };
         let l_tmax = sc.motion.l_tmax;
         let mut one = vec![0.0; p.len()];
-        predict_with_field(&p, &grid, &field, &poses, l_tmax, &mut one, &mut RowScratch::default());
+        FieldPrediction::exact(&grid, &field, &poses, l_tmax).run(&p, &mut one, &mut RowScratch::default());
         let one = bits(&one);
         // Every meeting point (each number of claims of the first side), on every build.
         for isa in crate::isa::all_available() {
@@ -51,7 +50,7 @@ proptest! {
         let mut two = vec![f64::NAN; p.len()];
         let mut s = RowScratch::default();
         for _ in 0..3 {
-            predict_with_field_on(&p, &grid, &field, &poses, l_tmax, 0.0, 2, &mut two, &mut s);
+            FieldPrediction::exact(&grid, &field, &poses, l_tmax).run_on(2, &p, &mut two, &mut s);
             prop_assert_eq!(&bits(&two), &one);
         }
     }
@@ -67,11 +66,11 @@ fn on_the_paper_map_the_helper_takes_part_and_the_maps_are_the_same() {
     let (mut s1, mut s2) = (RowScratch::default(), RowScratch::default());
     let mut p = w.maps.prob.clone();
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
-    let tuples = field_poses(&w.grid, &poses);
+    let tuples = FieldPrediction::exact(&w.grid, &w.field, &poses, 40.0).poses();
     let forces = Forces::Field { field: &w.field, poses: &tuples, mask: None, cutoff: 0.0 };
     let mut took = 0;
     for _ in 0..200 {
-        predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut one, &mut s1);
+        FieldPrediction::exact(&w.grid, &w.field, &poses, 40.0).run(&p, &mut one, &mut s1);
         took += predict_split(crate::isa::best(), &p, shape, 40.0, &forces, &mut s2, &mut two) as usize;
         assert_eq!(bits(&one), bits(&two));
         p.clone_from(&one);

@@ -2,6 +2,7 @@
 //! frozen copy in `prediction_reference`), over maps of every shape the
 //! validation accepts, with and without masks, zero rows and saturated forces.
 use super::*;
+use crate::grid::Grid;
 use crate::maps::prediction_reference as reference;
 use crate::scenario::{AreaParams, NoFlyZone, Scenario};
 use proptest::prelude::*;
@@ -97,12 +98,12 @@ proptest! {
         let Some((sc, grid, field, p, poses)) = case else { unreachable!() };
         let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
         let mut s = RowScratch::default();
-        predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+        FieldPrediction::exact(&grid, &field, &poses, sc.motion.l_tmax).run(&p, &mut a, &mut s);
         let mut rs = reference::RowScratch::default();
         reference::predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
         prop_assert_eq!(bits(&a), bits(&b));
         // The scratch is reused across calls and shapes.
-        predict_with_field(&b, &grid, &field, &poses, sc.motion.l_tmax, &mut a, &mut s);
+        FieldPrediction::exact(&grid, &field, &poses, sc.motion.l_tmax).run(&b, &mut a, &mut s);
         let b2 = b.clone();
         reference::predict_with_field(&b2, &grid, &field, &poses, sc.motion.l_tmax, &mut b, &mut rs);
         prop_assert_eq!(bits(&a), bits(&b));
@@ -126,9 +127,9 @@ proptest! {
         let (mut a, mut b) = (vec![0.0; p.len()], vec![0.0; p.len()]);
         let mut s = RowScratch::default();
         for _ in 0..2 {
-            predict_with_field_cut(&p, &grid, &field, &poses, sc.motion.l_tmax, cutoff, &mut a, &mut s);
+            FieldPrediction { grid: &grid, field: &field, uavs: &poses, l_tmax: sc.motion.l_tmax, cutoff }.run(&p, &mut a, &mut s);
             BY_ZERO_FORCE.with(|c| c.set(true));
-            predict_with_field_cut(&p, &grid, &field, &poses, sc.motion.l_tmax, cutoff, &mut b, &mut RowScratch::default());
+            FieldPrediction { grid: &grid, field: &field, uavs: &poses, l_tmax: sc.motion.l_tmax, cutoff }.run(&p, &mut b, &mut RowScratch::default());
             BY_ZERO_FORCE.with(|c| c.set(false));
             prop_assert_eq!(bits(&a), bits(&b));
             // Mass kept; again from the predicted map, the scratch reused.
@@ -148,7 +149,7 @@ proptest! {
         prop_assume!(case.is_some());
         let Some((sc, grid, field, p, poses)) = case else { unreachable!() };
         let mut whole = vec![0.0; p.len()];
-        predict_with_field(&p, &grid, &field, &poses, sc.motion.l_tmax, &mut whole, &mut RowScratch::default());
+        FieldPrediction::exact(&grid, &field, &poses, sc.motion.l_tmax).run(&p, &mut whole, &mut RowScratch::default());
         // Ranges from sorted cut points, every other span, some empty or past the map.
         let mut cuts = cuts;
         cuts.sort_unstable();
@@ -157,7 +158,7 @@ proptest! {
         let mut some = vec![sentinel; p.len()];
         let mut s = RowScratch::default();
         for _ in 0..2 {
-            predict_with_field_rows(&p, &grid, &field, &poses, sc.motion.l_tmax, 0.0, &ranges, &mut some, &mut s);
+            FieldPrediction::exact(&grid, &field, &poses, sc.motion.l_tmax).run_rows(&ranges, &p, &mut some, &mut s);
             for r in 0..grid.my {
                 let row = r * grid.mx..(r + 1) * grid.mx;
                 let inside = ranges.iter().any(|&(a, b)| a <= r && r < b);
@@ -226,13 +227,13 @@ fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
     let n = w.maps.prob.len();
     let (mut exact, mut cut, mut none) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut s = RowScratch::default();
-    predict_with_field(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, &mut exact, &mut s);
+    FieldPrediction::exact(&w.grid, &w.field, &poses, 40.0).run(&w.maps.prob, &mut exact, &mut s);
     // A cut-off no force reaches changes nothing.
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-300, &mut cut, &mut s);
+    FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: 40.0, cutoff: 1e-300 }.run(&w.maps.prob, &mut cut, &mut s);
     assert_eq!(bits(&cut), bits(&exact));
     // A cut-off above every force is the prediction with no UAV, bit for
     // bit, border cells included (they take the border's weights of no force).
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 10.0, &mut cut, &mut s);
+    FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: 40.0, cutoff: 10.0 }.run(&w.maps.prob, &mut cut, &mut s);
     let shape = FineShape { rows: w.grid.my, cols: w.grid.mx, cell: w.grid.l_t };
     predict(&w.maps.prob, shape, &[], &[], &w.scenario.motion, &mut none);
     assert!(bits(&cut) == bits(&none), "the cut map differs from the map of no UAV");
@@ -241,15 +242,15 @@ fn fast_physics_cuts_weak_forces_to_the_stencil_of_no_force() {
     // of the definition, the exact path with no force on the cut cells (80
     // fine columns: the exact path's G is the vector evaluation's throughout).
     let mid = 2e-3;
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut cut, &mut s);
+    FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: 40.0, cutoff: mid }.run(&w.maps.prob, &mut cut, &mut s);
     assert!(s.n_kept > 0 && s.n_kept < w.grid.mx, "the last row has cells cut and cells kept");
     let mut defined = vec![0.0; n];
     BY_ZERO_FORCE.with(|c| c.set(true));
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, mid, &mut defined, &mut RowScratch::default());
+    FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: 40.0, cutoff: mid }.run(&w.maps.prob, &mut defined, &mut RowScratch::default());
     BY_ZERO_FORCE.with(|c| c.set(false));
     assert!(bits(&cut) == bits(&defined), "the fast map is not its definition");
     // In between: close to the exact map, mass kept, and not the same.
-    predict_with_field_cut(&w.maps.prob, &w.grid, &w.field, &poses, 40.0, 1e-3, &mut cut, &mut s);
+    FieldPrediction { grid: &w.grid, field: &w.field, uavs: &poses, l_tmax: 40.0, cutoff: 1e-3 }.run(&w.maps.prob, &mut cut, &mut s);
     let worst = cut.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     let top = exact.iter().copied().fold(0.0, f64::max);
     assert!(worst > 0.0 && worst < 1e-3 * top, "worst {worst:e} of {top:e}");
@@ -298,7 +299,7 @@ fn the_paper_map_is_the_old_one_bit_for_bit() {
     let mut p = w.maps.prob.clone();
     let (mut s, mut rs) = (RowScratch::default(), reference::RowScratch::default());
     for _ in 0..5 {
-        predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut a, &mut s);
+        FieldPrediction::exact(&w.grid, &w.field, &poses, 40.0).run(&p, &mut a, &mut s);
         reference::predict_with_field(&p, &w.grid, &w.field, &poses, 40.0, &mut b, &mut rs);
         assert_eq!(bits(&a), bits(&b));
         p = a.clone();

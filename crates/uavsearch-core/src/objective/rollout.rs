@@ -3,7 +3,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, predict_with_field_on, predict_with_field_rows, reading_likelihood};
+use crate::maps::{cap_at_one, certainty_visit, filter_false_alarm, reading_likelihood, FieldPrediction};
 use crate::model::detection::DetectionWindow;
 
 pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -> f64 {
@@ -37,14 +37,15 @@ pub(super) fn evaluate(pb: &PlanProblem, controls: &[u8], s: &mut EvalScratch) -
         // those rows are predicted, the same bits as in the whole map.
         if pb.predict {
             let visible = pb.visible(&poses);
+            let eq10 = FieldPrediction { grid: g, field: &pb.field, uavs: &visible, l_tmax: pb.l_tmax, cutoff: pb.force_cutoff };
             if q == nk && !tests::whole_last_step() {
                 window_rows(pb, &poses, &mut s.ranges);
-                predict_with_field_rows(&s.p, g, &pb.field, &visible, pb.l_tmax, pb.force_cutoff, &s.ranges, &mut s.p2, &mut s.rows);
+                eq10.run_rows(&s.ranges, &s.p, &mut s.p2, &mut s.rows);
                 for &(a, b) in &s.ranges {
                     cap_at_one(&mut s.p2[a * mx..b * mx]);
                 }
             } else {
-                predict_with_field_on(&s.p, g, &pb.field, &visible, pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut s.p2, &mut s.rows);
+                eq10.run_on(pb.prediction_threads, &s.p, &mut s.p2, &mut s.rows);
                 cap_at_one(&mut s.p2);
             }
             std::mem::swap(&mut s.p, &mut s.p2);

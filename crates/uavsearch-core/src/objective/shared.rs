@@ -13,7 +13,7 @@
 
 use super::problem::{EvalScratch, PlanProblem};
 use crate::grid::STAY;
-use crate::maps::{cap_at_one, certainty_visit, predict_with_field_on, RowScratch};
+use crate::maps::{cap_at_one, certainty_visit, FieldPrediction, RowScratch};
 use crate::model::fastmath::pick;
 
 /// The shared maps p^-(t_{k+q}), q = 1..=N_K, driven by `driving` (the
@@ -45,7 +45,9 @@ pub(super) fn base_sequence(pb: &PlanProblem, driving: Option<&[u8]>, mut packed
             }
         }
         if pb.predict {
-            predict_with_field_on(&p, g, &pb.field, &pb.visible(&poses), pb.l_tmax, pb.force_cutoff, pb.prediction_threads, &mut p2, &mut rows);
+            let visible = pb.visible(&poses);
+            let eq10 = FieldPrediction { grid: g, field: &pb.field, uavs: &visible, l_tmax: pb.l_tmax, cutoff: pb.force_cutoff };
+            eq10.run_on(pb.prediction_threads, &p, &mut p2, &mut rows);
             cap_at_one(&mut p2);
             std::mem::swap(&mut p, &mut p2);
         }

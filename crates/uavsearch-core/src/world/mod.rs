@@ -24,7 +24,7 @@ pub mod targets;
 use crate::error::{ScenarioError, WorldError};
 use crate::grid::{heading_of, Grid, N_CONTROLS};
 use crate::maps::beliefs::{Beliefs, Fusion, Message};
-use crate::maps::{predict_with_field_on, ForceField, Observation, RowScratch, SearchMaps, UavPose};
+use crate::maps::{FieldPrediction, ForceField, Observation, RowScratch, SearchMaps, UavPose};
 use crate::model::DetectionWindow;
 use crate::rng::{stream, Stream};
 use crate::scenario::Scenario;
@@ -388,9 +388,8 @@ impl World {
         // 3. Eq 10, from the same UAV state.
         if self.scenario.maps.predict {
             let poses = self.active_poses();
-            let cut = self.scenario.maps.force_cutoff;
-            let threads = self.scenario.maps.threads as usize;
-            predict_with_field_on(&self.maps.prob, &self.grid, &self.field, &poses, motion.l_tmax, cut, threads, &mut self.scratch, &mut self.rows);
+            let eq10 = FieldPrediction { grid: &self.grid, field: &self.field, uavs: &poses, l_tmax: motion.l_tmax, cutoff: self.scenario.maps.force_cutoff };
+            eq10.run_on(self.scenario.maps.threads as usize, &self.maps.prob, &mut self.scratch, &mut self.rows);
             std::mem::swap(&mut self.maps.prob, &mut self.scratch);
             // Eq 10 moves mass; where near-certain cells converge it can exceed 1,
             // which convention iii forbids (docs/assumptions.md): cap it.

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use uavsearch_core::grid::{Grid, N_CONTROLS};
-use uavsearch_core::maps::{predict, predict_with_field, FineShape, ForceField, RowScratch, UavPose};
+use uavsearch_core::maps::{predict, FieldPrediction, FineShape, ForceField, RowScratch, UavPose};
 use uavsearch_core::model::{diffusion, evasive_force, step_distribution};
 use uavsearch_core::scenario::{AreaParams, MotionParams};
 use uavsearch_core::{Scenario, World};
@@ -103,7 +103,7 @@ proptest! {
         let hd: Vec<[f64; 2]> = poses.iter().map(|u| uavsearch_core::grid::heading_of(u.control)).collect();
         let mut a = vec![0.0; p.len()];
         let mut b = vec![0.0; p.len()];
-        predict_with_field(&p, &grid, &field, &poses, m.l_tmax, &mut a, &mut RowScratch::default());
+        FieldPrediction::exact(&grid, &field, &poses, m.l_tmax).run(&p, &mut a, &mut RowScratch::default());
         predict(&p, FineShape { rows: grid.my, cols: grid.mx, cell: grid.l_t }, &uavs, &hd, &m, &mut b);
         let p_max = p.iter().cloned().fold(0.0, f64::max);
         for (x, y) in a.iter().zip(&b) {
