@@ -1,8 +1,9 @@
 """Times the peer env, drone-swarm-search (PyPI ``dsse`` 1.1.9): 3 drones on a
-grid of GRID x GRID cells (40 unless given), random actions drawn before
-timing, episodes of 100 steps. Run by `uavsearch bench` in an interpreter
-that has ``dsse`` (it imports nothing of uavsearch), as ``bench_peer.py STEPS
-GRID``; prints one JSON line: {"seconds": ..., "cpu_seconds": ..., "steps": ..., "grid": ...}.
+grid of GRID x GRID cells, random actions drawn before timing, episodes of
+100 steps. Run by `uavsearch bench` (GRID: ``bench_envs.PEER_GRID``) in an
+interpreter that has ``dsse`` (it imports nothing of uavsearch), as
+``bench_peer.py STEPS GRID``; prints one JSON line: {"seconds": ...,
+"cpu_seconds": ..., "steps": ..., "grid": ...}.
 """
 
 import contextlib
@@ -17,7 +18,7 @@ with contextlib.redirect_stdout(io.StringIO()):
     from DSSE import DroneSwarmSearch
 
 
-def main(steps: int, grid: int = 40) -> None:
+def main(steps: int, grid: int) -> None:
     with contextlib.redirect_stdout(io.StringIO()):  # dsse prints on creation and reset
         env = DroneSwarmSearch(grid_size=grid, render_mode="ansi", drone_amount=3, timestep_limit=100,
                                person_initial_position=(grid // 2, grid // 2), pre_render_time=0)
@@ -41,4 +42,6 @@ def main(steps: int, grid: int = 40) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000, int(sys.argv[2]) if len(sys.argv) > 2 else 40)
+    if len(sys.argv) != 3:
+        sys.exit("usage: bench_peer.py STEPS GRID")
+    main(int(sys.argv[1]), int(sys.argv[2]))

@@ -114,6 +114,7 @@ def _print_envs(e: dict) -> None:
     for col in ("", "steps/s", "ratio", "CPU steps/s", "CPU ratio"):
         t.add_column(col)
     one, one_cpu = e["env_steps_per_s"], e["env_steps_per_cpu_s"]
+    g = e["peer_grid"]  # dsse's grid, cells a side
     t.add_row("World.step alone", f"{e['world_steps_per_s']:.0f}", f"{e['world_steps_per_s'] / one:.2f}x",
               f"{e['world_steps_per_cpu_s']:.0f}", f"{e['world_steps_per_cpu_s'] / one_cpu:.2f}x")
     t.add_row("one env", f"{one:.0f}", "1.00x", f"{one_cpu:.0f}", "1.00x")
@@ -121,7 +122,6 @@ def _print_envs(e: dict) -> None:
         t.add_row("one env, Eq 10 on 2 threads (maps.threads = 2; CPU of both)", f"{e['env_steps_per_s_two']:.0f}",
                   f"{e['ratio_two']:.2f}x", f"{e['env_steps_per_cpu_s_two']:.0f}", f"{e['env_steps_per_cpu_s_two'] / one_cpu:.2f}x")
     if e.get("env_steps_per_s_grid"):
-        g = e["peer_grid"]
         t.add_row(f"one env on dsse's grid ({g} x {g} probability cells)", f"{e['env_steps_per_s_grid']:.0f}",
                   f"{e['ratio_grid']:.2f}x", f"{e['env_steps_per_cpu_s_grid']:.0f}", f"{e['env_steps_per_cpu_s_grid'] / one_cpu:.2f}x")
     for k in ("fast", "fastest"):
@@ -138,7 +138,7 @@ def _print_envs(e: dict) -> None:
               f"{e['env_steps_per_cpu_s_sync'] / one_cpu:.2f}x")
     if e["dsse_steps_per_s"]:
         two = f"; {1 / e['ratio_dsse_to_two']:.2f}x of it on 2 threads" if e.get("ratio_dsse_to_two") else ""
-        t.add_row(f"dsse 1.1.9, 3 drones, 40 x 40 (one env {1 / e['ratio_dsse_to_env']:.2f}x of it{two})", f"{e['dsse_steps_per_s']:.0f}",
+        t.add_row(f"dsse 1.1.9, 3 drones, {g} x {g} (one env {1 / e['ratio_dsse_to_env']:.2f}x of it{two})", f"{e['dsse_steps_per_s']:.0f}",
                   f"{e['ratio_dsse_to_env']:.2f}x", f"{e['dsse_steps_per_cpu_s']:.0f}", f"{e['ratio_dsse_to_env_cpu']:.2f}x")
     else:
         t.add_row("dsse 1.1.9", "not installed (make peer)", "-", "-", "-")
