@@ -346,11 +346,11 @@ def test_bench_pairs_the_envs_with_the_peer_on_its_own_grid(tmp_path, capsys, mo
     each env with the peer round by round."""
     import re
 
-    from uavsearch import _core
-    from uavsearch.bench_envs import PEER_GRID, bench_envs, peer_grid_scenario
     from rich.console import Console
 
     import uavsearch.cli.bench as cli_bench
+    from uavsearch import _core
+    from uavsearch.bench_envs import PEER_GRID, bench_envs, peer_grid_scenario
     from uavsearch.scenario import Scenario
     from uavsearch.stats import median_interval
 
